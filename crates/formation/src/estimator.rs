@@ -1,0 +1,347 @@
+//! The distributed estimator of the leader's state (SPEC §6, paper eqs. 14–18).
+//!
+//! Follower `i` keeps `ξ_i = (x̂_i, ŷ_i, θ̂_i)`, its estimate of the leader's pose,
+//! and `v̂_i`, its estimate of the leader's speed. The functions at the top of this
+//! module are one follower's laws, computed from its own estimate, its neighbours'
+//! messages and (if it hears the leader) the leader's broadcast; [`TeamEstimator`]
+//! solves the whole team's rates exactly, as the continuous-time system defines
+//! them.
+
+use crate::graph::CommunicationGraph;
+use crate::unicycle::{Pose, PoseRate, Twist, kinematics};
+use nalgebra::DMatrix;
+
+/// What a follower that hears the leader measures: the leader's pose `ξ_0`, its
+/// rate `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` and its speed `v_0`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LeaderState {
+    /// `ξ_0`
+    pub pose: Pose,
+    /// `ξ̇_0`
+    pub rate: PoseRate,
+    /// `v_0`, m/s
+    pub speed: f64,
+}
+
+impl LeaderState {
+    /// The broadcast of a leader at `pose` commanded with `twist`.
+    #[inline]
+    pub fn new(pose: Pose, twist: Twist) -> Self {
+        Self {
+            pose,
+            rate: kinematics(&pose, twist),
+            speed: twist.v,
+        }
+    }
+}
+
+/// A follower's estimate of the leader: `ξ_i` and `v̂_i`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LeaderEstimate {
+    /// `ξ_i = (x̂_i, ŷ_i, θ̂_i)`
+    pub pose: Pose,
+    /// `v̂_i`, m/s
+    pub speed: f64,
+}
+
+/// The time derivative of a [`LeaderEstimate`]: `(ξ̇_i, v̂_i')`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LeaderEstimateRate {
+    /// `ξ̇_i`; its heading part is `ω̂_i`, the follower's estimate of `ω_0`.
+    pub pose: PoseRate,
+    /// `v̂_i'`
+    pub speed: f64,
+}
+
+/// The speed estimator's parameters (eq. 18): `v̂' = −α e − β sgn_ε(e)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedGains {
+    /// `α > 0`
+    pub alpha: f64,
+    /// `β > 0`; the estimate converges when `β` exceeds the bound `γ` of `|v̇_0|`.
+    pub beta: f64,
+    /// `ε ≥ 0`: the boundary-layer width of the sign; 0 is the exact sign.
+    pub sign_width: f64,
+}
+
+/// The pose disagreement `e_i = Σ_j a_ij (ξ_i − ξ_j) + a_i0 (ξ_i − ξ_0)` (eq. 15),
+/// heading differences wrapped. `neighbours` yields `(a_ij, ξ_j)`; `leader` is
+/// `(a_i0, ξ_0)` for a follower that hears the leader.
+#[inline]
+pub fn pose_disagreement(
+    own: &Pose,
+    neighbours: impl IntoIterator<Item = (f64, Pose)>,
+    leader: Option<(f64, Pose)>,
+) -> PoseRate {
+    let mut e = PoseRate::default();
+    for (w, other) in neighbours.into_iter().chain(leader) {
+        let d = own.difference(&other);
+        e.x += w * d.x;
+        e.y += w * d.y;
+        e.theta += w * d.theta;
+    }
+    e
+}
+
+/// One follower's pose-estimate rate, eq. 16:
+/// `ξ̇_i = (−Ξ_i e_i + Σ_j a_ij ξ̇_j + a_i0 ξ̇_0) / (deg_i + a_i0)`,
+/// given `e_i`, the weighted sum of the rates it has heard
+/// (`Σ_j a_ij ξ̇_j + a_i0 ξ̇_0`) and `deg_i + a_i0`.
+///
+/// Its neighbours' rates appear on the right: a sampled-data agent uses the rates
+/// its neighbours last sent, one Jacobi sweep of the exact solve of
+/// [`TeamEstimator`].
+#[inline]
+pub fn pose_rate(xi: [f64; 3], e: PoseRate, heard_rates: PoseRate, total_weight: f64) -> PoseRate {
+    PoseRate {
+        x: (-xi[0] * e.x + heard_rates.x) / total_weight,
+        y: (-xi[1] * e.y + heard_rates.y) / total_weight,
+        theta: (-xi[2] * e.theta + heard_rates.theta) / total_weight,
+    }
+}
+
+/// The speed disagreement `e_iv = Σ_j a_ij (v̂_i − v̂_j) + a_i0 (v̂_i − v_0)`
+/// (eq. 17). `neighbours` yields `(a_ij, v̂_j)`; `leader` is `(a_i0, v_0)`.
+#[inline]
+pub fn speed_disagreement(
+    own: f64,
+    neighbours: impl IntoIterator<Item = (f64, f64)>,
+    leader: Option<(f64, f64)>,
+) -> f64 {
+    neighbours
+        .into_iter()
+        .chain(leader)
+        .map(|(w, other)| w * (own - other))
+        .sum()
+}
+
+/// The sign with a boundary layer of width `ε`: `clamp(e/ε, −1, 1)`, or the exact
+/// `sgn(e)` (with `sgn(0) = 0`) when `ε = 0` (SPEC §2, §6).
+#[inline]
+pub fn smooth_sign(e: f64, width: f64) -> f64 {
+    if width > 0.0 {
+        (e / width).clamp(-1.0, 1.0)
+    } else if e > 0.0 {
+        1.0
+    } else if e < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The speed-estimate rate, eq. 18: `v̂_i' = −α e_iv − β sgn_ε(e_iv)`.
+///
+/// ```
+/// use formation::estimator::{speed_rate, SpeedGains};
+/// let g = SpeedGains { alpha: 20.0, beta: 5.0, sign_width: 0.0 };
+/// assert_eq!(speed_rate(0.1, &g), -7.0);
+/// assert_eq!(speed_rate(0.0, &g), 0.0);
+/// ```
+#[inline]
+pub fn speed_rate(e: f64, gains: &SpeedGains) -> f64 {
+    -gains.alpha * e - gains.beta * smooth_sign(e, gains.sign_width)
+}
+
+/// The whole team's estimator in continuous time: the rates of all followers solve
+/// `(H ⊗ I₃)·ξ̇ = −[Ξ_i e_i]_i + a ⊗ ξ̇_0`, one solve with the Cholesky factor of
+/// `H` (computed once with the graph) for each of the three pose components. Row by
+/// row this makes `e_i' = −Ξ_i e_i` (Theorem 1).
+#[derive(Debug, Clone)]
+pub struct TeamEstimator {
+    graph: CommunicationGraph,
+    xi: Vec<[f64; 3]>,
+    speed: SpeedGains,
+    /// Scratch right-hand sides, `n × 3`; allocated once.
+    rhs: DMatrix<f64>,
+}
+
+impl TeamEstimator {
+    /// An estimator over `graph` with each follower's `Ξ_i` diagonal (`xi`, one
+    /// per follower, all entries positive) and the speed gains.
+    ///
+    /// # Panics
+    /// If `xi` does not have one entry per follower.
+    pub fn new(graph: CommunicationGraph, xi: Vec<[f64; 3]>, speed: SpeedGains) -> Self {
+        assert_eq!(xi.len(), graph.followers(), "one Ξ_i per follower");
+        let rhs = DMatrix::zeros(graph.followers(), 3);
+        Self {
+            graph,
+            xi,
+            speed,
+            rhs,
+        }
+    }
+
+    /// The communication graph.
+    pub fn graph(&self) -> &CommunicationGraph {
+        &self.graph
+    }
+
+    /// The rates of every follower's estimate, written into `out` (one per
+    /// follower). Allocation-free.
+    pub fn rates(
+        &mut self,
+        leader: &LeaderState,
+        estimates: &[LeaderEstimate],
+        out: &mut [LeaderEstimateRate],
+    ) {
+        let g = &self.graph;
+        for i in 0..g.followers() {
+            let a0 = g.leader_weight(i);
+            let hears = (a0 > 0.0).then_some(a0);
+            let own = &estimates[i];
+            let e = pose_disagreement(
+                &own.pose,
+                g.neighbours(i).iter().map(|&(j, w)| (w, estimates[j].pose)),
+                hears.map(|w| (w, leader.pose)),
+            );
+            let xi = self.xi[i];
+            self.rhs[(i, 0)] = -xi[0] * e.x + a0 * leader.rate.x;
+            self.rhs[(i, 1)] = -xi[1] * e.y + a0 * leader.rate.y;
+            self.rhs[(i, 2)] = -xi[2] * e.theta + a0 * leader.rate.theta;
+            let ev = speed_disagreement(
+                own.speed,
+                g.neighbours(i)
+                    .iter()
+                    .map(|&(j, w)| (w, estimates[j].speed)),
+                hears.map(|w| (w, leader.speed)),
+            );
+            out[i].speed = speed_rate(ev, &self.speed);
+        }
+        g.cholesky().solve_mut(&mut self.rhs);
+        for (i, r) in out.iter_mut().enumerate() {
+            r.pose = PoseRate::new(self.rhs[(i, 0)], self.rhs[(i, 1)], self.rhs[(i, 2)]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::graph::Topology;
+
+    fn team(xi: Vec<[f64; 3]>) -> TeamEstimator {
+        let t = Topology {
+            followers: 4,
+            leader: vec![(0, 1.5), (3, 0.5)],
+            edges: vec![(0, 1, 1.0), (1, 2, 2.0), (2, 3, 0.7), (0, 2, 0.3)],
+        };
+        let speed = SpeedGains {
+            alpha: 20.0,
+            beta: 5.0,
+            sign_width: 0.0,
+        };
+        TeamEstimator::new(CommunicationGraph::new(&t).unwrap(), xi, speed)
+    }
+
+    fn estimates() -> Vec<LeaderEstimate> {
+        [
+            (1.0, -0.99, 1.0, 0.0),
+            (1.0, -1.0, 1.1, 0.5),
+            (-1.0, -1.0, 0.3, 2.0),
+            (4.0, 2.0, -2.0, 1.0),
+        ]
+        .iter()
+        .map(|&(x, y, th, v)| LeaderEstimate {
+            pose: Pose::new(x, y, th),
+            speed: v,
+        })
+        .collect()
+    }
+
+    fn leader() -> LeaderState {
+        LeaderState::new(
+            Pose::new(2.0, 2.5, 0.6),
+            Twist {
+                v: 2.9,
+                omega: -0.4,
+            },
+        )
+    }
+
+    #[test]
+    fn disagreement_and_speed_law_by_hand() {
+        let own = Pose::new(1.0, 2.0, 3.0);
+        let e = pose_disagreement(
+            &own,
+            [(2.0, Pose::new(0.0, 0.0, -3.0))],
+            Some((0.5, Pose::new(1.0, 1.0, 3.0))),
+        );
+        // θ difference 3 − (−3) = 6 wraps to 6 − 2π.
+        assert_eq!((e.x, e.y), (2.0, 4.5));
+        assert!((e.theta - 2.0 * (6.0 - std::f64::consts::TAU)).abs() < 1e-12);
+        let ev = speed_disagreement(1.0, [(1.0, 0.5), (2.0, 2.0)], Some((0.5, 3.0)));
+        assert_eq!(ev, 0.5 - 2.0 - 1.0);
+        let g = SpeedGains {
+            alpha: 2.0,
+            beta: 3.0,
+            sign_width: 0.5,
+        };
+        assert_eq!(speed_rate(0.25, &g), -0.5 - 1.5);
+        assert_eq!(speed_rate(-4.0, &g), 8.0 + 3.0);
+        assert_eq!(smooth_sign(-0.0, 0.0), 0.0);
+    }
+
+    /// The exact solve and the fixed point of the per-follower Jacobi law (the
+    /// sampled-data path) are two independent computations of the same rates.
+    #[test]
+    fn exact_solve_is_the_fixed_point_of_the_local_law() {
+        let xi = vec![
+            [1.0, 2.0, 0.5],
+            [3.0, 1.0, 1.0],
+            [0.2, 0.2, 4.0],
+            [1.0, 1.0, 1.0],
+        ];
+        let mut est = team(xi.clone());
+        let (l, x) = (leader(), estimates());
+        let mut exact = vec![LeaderEstimateRate::default(); 4];
+        est.rates(&l, &x, &mut exact);
+
+        let g = est.graph();
+        let mut rates = vec![PoseRate::default(); 4];
+        for _ in 0..500 {
+            let previous = rates.clone();
+            for i in 0..4 {
+                let a0 = g.leader_weight(i);
+                let hears = (a0 > 0.0).then_some((a0, l.pose));
+                let e = pose_disagreement(
+                    &x[i].pose,
+                    g.neighbours(i).iter().map(|&(j, w)| (w, x[j].pose)),
+                    hears,
+                );
+                let mut heard = PoseRate::new(a0 * l.rate.x, a0 * l.rate.y, a0 * l.rate.theta);
+                for &(j, w) in g.neighbours(i) {
+                    heard.x += w * previous[j].x;
+                    heard.y += w * previous[j].y;
+                    heard.theta += w * previous[j].theta;
+                }
+                rates[i] = pose_rate(xi[i], e, heard, g.degree(i) + a0);
+            }
+        }
+        for i in 0..4 {
+            let (a, b) = (rates[i], exact[i].pose);
+            assert!(
+                (a.x - b.x).abs() < 1e-12
+                    && (a.y - b.y).abs() < 1e-12
+                    && (a.theta - b.theta).abs() < 1e-12
+            );
+        }
+    }
+
+    /// SPEC §6: with one Ξ for all, `ξ̇_i = ξ̇_0 − Ξ (ξ_i − ξ_0)`.
+    #[test]
+    fn uniform_xi_behaves_as_if_every_follower_saw_the_leader() {
+        let xi = [1.0, 2.0, 3.0];
+        let mut est = team(vec![xi; 4]);
+        let (l, x) = (leader(), estimates());
+        let mut out = vec![LeaderEstimateRate::default(); 4];
+        est.rates(&l, &x, &mut out);
+        for i in 0..4 {
+            let d = x[i].pose.difference(&l.pose);
+            assert!((out[i].pose.x - (l.rate.x - xi[0] * d.x)).abs() < 1e-12);
+            assert!((out[i].pose.y - (l.rate.y - xi[1] * d.y)).abs() < 1e-12);
+            assert!((out[i].pose.theta - (l.rate.theta - xi[2] * d.theta)).abs() < 1e-12);
+        }
+    }
+}

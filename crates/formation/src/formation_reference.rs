@@ -1,0 +1,112 @@
+//! The follower's reference: its formation point, computed from its own estimate of
+//! the leader (SPEC §7).
+//!
+//! Follower `i` holds an offset `o_i = (o_ix, o_iy)` in the leader's body frame
+//! (x forward, y to the left). Its reference position is
+//! `p_ir = ξ̂_i + R(θ̂_i)·o_i`, turning at `ω_ir = ω̂_i`. The formation point of an
+//! estimated leader moving at `v̂_i` along `θ̂_i` and turning at `ω̂_i` moves at
+//! `u_f = v̂_i − ω̂_i o_iy` along `θ̂_i` and `u_l = ω̂_i o_ix` to its left.
+
+use crate::unicycle::{Pose, Twist};
+
+/// How the follower's reference heading and speed are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HeadingRule {
+    /// The paper's rule: `θ_ir = θ̂_i`, `v_ir = u_f`. In turns the sideways motion
+    /// `u_l` of the formation point, which a unicycle at the leader's heading cannot
+    /// follow, leaves a residual error.
+    #[default]
+    Leader,
+    /// Head where the formation point moves: `θ_ir = θ̂_i + atan2(u_l, u_f)`,
+    /// `v_ir = √(u_f² + u_l²)` (the rate of the `atan2` term is neglected in
+    /// `ω_ir`).
+    Path,
+}
+
+/// A reference pose with its velocities.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reference {
+    /// `(x_ir, y_ir, θ_ir)`
+    pub pose: Pose,
+    /// `(v_ir, ω_ir)`
+    pub twist: Twist,
+}
+
+/// Follower `i`'s reference from its estimate of the leader: pose `ξ̂_i`, speed
+/// `v̂_i` and turn rate `ω̂_i` (the heading part of `ξ̇_i`), and its offset.
+///
+/// ```
+/// use formation::formation_reference::{follower_reference, HeadingRule};
+/// use formation::unicycle::Pose;
+/// // Leader estimate at the origin facing +x, driving straight at 2 m/s.
+/// let r = follower_reference(&Pose::new(0.0, 0.0, 0.0), 2.0, 0.0, [-2.0, 2.0], HeadingRule::Leader);
+/// assert_eq!((r.pose.x, r.pose.y, r.pose.theta), (-2.0, 2.0, 0.0));
+/// assert_eq!((r.twist.v, r.twist.omega), (2.0, 0.0));
+/// ```
+#[inline]
+pub fn follower_reference(
+    estimate: &Pose,
+    speed: f64,
+    turn_rate: f64,
+    offset: [f64; 2],
+    rule: HeadingRule,
+) -> Reference {
+    let [x, y] = estimate.body_to_world(offset);
+    let forward = speed - turn_rate * offset[1];
+    let left = turn_rate * offset[0];
+    let (theta, v) = match rule {
+        HeadingRule::Leader => (estimate.theta, forward),
+        HeadingRule::Path => (estimate.theta + left.atan2(forward), forward.hypot(left)),
+    };
+    Reference {
+        pose: Pose::new(x, y, theta),
+        twist: Twist {
+            v,
+            omega: turn_rate,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn turning_leader_by_hand() {
+        // Leader estimate at (1, 1) facing north, 3 m/s, turning left at 0.5 rad/s;
+        // offset 2 m behind and 1 m to the left: u_f = 3 − 0.5·1 = 2.5, u_l = −1.
+        let est = Pose::new(1.0, 1.0, FRAC_PI_2);
+        let l = follower_reference(&est, 3.0, 0.5, [-2.0, 1.0], HeadingRule::Leader);
+        assert!((l.pose.x - 0.0).abs() < 1e-15 && (l.pose.y - (-1.0)).abs() < 1e-15);
+        assert_eq!(
+            (l.pose.theta, l.twist.v, l.twist.omega),
+            (FRAC_PI_2, 2.5, 0.5)
+        );
+        let p = follower_reference(&est, 3.0, 0.5, [-2.0, 1.0], HeadingRule::Path);
+        assert_eq!((p.pose.x, p.pose.y), (l.pose.x, l.pose.y));
+        assert!((p.pose.theta - (FRAC_PI_2 + (-1f64).atan2(2.5))).abs() < 1e-15);
+        assert!((p.twist.v - 7.25f64.sqrt()).abs() < 1e-15);
+        assert_eq!(p.twist.omega, 0.5);
+    }
+
+    /// The path rule's velocity is the exact velocity of the formation point:
+    /// compare with a finite difference of p_ir along the estimated leader's motion.
+    #[test]
+    fn path_rule_follows_the_formation_point() {
+        let (v, w, o) = (2.0, 0.8, [-4.0, 1.5]);
+        let at = |t: f64| {
+            // A leader on a circle: θ = wt, position integrated in closed form.
+            let th = 0.3 + w * t;
+            let x = v / w * (th.sin() - 0.3f64.sin());
+            let y = -v / w * (th.cos() - 0.3f64.cos());
+            Pose::new(x, y, th)
+        };
+        let h = 1e-6;
+        let (a, b) = (at(1.0 - h).body_to_world(o), at(1.0 + h).body_to_world(o));
+        let (dx, dy) = ((b[0] - a[0]) / (2.0 * h), (b[1] - a[1]) / (2.0 * h));
+        let r = follower_reference(&at(1.0), v, w, o, HeadingRule::Path);
+        assert!((r.twist.v - dx.hypot(dy)).abs() < 1e-6);
+        assert!((r.pose.theta - dy.atan2(dx)).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,54 @@
+//! # formation
+//!
+//! Distributed leader–follower formation control of nonholonomic (unicycle)
+//! robots: a leader tracks a virtual reference robot with a backstepping
+//! controller; each follower estimates the leader's pose and speed with a
+//! distributed estimator over an undirected communication graph, and tracks its
+//! place in the formation with a "bioinspired" backstepping controller whose
+//! errors pass through Grossberg's shunting model, so that its commands stay
+//! bounded and smooth.
+//!
+//! The modules follow the method:
+//!
+//! | module | what | SPEC |
+//! |---|---|---|
+//! | [`angle`] | `wrap`, `sinc` | §2 |
+//! | [`unicycle`] | poses, twists, kinematics | §1 |
+//! | [`tracking`] | tracking errors, backstepping and bioinspired laws | §2, §4, §8 |
+//! | [`shunting`] | the shunting neural filter | §3 |
+//! | [`graph`] | the communication graph and `H` | §5 |
+//! | [`estimator`] | the distributed estimator of the leader's state | §6 |
+//! | [`formation_reference`] | each follower's formation point | §7 |
+//! | [`closed_loop`], [`integrator`] | the whole system and RK4/Euler | §9 |
+//! | [`metrics`] | errors, peaks, convergence, the summary | §10, §12 |
+//! | [`scenario`], [`presets`] | scenario files and the paper's experiments | §11, §13 |
+//! | [`simulation`], [`output`] | the run loop, CSV and JSON outputs | §9, §12 |
+//!
+//! "SPEC" is the project's specification of the method; `docs/method.md` in the
+//! repository explains it. Per-robot laws ([`tracking::Controller::control`],
+//! [`estimator::pose_rate`], [`estimator::speed_rate`],
+//! [`formation_reference::follower_reference`]) are pure functions of one robot's
+//! local inputs, so the same code can run on a robot.
+//!
+//! ```
+//! use formation::{presets, simulation::{Discard, Simulation}};
+//! let mut scenario = presets::find("paper-formation").unwrap().scenario().unwrap();
+//! scenario.duration = 1.0;
+//! let summary = Simulation::new(&scenario).unwrap().run(&mut Discard).unwrap();
+//! assert_eq!(summary.steps, 1000);
+//! ```
+
+pub mod angle;
+pub mod closed_loop;
+pub mod estimator;
+pub mod formation_reference;
+pub mod graph;
+pub mod integrator;
+pub mod metrics;
+pub mod output;
+pub mod presets;
+pub mod scenario;
+pub mod shunting;
+pub mod simulation;
+pub mod tracking;
+pub mod unicycle;

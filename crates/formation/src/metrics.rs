@@ -1,0 +1,344 @@
+//! Run metrics (SPEC §10) and the run summary (SPEC §12).
+//!
+//! [`Metrics`] is fed every step `k = 0…N` with the state at `t_k` and the commands
+//! of the evaluation at that state, and the output rows for the minimum
+//! separation; it keeps O(robots) memory whatever the duration.
+
+use crate::angle::wrap;
+use crate::closed_loop::Snapshot;
+use crate::unicycle::Twist;
+use serde::Serialize;
+
+/// The leader's part of the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LeaderSummary {
+    /// `‖p_0 − p_r‖` at `t_N`, m.
+    pub final_position_error: f64,
+    /// `|wrap(θ_0 − θ_r)|` at `t_N`, rad.
+    pub final_heading_error: f64,
+    /// Largest `‖p_0 − p_r‖` over all steps, m.
+    pub max_position_error: f64,
+    /// `max_k |v_k − v_{k−1}|/dt`, m/s².
+    pub peak_linear_accel: f64,
+    /// `max_k |ω_k − ω_{k−1}|/dt`, rad/s².
+    pub peak_angular_accel: f64,
+    /// `v` at `t = 0`, m/s.
+    pub initial_v: f64,
+    /// `ω` at `t = 0`, rad/s.
+    pub initial_omega: f64,
+}
+
+/// The formation's part of the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FormationSummary {
+    /// `E(t_N)`.
+    #[serde(rename = "final_E")]
+    pub final_e: f64,
+    /// Largest `E` over all steps.
+    #[serde(rename = "max_E")]
+    pub max_e: f64,
+    /// `∫E dt` by the trapezoidal rule over all steps.
+    #[serde(rename = "iae_E")]
+    pub iae_e: f64,
+    /// `√(mean_i ρ_i²)` at `t_N`, m.
+    pub final_position_rms: f64,
+    /// The first `t_k` from which `max_i ρ_i ≤ settle` holds to the end; `None`
+    /// (`null`) if it fails at `t_N`.
+    pub convergence_time: Option<f64>,
+}
+
+/// The estimator's part of the summary (distributed mode only).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EstimationSummary {
+    /// `max_i ‖(x̂_i, ŷ_i) − p_0‖` at `t_N`, m.
+    pub final_max_position_error: f64,
+    /// `max_i |wrap(θ̂_i − θ_0)|` at `t_N`, rad.
+    pub final_max_heading_error: f64,
+    /// `max_i |v̂_i − v_0|` at `t_N`, m/s.
+    pub final_max_speed_error: f64,
+}
+
+/// One follower's part of the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FollowerSummary {
+    /// Follower number, from 1.
+    pub id: usize,
+    /// `ρ_i(t_N)`, m.
+    pub final_position_error: f64,
+    /// `|wrap(θ_i − θ_0)|` at `t_N`, rad.
+    pub final_heading_error: f64,
+    /// `‖(x̂_i, ŷ_i) − p_0‖` at `t_N` (0 in global mode), m.
+    pub final_estimation_error: f64,
+    /// m/s²
+    pub peak_linear_accel: f64,
+    /// rad/s²
+    pub peak_angular_accel: f64,
+    /// m/s
+    pub initial_v: f64,
+    /// rad/s
+    pub initial_omega: f64,
+    /// Largest `|v_i|`, m/s.
+    pub max_abs_v: f64,
+    /// Largest `|ω_i|`, rad/s.
+    pub max_abs_omega: f64,
+}
+
+/// `summary.json` (SPEC §12).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// s
+    pub duration: f64,
+    /// s
+    pub dt: f64,
+    /// `N`
+    pub steps: usize,
+    /// `n`
+    pub followers: usize,
+    /// Leader tracking.
+    pub leader: LeaderSummary,
+    /// Absent without followers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub formation: Option<FormationSummary>,
+    /// Absent without followers and in global mode.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimation: Option<EstimationSummary>,
+    /// Absent without followers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub per_follower: Option<Vec<FollowerSummary>>,
+    /// Smallest distance between two robots (leader and followers) over the output
+    /// rows, m; `None` with fewer than two robots.
+    pub min_separation: Option<f64>,
+    /// Wall-clock time of the run, s.
+    pub wall_time_s: f64,
+}
+
+/// Peak accelerations and extreme commands of one robot.
+#[derive(Debug, Clone, Copy, Default)]
+struct CommandStats {
+    initial: Twist,
+    previous: Twist,
+    peak_linear: f64,
+    peak_angular: f64,
+    max_abs_v: f64,
+    max_abs_omega: f64,
+}
+
+impl CommandStats {
+    fn record(&mut self, step: usize, twist: Twist, dt: f64) {
+        if step == 0 {
+            self.initial = twist;
+        } else {
+            self.peak_linear = self.peak_linear.max((twist.v - self.previous.v).abs() / dt);
+            self.peak_angular = self
+                .peak_angular
+                .max((twist.omega - self.previous.omega).abs() / dt);
+        }
+        self.max_abs_v = self.max_abs_v.max(twist.v.abs());
+        self.max_abs_omega = self.max_abs_omega.max(twist.omega.abs());
+        self.previous = twist;
+    }
+}
+
+/// The latest errors of one follower.
+#[derive(Debug, Clone, Copy, Default)]
+struct FollowerErrors {
+    position: f64,
+    heading: f64,
+    estimate_position: f64,
+    estimate_heading: f64,
+    estimate_speed: f64,
+}
+
+/// Streaming accumulator of the SPEC §10 metrics.
+#[derive(Debug, Clone)]
+pub struct Metrics {
+    offsets: Vec<[f64; 2]>,
+    dt: f64,
+    settle: f64,
+    last_step: usize,
+    leader: CommandStats,
+    leader_position_error: f64,
+    leader_heading_error: f64,
+    leader_max_position_error: f64,
+    followers: Vec<CommandStats>,
+    errors: Vec<FollowerErrors>,
+    e: f64,
+    max_e: f64,
+    iae: f64,
+    last_unsettled: Option<usize>,
+    min_separation: Option<f64>,
+}
+
+impl Metrics {
+    /// An accumulator for followers with formation offsets `offsets` (in the
+    /// leader's body frame, m), at step `dt`, with the settling threshold `settle`
+    /// (m).
+    pub fn new(offsets: Vec<[f64; 2]>, dt: f64, settle: f64) -> Self {
+        let followers = offsets.len();
+        Self {
+            offsets,
+            dt,
+            settle,
+            last_step: 0,
+            leader: CommandStats::default(),
+            leader_position_error: 0.0,
+            leader_heading_error: 0.0,
+            leader_max_position_error: 0.0,
+            followers: vec![CommandStats::default(); followers],
+            errors: vec![FollowerErrors::default(); followers],
+            e: 0.0,
+            max_e: 0.0,
+            iae: 0.0,
+            last_unsettled: None,
+            min_separation: None,
+        }
+    }
+
+    /// The total formation error `E = √(Σ_i ρ_i² + wrap(θ_i − θ_0)²)` of the last
+    /// recorded step.
+    pub fn formation_error(&self) -> f64 {
+        self.e
+    }
+
+    /// Records step `snapshot.step`; steps must come in order `0, 1, …`.
+    pub fn record(&mut self, s: &Snapshot) {
+        let k = s.step;
+        let leader = s.leader_pose();
+        let reference = s.reference_pose();
+        self.leader.record(k, s.commands.leader, self.dt);
+        self.leader_position_error = leader.distance(&reference);
+        self.leader_heading_error = wrap(leader.theta - reference.theta).abs();
+        self.leader_max_position_error = self
+            .leader_max_position_error
+            .max(self.leader_position_error);
+
+        let mut sum = 0.0;
+        let mut worst: f64 = 0.0;
+        for i in 0..self.followers.len() {
+            self.followers[i].record(k, s.commands.followers[i], self.dt);
+            let pose = s.follower_pose(i);
+            let [fx, fy] = leader.body_to_world(self.offsets[i]);
+            let rho = (pose.x - fx).hypot(pose.y - fy);
+            let heading = wrap(pose.theta - leader.theta);
+            sum += rho * rho + heading * heading;
+            worst = worst.max(rho);
+            let estimate = s.estimate(i);
+            self.errors[i] = FollowerErrors {
+                position: rho,
+                heading: heading.abs(),
+                estimate_position: estimate.pose.distance(&leader),
+                estimate_heading: wrap(estimate.pose.theta - leader.theta).abs(),
+                estimate_speed: (estimate.speed - s.commands.leader.v).abs(),
+            };
+        }
+        let e = sum.sqrt();
+        if k == 0 {
+            self.max_e = e;
+        } else {
+            self.iae += 0.5 * (self.e + e) * self.dt;
+            self.max_e = self.max_e.max(e);
+        }
+        self.e = e;
+        if worst > self.settle {
+            self.last_unsettled = Some(k);
+        }
+        self.last_step = k;
+    }
+
+    /// Records an output row, for the minimum separation between robots.
+    pub fn record_sample(&mut self, s: &Snapshot) {
+        let n = s.followers();
+        let position = |r: usize| {
+            if r == 0 {
+                s.leader_pose()
+            } else {
+                s.follower_pose(r - 1)
+            }
+        };
+        for a in 0..=n {
+            let pa = position(a);
+            for b in a + 1..=n {
+                let d = pa.distance(&position(b));
+                self.min_separation = Some(self.min_separation.map_or(d, |m| m.min(d)));
+            }
+        }
+    }
+
+    /// The summary, once the last step has been recorded.
+    pub fn summary(
+        &self,
+        scenario: &str,
+        duration: f64,
+        global: bool,
+        wall_time_s: f64,
+    ) -> Summary {
+        let n = self.followers.len();
+        let leader = LeaderSummary {
+            final_position_error: self.leader_position_error,
+            final_heading_error: self.leader_heading_error,
+            max_position_error: self.leader_max_position_error,
+            peak_linear_accel: self.leader.peak_linear,
+            peak_angular_accel: self.leader.peak_angular,
+            initial_v: self.leader.initial.v,
+            initial_omega: self.leader.initial.omega,
+        };
+        let has_followers = n > 0;
+        let max_of = |f: fn(&FollowerErrors) -> f64| self.errors.iter().map(f).fold(0.0, f64::max);
+        let formation = has_followers.then(|| FormationSummary {
+            final_e: self.e,
+            max_e: self.max_e,
+            iae_e: self.iae,
+            final_position_rms: (self
+                .errors
+                .iter()
+                .map(|e| e.position * e.position)
+                .sum::<f64>()
+                / n as f64)
+                .sqrt(),
+            convergence_time: match self.last_unsettled {
+                None => Some(0.0),
+                Some(k) if k >= self.last_step => None,
+                Some(k) => Some((k + 1) as f64 * self.dt),
+            },
+        });
+        let estimation = (has_followers && !global).then(|| EstimationSummary {
+            final_max_position_error: max_of(|e| e.estimate_position),
+            final_max_heading_error: max_of(|e| e.estimate_heading),
+            final_max_speed_error: max_of(|e| e.estimate_speed),
+        });
+        let per_follower = has_followers.then(|| {
+            self.followers
+                .iter()
+                .zip(&self.errors)
+                .enumerate()
+                .map(|(i, (c, e))| FollowerSummary {
+                    id: i + 1,
+                    final_position_error: e.position,
+                    final_heading_error: e.heading,
+                    final_estimation_error: if global { 0.0 } else { e.estimate_position },
+                    peak_linear_accel: c.peak_linear,
+                    peak_angular_accel: c.peak_angular,
+                    initial_v: c.initial.v,
+                    initial_omega: c.initial.omega,
+                    max_abs_v: c.max_abs_v,
+                    max_abs_omega: c.max_abs_omega,
+                })
+                .collect()
+        });
+        Summary {
+            scenario: scenario.to_owned(),
+            duration,
+            dt: self.dt,
+            steps: self.last_step,
+            followers: n,
+            leader,
+            formation,
+            estimation,
+            per_follower,
+            min_separation: self.min_separation,
+            wall_time_s,
+        }
+    }
+}

@@ -1,0 +1,212 @@
+//! Scenario files (SPEC §11): loading in two stages, a raw serde form
+//! ([`raw`]) and the validated [`Scenario`], with every problem reported with its
+//! file, key, line and column.
+
+pub mod expr;
+mod raw;
+mod validate;
+
+use crate::closed_loop::VelocityProfile;
+use crate::estimator::{LeaderEstimate, SpeedGains};
+use crate::formation_reference::HeadingRule;
+use crate::graph::CommunicationGraph;
+use crate::integrator::Method;
+use crate::shunting::Shunting;
+use crate::tracking::Controller;
+use crate::unicycle::{Pose, Twist};
+use expr::Expr;
+use std::fmt;
+use std::path::Path;
+
+/// The reference robot: its initial pose and velocity profiles.
+#[derive(Debug, Clone)]
+pub struct ReferenceSpec {
+    /// `R_r(0)`.
+    pub pose: Pose,
+    /// `v_r(t)`, m/s.
+    pub v: Expr,
+    /// `ω_r(t)`, rad/s.
+    pub omega: Expr,
+}
+
+impl VelocityProfile for ReferenceSpec {
+    #[inline]
+    fn at(&self, t: f64) -> Twist {
+        Twist {
+            v: self.v.eval(t),
+            omega: self.omega.eval(t),
+        }
+    }
+}
+
+/// The leader robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeaderSpec {
+    /// Initial pose.
+    pub pose: Pose,
+    /// Its tracking controller.
+    pub controller: Controller,
+}
+
+/// One follower.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FollowerSpec {
+    /// Initial pose.
+    pub pose: Pose,
+    /// `o_i` in the leader's body frame, m.
+    pub offset: [f64; 2],
+    /// Initial estimate of the leader (`ξ_i(0)`, `v̂_i(0)`).
+    pub estimate: LeaderEstimate,
+    /// Backstepping or bioinspired.
+    pub controller: Controller,
+    /// Its own `Ξ_i` diagonal, if it overrides the estimator's.
+    pub xi: Option<[f64; 3]>,
+}
+
+/// How followers learn the leader's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// The distributed estimator.
+    #[default]
+    Distributed,
+    /// Every follower knows the leader's true state (the baseline).
+    Global,
+}
+
+/// The estimator parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatorSpec {
+    /// Distributed or global.
+    pub mode: Mode,
+    /// The default `Ξ` diagonal.
+    pub xi: [f64; 3],
+    /// The speed estimator.
+    pub speed: SpeedGains,
+}
+
+/// A validated scenario: every value in range, the graph satisfying Assumption 2.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Name (default: the file stem).
+    pub name: String,
+    /// Free text.
+    pub description: Option<String>,
+    /// s, a whole multiple of `sample`.
+    pub duration: f64,
+    /// Integration step, s.
+    pub dt: f64,
+    /// Output period, s, a whole multiple of `dt`.
+    pub sample: f64,
+    /// RK4 or Euler.
+    pub integrator: Method,
+    /// The virtual reference robot.
+    pub reference: ReferenceSpec,
+    /// The leader.
+    pub leader: LeaderSpec,
+    /// The shunting filter parameters.
+    pub shunting: Shunting,
+    /// The estimator.
+    pub estimator: EstimatorSpec,
+    /// The followers' heading rule.
+    pub heading: HeadingRule,
+    /// Settling threshold for the convergence time, m.
+    pub settle: f64,
+    /// The followers, numbered 1, 2, … in this order.
+    pub followers: Vec<FollowerSpec>,
+    /// The communication graph, when given (checked against Assumption 2).
+    pub graph: Option<CommunicationGraph>,
+}
+
+impl Scenario {
+    /// `N = round(duration/dt)`.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.dt).round() as usize
+    }
+
+    /// `m = round(sample/dt)`: output every `m` steps.
+    pub fn sample_every(&self) -> usize {
+        (self.sample / self.dt).round() as usize
+    }
+
+    /// Each follower's `Ξ_i`: its own, else the estimator's.
+    pub fn xi(&self) -> Vec<[f64; 3]> {
+        self.followers
+            .iter()
+            .map(|f| f.xi.unwrap_or(self.estimator.xi))
+            .collect()
+    }
+
+    /// Parses and validates scenario text. `source` names it in errors (a path);
+    /// `default_name` is the name when the file gives none.
+    pub fn from_toml(text: &str, source: &str, default_name: &str) -> Result<Self, ScenarioError> {
+        validate::scenario(text, default_name).map_err(|problems| ScenarioError {
+            source: source.to_owned(),
+            problems,
+        })
+    }
+
+    /// Reads and validates a scenario file; its name defaults to the file stem.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let source = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            source: source.clone(),
+            problems: vec![Problem {
+                key: String::new(),
+                location: None,
+                reason: format!("cannot read the file: {e}"),
+            }],
+        })?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Self::from_toml(&text, &source, &stem)
+    }
+}
+
+/// One problem in a scenario file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Problem {
+    /// The key path, such as `follower[2].gains` (followers and array elements
+    /// count from 1); empty for a problem of the whole file.
+    pub key: String,
+    /// 1-based line and column, where known.
+    pub location: Option<(usize, usize)>,
+    /// Why the value is rejected.
+    pub reason: String,
+}
+
+/// A scenario that cannot be used, with every problem found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ScenarioError {
+    /// The file (or preset) the text came from.
+    pub source: String,
+    /// The problems, in file order where possible.
+    pub problems: Vec<Problem>,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let count = self.problems.len();
+        write!(
+            f,
+            "invalid scenario {}: {count} problem{}",
+            self.source,
+            if count == 1 { "" } else { "s" }
+        )?;
+        for p in &self.problems {
+            write!(f, "\n  {}", self.source)?;
+            if let Some((line, column)) = p.location {
+                write!(f, ":{line}:{column}")?;
+            }
+            if p.key.is_empty() {
+                write!(f, ": {}", p.reason)?;
+            } else {
+                write!(f, ": `{}`: {}", p.key, p.reason)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for ScenarioError {}

@@ -1,0 +1,168 @@
+//! The first stage of loading a scenario: serde structs as close to the TOML as
+//! possible (SPEC §11). Unknown keys are errors; values are checked in
+//! [`super::validate`].
+
+use serde::Deserialize;
+use serde::de::{self, Visitor};
+use std::fmt;
+use toml::Spanned;
+
+/// A real number as written: a TOML number or a string holding an expression.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Real {
+    /// A TOML float or integer.
+    Number(f64),
+    /// An expression such as `"pi/3"`.
+    Expression(String),
+}
+
+impl<'de> Deserialize<'de> for Real {
+    fn deserialize<D: de::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct RealVisitor;
+        impl Visitor<'_> for RealVisitor {
+            type Value = Real;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an expression string")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Real, E> {
+                Ok(Real::Number(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Real, E> {
+                Ok(Real::Number(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Real, E> {
+                Ok(Real::Number(v as f64))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Real, E> {
+                Ok(Real::Expression(v.to_owned()))
+            }
+        }
+        deserializer.deserialize_any(RealVisitor)
+    }
+}
+
+pub type SReal = Spanned<Real>;
+pub type SReals = Spanned<Vec<SReal>>;
+pub type SIndices = Spanned<Vec<Spanned<i64>>>;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorName {
+    Rk4,
+    Euler,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LeaderControllerName {
+    Bioinspired,
+    Backstepping,
+    OpenLoop,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FollowerControllerName {
+    Bioinspired,
+    Backstepping,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModeName {
+    Distributed,
+    Global,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeadingName {
+    Leader,
+    Path,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    pub name: Option<Spanned<String>>,
+    pub description: Option<String>,
+    pub duration: SReal,
+    pub dt: Option<SReal>,
+    pub sample: Option<SReal>,
+    pub integrator: Option<IntegratorName>,
+    pub reference: RawReference,
+    pub leader: RawLeader,
+    pub shunting: Option<RawShunting>,
+    pub estimator: Option<Spanned<RawEstimator>>,
+    pub formation: Option<RawFormation>,
+    pub metrics: Option<RawMetrics>,
+    #[serde(default)]
+    pub follower: Vec<RawFollower>,
+    pub topology: Option<Spanned<RawTopology>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawReference {
+    pub pose: SReals,
+    pub v: SReal,
+    pub omega: SReal,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLeader {
+    pub pose: SReals,
+    pub controller: LeaderControllerName,
+    pub gains: Option<SReals>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawShunting {
+    pub a: Option<SReal>,
+    pub b: Option<SReal>,
+    pub d: Option<SReal>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawEstimator {
+    pub mode: Option<ModeName>,
+    pub xi: Option<SReals>,
+    pub alpha: Option<SReal>,
+    pub beta: Option<SReal>,
+    pub sign_width: Option<SReal>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFormation {
+    pub heading: Option<HeadingName>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMetrics {
+    pub settle: Option<SReal>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFollower {
+    pub pose: SReals,
+    pub offset: SReals,
+    pub estimate: Option<SReals>,
+    pub controller: FollowerControllerName,
+    pub gains: SReals,
+    pub xi: Option<SReals>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTopology {
+    pub leader: Option<SIndices>,
+    pub leader_weights: Option<SReals>,
+    pub edges: Option<Spanned<Vec<SIndices>>>,
+    pub edge_weights: Option<SReals>,
+}

@@ -1,0 +1,563 @@
+//! The second stage of loading a scenario: every value checked against SPEC §11,
+//! every problem collected with its key and position.
+
+use super::expr::Expr;
+use super::raw::*;
+use super::{EstimatorSpec, FollowerSpec, LeaderSpec, Mode, Problem, ReferenceSpec, Scenario};
+use crate::estimator::{LeaderEstimate, SpeedGains};
+use crate::formation_reference::HeadingRule;
+use crate::graph::{CommunicationGraph, GraphError, List, Topology};
+use crate::integrator::Method;
+use crate::shunting::Shunting;
+use crate::tracking::{Controller, Gains};
+use crate::unicycle::Pose;
+use std::ops::Range;
+
+/// What a number must satisfy.
+#[derive(Clone, Copy)]
+enum Rule {
+    Finite,
+    Positive,
+    NonNegative,
+}
+
+/// Collects problems while converting raw values.
+struct Checker<'a> {
+    text: &'a str,
+    problems: Vec<Problem>,
+}
+
+impl Checker<'_> {
+    /// 1-based line and column of a byte offset.
+    fn location(&self, offset: usize) -> (usize, usize) {
+        let before = &self.text[..offset.min(self.text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        (line, column)
+    }
+
+    fn push(
+        &mut self,
+        key: impl Into<String>,
+        span: Option<Range<usize>>,
+        reason: impl Into<String>,
+    ) {
+        let location = span.map(|s| self.location(s.start));
+        self.problems.push(Problem {
+            key: key.into(),
+            location,
+            reason: reason.into(),
+        });
+    }
+
+    /// Parses an expression; `t` only where `allow_t`. A constant must be finite.
+    fn expression(&mut self, key: &str, value: &SReal, allow_t: bool) -> Option<Expr> {
+        let expr = match value.get_ref() {
+            Real::Number(x) => Expr::number(*x),
+            Real::Expression(source) => match Expr::parse(source, allow_t) {
+                Ok(e) => e,
+                Err(e) => {
+                    self.push(
+                        key,
+                        Some(value.span()),
+                        format!("cannot read expression {source:?}: {e}"),
+                    );
+                    return None;
+                }
+            },
+        };
+        match expr.constant() {
+            Some(x) if !x.is_finite() => {
+                self.push(
+                    key,
+                    Some(value.span()),
+                    format!("{x} is not a finite number"),
+                );
+                None
+            }
+            _ => Some(expr),
+        }
+    }
+
+    /// A constant real number that satisfies `rule`.
+    fn real(&mut self, key: &str, value: &SReal, rule: Rule) -> Option<f64> {
+        let x = self.expression(key, value, false)?.constant()?;
+        let reason = match rule {
+            Rule::Finite => None,
+            Rule::Positive => (x <= 0.0).then(|| format!("must be positive, found {x}")),
+            Rule::NonNegative => (x < 0.0).then(|| format!("must not be negative, found {x}")),
+        };
+        match reason {
+            Some(reason) => {
+                self.push(key, Some(value.span()), reason);
+                None
+            }
+            None => Some(x),
+        }
+    }
+
+    /// An optional real with a default.
+    fn real_or(
+        &mut self,
+        key: &str,
+        value: Option<&SReal>,
+        rule: Rule,
+        default: f64,
+    ) -> Option<f64> {
+        value.map_or(Some(default), |v| self.real(key, v, rule))
+    }
+
+    /// An array of reals whose length is one of `lengths`.
+    fn reals(
+        &mut self,
+        key: &str,
+        value: &SReals,
+        rule: Rule,
+        lengths: &[usize],
+    ) -> Option<Vec<f64>> {
+        let items = value.get_ref();
+        if !lengths.contains(&items.len()) {
+            let wanted: Vec<String> = lengths.iter().map(|n| n.to_string()).collect();
+            self.push(
+                key,
+                Some(value.span()),
+                format!(
+                    "expected {} numbers, found {}",
+                    wanted.join(" or "),
+                    items.len()
+                ),
+            );
+            return None;
+        }
+        let values: Vec<Option<f64>> = items
+            .iter()
+            .enumerate()
+            .map(|(i, v)| self.real(&format!("{key}[{}]", i + 1), v, rule))
+            .collect();
+        values.into_iter().collect()
+    }
+
+    fn array<const N: usize>(&mut self, key: &str, value: &SReals, rule: Rule) -> Option<[f64; N]> {
+        self.reals(key, value, rule, &[N])?.try_into().ok()
+    }
+
+    fn pose(&mut self, key: &str, value: &SReals) -> Option<Pose> {
+        self.array::<3>(key, value, Rule::Finite)
+            .map(|[x, y, th]| Pose::new(x, y, th))
+    }
+
+    fn gains(&mut self, key: &str, value: &SReals) -> Option<Gains> {
+        self.array::<3>(key, value, Rule::Positive)
+            .map(|[k1, k2, k3]| Gains { k1, k2, k3 })
+    }
+
+    /// Checks that `x` is a whole multiple of `y`: with `m = round(x/y)`, `m ≥ 1`
+    /// and `|x − m·y| ≤ 1e−9·x`.
+    fn multiple(&mut self, key: &str, span: Range<usize>, x: f64, y: f64, of: &str) {
+        let m = (x / y).round();
+        if !(m >= 1.0 && (x - m * y).abs() <= 1e-9 * x) {
+            self.push(
+                key,
+                Some(span),
+                format!("{x} is not a whole multiple of {of} = {y}"),
+            );
+        }
+    }
+}
+
+/// Parses and validates `text`; `Err` holds every problem found.
+pub(super) fn scenario(text: &str, default_name: &str) -> Result<Scenario, Vec<Problem>> {
+    let mut c = Checker {
+        text,
+        problems: Vec::new(),
+    };
+    let raw = match parse(text) {
+        Ok(raw) => raw,
+        Err((key, span, reason)) => {
+            c.push(key, span, reason);
+            return Err(c.problems);
+        }
+    };
+    let scenario = convert(&mut c, raw, default_name);
+    match scenario {
+        Some(s) if c.problems.is_empty() => Ok(s),
+        _ => {
+            if c.problems.is_empty() {
+                c.push("", None, "invalid scenario");
+            }
+            Err(c.problems)
+        }
+    }
+}
+
+/// Stage 1: TOML syntax, types, names, unknown and missing keys.
+fn parse(text: &str) -> Result<RawScenario, (String, Option<Range<usize>>, String)> {
+    let de = toml::Deserializer::parse(text)
+        .map_err(|e| (String::new(), e.span(), e.message().to_owned()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut key = String::new();
+        for segment in e.path().iter() {
+            match segment {
+                serde_path_to_error::Segment::Seq { index } => {
+                    key.push_str(&format!("[{}]", index + 1))
+                }
+                serde_path_to_error::Segment::Map { key: k }
+                    if k.starts_with("$__serde_spanned") => {}
+                serde_path_to_error::Segment::Map { key: k } => {
+                    if !key.is_empty() {
+                        key.push('.');
+                    }
+                    key.push_str(k);
+                }
+                serde_path_to_error::Segment::Enum { .. }
+                | serde_path_to_error::Segment::Unknown => {}
+            }
+        }
+        let inner = e.into_inner();
+        (key, inner.span(), inner.message().to_owned())
+    })
+}
+
+/// Stage 2: values, ranges and the graph.
+fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scenario> {
+    let name = match &raw.name {
+        Some(n) => {
+            let s = n.get_ref();
+            let bad = s.is_empty()
+                || s == "."
+                || s == ".."
+                || s.contains(['/', '\\'])
+                || s.chars().any(char::is_control);
+            if bad {
+                c.push(
+                    "name",
+                    Some(n.span()),
+                    format!("{s:?} cannot name an output folder (no slashes, not empty)"),
+                );
+            }
+            s.clone()
+        }
+        None => default_name.to_owned(),
+    };
+
+    let duration = c.real("duration", &raw.duration, Rule::Positive);
+    let dt = c.real_or("dt", raw.dt.as_ref(), Rule::Positive, 0.001);
+    let sample = c.real_or("sample", raw.sample.as_ref(), Rule::Positive, 0.05);
+    if let (Some(dt), Some(sample)) = (dt, sample) {
+        let span = raw
+            .sample
+            .as_ref()
+            .or(raw.dt.as_ref())
+            .map_or(0..0, |s| s.span());
+        if dt > sample {
+            c.push(
+                "dt",
+                raw.dt.as_ref().map(|s| s.span()),
+                format!("{dt} exceeds sample = {sample}"),
+            );
+        } else {
+            c.multiple("sample", span, sample, dt, "dt");
+        }
+        if let Some(duration) = duration {
+            c.multiple("duration", raw.duration.span(), duration, sample, "sample");
+        }
+    }
+    let integrator = match raw.integrator {
+        Some(IntegratorName::Euler) => Method::Euler,
+        Some(IntegratorName::Rk4) | None => Method::Rk4,
+    };
+
+    let reference_pose = c.pose("reference.pose", &raw.reference.pose);
+    let v = c.expression("reference.v", &raw.reference.v, true);
+    let omega = c.expression("reference.omega", &raw.reference.omega, true);
+
+    let leader_pose = c.pose("leader.pose", &raw.leader.pose);
+    let leader_controller = match (raw.leader.controller, &raw.leader.gains) {
+        (LeaderControllerName::OpenLoop, _) => Some(Controller::OpenLoop),
+        (name, Some(g)) => c.gains("leader.gains", g).map(|g| match name {
+            LeaderControllerName::Backstepping => Controller::Backstepping(g),
+            _ => Controller::Bioinspired(g),
+        }),
+        (_, None) => {
+            c.push(
+                "leader.gains",
+                None,
+                "missing: required unless the controller is open_loop",
+            );
+            None
+        }
+    };
+
+    let sh = raw.shunting.as_ref();
+    let a = c.real_or(
+        "shunting.a",
+        sh.and_then(|s| s.a.as_ref()),
+        Rule::NonNegative,
+        1.0,
+    );
+    let b = c.real_or(
+        "shunting.b",
+        sh.and_then(|s| s.b.as_ref()),
+        Rule::Positive,
+        1.0,
+    );
+    let d = c.real_or(
+        "shunting.d",
+        sh.and_then(|s| s.d.as_ref()),
+        Rule::Positive,
+        1.0,
+    );
+    let shunting = Shunting::new(a?, b?, d?);
+
+    let est = raw.estimator.as_ref().map(|e| e.get_ref());
+    let xi = match est.and_then(|e| e.xi.as_ref()) {
+        Some(x) => c.array::<3>("estimator.xi", x, Rule::Positive),
+        None => Some([1.0; 3]),
+    };
+    let alpha = c.real_or(
+        "estimator.alpha",
+        est.and_then(|e| e.alpha.as_ref()),
+        Rule::Positive,
+        20.0,
+    );
+    let beta = c.real_or(
+        "estimator.beta",
+        est.and_then(|e| e.beta.as_ref()),
+        Rule::Positive,
+        5.0,
+    );
+    let sign_width = c.real_or(
+        "estimator.sign_width",
+        est.and_then(|e| e.sign_width.as_ref()),
+        Rule::NonNegative,
+        0.0,
+    );
+    let mode = match est.and_then(|e| e.mode) {
+        Some(ModeName::Global) => Mode::Global,
+        Some(ModeName::Distributed) | None => Mode::Distributed,
+    };
+    let heading = match raw.formation.as_ref().and_then(|f| f.heading) {
+        Some(HeadingName::Path) => HeadingRule::Path,
+        Some(HeadingName::Leader) | None => HeadingRule::Leader,
+    };
+    let settle = c.real_or(
+        "metrics.settle",
+        raw.metrics.as_ref().and_then(|m| m.settle.as_ref()),
+        Rule::Positive,
+        0.1,
+    );
+
+    let followers: Vec<Option<FollowerSpec>> = raw
+        .follower
+        .iter()
+        .enumerate()
+        .map(|(i, f)| follower(c, &format!("follower[{}]", i + 1), f))
+        .collect();
+    let n = followers.len();
+    if n > 0 && raw.estimator.is_none() {
+        c.push(
+            "estimator",
+            None,
+            "missing: the [estimator] table is required when there are followers",
+        );
+    }
+    let graph = match &raw.topology {
+        Some(t) => topology(c, t, n),
+        None => {
+            if n > 0 && mode == Mode::Distributed {
+                c.push(
+                    "topology",
+                    None,
+                    "missing: the [topology] table is required in distributed mode with followers",
+                );
+            }
+            None
+        }
+    };
+
+    Some(Scenario {
+        name,
+        description: raw.description,
+        duration: duration?,
+        dt: dt?,
+        sample: sample?,
+        integrator,
+        reference: ReferenceSpec {
+            pose: reference_pose?,
+            v: v?,
+            omega: omega?,
+        },
+        leader: LeaderSpec {
+            pose: leader_pose?,
+            controller: leader_controller?,
+        },
+        shunting: shunting?,
+        estimator: EstimatorSpec {
+            mode,
+            xi: xi?,
+            speed: SpeedGains {
+                alpha: alpha?,
+                beta: beta?,
+                sign_width: sign_width?,
+            },
+        },
+        heading,
+        settle: settle?,
+        followers: followers.into_iter().collect::<Option<Vec<_>>>()?,
+        graph,
+    })
+}
+
+fn follower(c: &mut Checker, key: &str, f: &RawFollower) -> Option<FollowerSpec> {
+    let pose = c.pose(&format!("{key}.pose"), &f.pose);
+    let offset = c.array::<2>(&format!("{key}.offset"), &f.offset, Rule::Finite);
+    let estimate = match &f.estimate {
+        Some(e) => c
+            .reals(&format!("{key}.estimate"), e, Rule::Finite, &[3, 4])
+            .map(|v| LeaderEstimate {
+                pose: Pose::new(v[0], v[1], v[2]),
+                speed: v.get(3).copied().unwrap_or(0.0),
+            }),
+        None => Some(LeaderEstimate::default()),
+    };
+    let gains = c.gains(&format!("{key}.gains"), &f.gains);
+    let xi = match &f.xi {
+        Some(x) => Some(c.array::<3>(&format!("{key}.xi"), x, Rule::Positive)?),
+        None => None,
+    };
+    let gains = gains?;
+    Some(FollowerSpec {
+        pose: pose?,
+        offset: offset?,
+        estimate: estimate?,
+        controller: match f.controller {
+            FollowerControllerName::Bioinspired => Controller::Bioinspired(gains),
+            FollowerControllerName::Backstepping => Controller::Backstepping(gains),
+        },
+        xi,
+    })
+}
+
+/// A list of follower numbers with their weights, checked for range and length;
+/// returns `(original position, 0-based follower, weight)` for valid entries.
+type Entries = Vec<(usize, Vec<usize>, f64)>;
+
+fn weights(c: &mut Checker, key: &str, given: Option<&SReals>, count: usize) -> Option<Vec<f64>> {
+    match given {
+        None => Some(vec![1.0; count]),
+        Some(w) => c.reals(key, w, Rule::Positive, &[count]),
+    }
+}
+
+/// Follower numbers `1…n` to 0-based indices; `None` (with a problem) if out of range.
+fn index(c: &mut Checker, key: &str, value: &toml::Spanned<i64>, n: usize) -> Option<usize> {
+    let k = *value.get_ref();
+    if k >= 1 && (k as u64) <= n as u64 {
+        Some(k as usize - 1)
+    } else {
+        c.push(
+            key,
+            Some(value.span()),
+            format!(
+                "follower {k} does not exist (there {} {n}, numbered from 1)",
+                if n == 1 { "is" } else { "are" }
+            ),
+        );
+        None
+    }
+}
+
+fn topology(
+    c: &mut Checker,
+    t: &toml::Spanned<RawTopology>,
+    n: usize,
+) -> Option<CommunicationGraph> {
+    let raw = t.get_ref();
+    let empty_list = toml::Spanned::new(0..0, Vec::new());
+    let leader_list = raw.leader.as_ref().unwrap_or(&empty_list);
+    let leader_w = weights(
+        c,
+        "topology.leader_weights",
+        raw.leader_weights.as_ref(),
+        leader_list.get_ref().len(),
+    );
+    let mut leader: Entries = Vec::new();
+    for (p, k) in leader_list.get_ref().iter().enumerate() {
+        if let Some(i) = index(c, &format!("topology.leader[{}]", p + 1), k, n) {
+            leader.push((p, vec![i], leader_w.as_ref().map_or(1.0, |w| w[p])));
+        }
+    }
+    let empty_edges = toml::Spanned::new(0..0, Vec::new());
+    let edge_list = raw.edges.as_ref().unwrap_or(&empty_edges);
+    let edge_w = weights(
+        c,
+        "topology.edge_weights",
+        raw.edge_weights.as_ref(),
+        edge_list.get_ref().len(),
+    );
+    let mut edges: Entries = Vec::new();
+    for (p, e) in edge_list.get_ref().iter().enumerate() {
+        let key = format!("topology.edges[{}]", p + 1);
+        if e.get_ref().len() != 2 {
+            c.push(
+                &key,
+                Some(e.span()),
+                format!(
+                    "an edge is two follower numbers, found {}",
+                    e.get_ref().len()
+                ),
+            );
+            continue;
+        }
+        let ends: Vec<Option<usize>> = e.get_ref().iter().map(|k| index(c, &key, k, n)).collect();
+        if let Some(ends) = ends.into_iter().collect::<Option<Vec<usize>>>() {
+            edges.push((p, ends, edge_w.as_ref().map_or(1.0, |w| w[p])));
+        }
+    }
+    let all_valid =
+        leader.len() == leader_list.get_ref().len() && edges.len() == edge_list.get_ref().len();
+    let topology = Topology {
+        followers: n,
+        leader: leader.iter().map(|(_, i, w)| (i[0], *w)).collect(),
+        edges: edges.iter().map(|(_, e, w)| (e[0], e[1], *w)).collect(),
+    };
+    let problems = match CommunicationGraph::new(&topology) {
+        Ok(graph) => return all_valid.then_some(graph),
+        Err(problems) => problems,
+    };
+    for problem in problems {
+        // Connectivity cannot be judged once an entry was dropped as invalid.
+        let whole_graph = problem.item().is_none();
+        if whole_graph && !all_valid {
+            continue;
+        }
+        let (key, span) = match problem.item() {
+            Some((List::Leader, p)) => {
+                let p = leader[p].0;
+                (
+                    format!("topology.leader[{}]", p + 1),
+                    leader_list.get_ref()[p].span(),
+                )
+            }
+            Some((List::Edges, p)) => {
+                let p = edges[p].0;
+                (
+                    format!("topology.edges[{}]", p + 1),
+                    edge_list.get_ref()[p].span(),
+                )
+            }
+            None => ("topology".to_owned(), t.span()),
+        };
+        let reason = match problem {
+            GraphError::DuplicateLeaderLink { follower, .. } => {
+                format!("follower {} is listed twice", follower + 1)
+            }
+            GraphError::DuplicateEdge { i, j, .. } => {
+                format!("duplicate edge {}–{} (edges are undirected)", i + 1, j + 1)
+            }
+            other => other.to_string(),
+        };
+        c.push(key, Some(span), reason);
+    }
+    None
+}

@@ -1,0 +1,234 @@
+//! The simulation driver: integrates a scenario's closed loop step by step,
+//! feeds the metrics and streams output rows to a [`Recorder`] (SPEC §9–§10).
+//! Memory stays constant whatever the duration.
+
+use crate::closed_loop::{ClosedLoop, FollowerParams, Information, Snapshot, layout};
+use crate::estimator::TeamEstimator;
+use crate::integrator::Integrator;
+use crate::metrics::{Metrics, Summary};
+use crate::scenario::{Mode, Scenario};
+use std::fmt;
+use std::time::Instant;
+
+/// Receives the output rows `k = 0, m, 2m, …, N`.
+pub trait Recorder {
+    /// Records one output row: the step and its total formation error `E`
+    /// (SPEC §10; 0 without followers).
+    fn record(&mut self, snapshot: &Snapshot, formation_error: f64) -> std::io::Result<()>;
+}
+
+/// A recorder that keeps nothing.
+pub struct Discard;
+
+impl Recorder for Discard {
+    fn record(&mut self, _: &Snapshot, _: f64) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Debug)]
+pub enum RunError {
+    /// A state component or command became NaN or infinite.
+    NonFinite {
+        /// "reference", "leader" or "follower N".
+        robot: String,
+        /// The quantity, such as `theta` or `command v`.
+        quantity: String,
+        /// `t_k` where it was found, s.
+        t: f64,
+        /// `k`.
+        step: usize,
+    },
+    /// The recorder failed.
+    Output(std::io::Error),
+    /// A distributed scenario without a communication graph over all its
+    /// followers (one built by hand rather than loaded).
+    MissingGraph,
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::NonFinite {
+                robot,
+                quantity,
+                t,
+                step,
+            } => write!(
+                f,
+                "the {robot}'s {quantity} is not finite at t = {t} s (step {step}); the run stopped there"
+            ),
+            RunError::Output(e) => write!(f, "cannot write the output: {e}"),
+            RunError::MissingGraph => write!(
+                f,
+                "distributed mode needs a communication graph over every follower"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+fn robot_name(robot: Option<usize>) -> String {
+    match robot {
+        None => "reference".to_owned(),
+        Some(0) => "leader".to_owned(),
+        Some(i) => format!("follower {i}"),
+    }
+}
+
+/// A scenario ready to run: the closed loop, its state and scratch buffers.
+pub struct Simulation {
+    name: String,
+    duration: f64,
+    dt: f64,
+    steps: usize,
+    sample_every: usize,
+    system: ClosedLoop,
+    integrator: Integrator,
+    state: Vec<f64>,
+    k1: Vec<f64>,
+    metrics: Metrics,
+}
+
+impl Simulation {
+    /// Builds the closed loop of `scenario` and its initial state.
+    pub fn new(scenario: &Scenario) -> Result<Self, RunError> {
+        let n = scenario.followers.len();
+        let information = match (scenario.estimator.mode, n) {
+            (_, 0) | (Mode::Global, _) => Information::Global,
+            (Mode::Distributed, _) => {
+                let graph = scenario.graph.clone().ok_or(RunError::MissingGraph)?;
+                if graph.followers() != n {
+                    return Err(RunError::MissingGraph);
+                }
+                Information::Distributed(Box::new(TeamEstimator::new(
+                    graph,
+                    scenario.xi(),
+                    scenario.estimator.speed,
+                )))
+            }
+        };
+        let params = scenario
+            .followers
+            .iter()
+            .map(|f| FollowerParams {
+                offset: f.offset,
+                controller: f.controller,
+            })
+            .collect();
+        let system = ClosedLoop::new(
+            Box::new(scenario.reference.clone()),
+            scenario.leader.controller,
+            scenario.shunting,
+            params,
+            information,
+            scenario.heading,
+        );
+        let mut state = vec![0.0; layout::len(n)];
+        let r = scenario.reference.pose;
+        let l = scenario.leader.pose;
+        state[layout::REFERENCE..layout::REFERENCE + 3].copy_from_slice(&[r.x, r.y, r.theta]);
+        state[layout::LEADER..layout::LEADER + 3].copy_from_slice(&[l.x, l.y, l.theta]);
+        for (i, f) in scenario.followers.iter().enumerate() {
+            let at = layout::follower(i);
+            let e = f.estimate;
+            state[at..at + 3].copy_from_slice(&[f.pose.x, f.pose.y, f.pose.theta]);
+            let est = at + layout::ESTIMATE;
+            state[est..est + 4].copy_from_slice(&[e.pose.x, e.pose.y, e.pose.theta, e.speed]);
+        }
+        let len = state.len();
+        Ok(Self {
+            name: scenario.name.clone(),
+            duration: scenario.duration,
+            dt: scenario.dt,
+            steps: scenario.steps(),
+            sample_every: scenario.sample_every(),
+            metrics: Metrics::new(
+                scenario.followers.iter().map(|f| f.offset).collect(),
+                scenario.dt,
+                scenario.settle,
+            ),
+            system,
+            integrator: Integrator::new(scenario.integrator, len),
+            state,
+            k1: vec![0.0; len],
+        })
+    }
+
+    /// Number of steps `N`.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Runs all `N` steps, streaming output rows to `recorder`; returns the summary.
+    pub fn run(mut self, recorder: &mut dyn Recorder) -> Result<Summary, RunError> {
+        let started = Instant::now();
+        let global = self.system.is_global();
+        for k in 0..=self.steps {
+            let t = k as f64 * self.dt;
+            self.system.evaluate(t, &self.state, &mut self.k1);
+            self.check_finite(k, t)?;
+            let snapshot = Snapshot {
+                step: k,
+                t,
+                state: &self.state,
+                commands: self.system.commands(),
+                global,
+            };
+            self.metrics.record(&snapshot);
+            if k % self.sample_every == 0 {
+                self.metrics.record_sample(&snapshot);
+                recorder
+                    .record(&snapshot, self.metrics.formation_error())
+                    .map_err(RunError::Output)?;
+            }
+            if k < self.steps {
+                let system = &mut self.system;
+                self.integrator.complete_step(
+                    |t, y, dy| system.evaluate(t, y, dy),
+                    t,
+                    self.dt,
+                    &mut self.state,
+                    &self.k1,
+                );
+            }
+        }
+        let wall = started.elapsed().as_secs_f64();
+        Ok(self
+            .metrics
+            .summary(&self.name, self.duration, global, wall))
+    }
+
+    fn check_finite(&self, step: usize, t: f64) -> Result<(), RunError> {
+        let fail = |robot: Option<usize>, quantity: &str| RunError::NonFinite {
+            robot: robot_name(robot),
+            quantity: quantity.to_owned(),
+            t,
+            step,
+        };
+        if let Some(index) = self.state.iter().position(|x| !x.is_finite()) {
+            let (robot, quantity) = layout::describe(index);
+            return Err(fail(robot, quantity));
+        }
+        let c = self.system.commands();
+        let twists = [(None, c.reference), (Some(0), c.leader)]
+            .into_iter()
+            .chain(
+                c.followers
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &tw)| (Some(i + 1), tw)),
+            );
+        for (robot, twist) in twists {
+            if !twist.v.is_finite() {
+                return Err(fail(robot, "command v"));
+            }
+            if !twist.omega.is_finite() {
+                return Err(fail(robot, "command omega"));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,133 @@
+//! The unicycle model (SPEC §1, paper eqs. 8–9).
+//!
+//! World frame: `x` east, `y` north, heading `θ` counter-clockwise from `x`, in
+//! radians and unwrapped. A robot's body frame has `x` forward and `y` to its left.
+
+use crate::angle::wrap;
+
+/// A planar pose in the world frame: position in metres, heading in radians
+/// (continuous, not wrapped).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    /// m
+    pub x: f64,
+    /// m
+    pub y: f64,
+    /// rad
+    pub theta: f64,
+}
+
+/// The time derivative of a [`Pose`]: `(ẋ, ẏ, θ̇)` in m/s and rad/s.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PoseRate {
+    /// m/s
+    pub x: f64,
+    /// m/s
+    pub y: f64,
+    /// rad/s
+    pub theta: f64,
+}
+
+/// A unicycle's inputs: linear speed `v` (m/s) along its heading and angular
+/// speed `ω` (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Twist {
+    /// m/s
+    pub v: f64,
+    /// rad/s
+    pub omega: f64,
+}
+
+impl Pose {
+    /// A pose from its three components.
+    pub const fn new(x: f64, y: f64, theta: f64) -> Self {
+        Self { x, y, theta }
+    }
+
+    /// `self − other` component-wise, with the heading difference wrapped into
+    /// `[−π, π)` (the differences of SPEC §6).
+    #[inline]
+    pub fn difference(&self, other: &Pose) -> PoseRate {
+        PoseRate {
+            x: self.x - other.x,
+            y: self.y - other.y,
+            theta: wrap(self.theta - other.theta),
+        }
+    }
+
+    /// Euclidean distance between the positions, m.
+    #[inline]
+    pub fn distance(&self, other: &Pose) -> f64 {
+        (self.x - other.x).hypot(self.y - other.y)
+    }
+
+    /// The world position of a point given in this pose's body frame:
+    /// `p + R(θ)·o` (SPEC §7, §10).
+    #[inline]
+    pub fn body_to_world(&self, offset: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.theta.sin_cos();
+        [
+            self.x + offset[0] * c - offset[1] * s,
+            self.y + offset[0] * s + offset[1] * c,
+        ]
+    }
+}
+
+impl PoseRate {
+    /// A rate from its three components.
+    pub const fn new(x: f64, y: f64, theta: f64) -> Self {
+        Self { x, y, theta }
+    }
+}
+
+/// Unicycle kinematics (eqs. 8–9): `ẋ = v cos θ`, `ẏ = v sin θ`, `θ̇ = ω`.
+///
+/// ```
+/// use formation::unicycle::{kinematics, Pose, Twist};
+/// let rate = kinematics(&Pose::new(0.0, 0.0, 0.0), Twist { v: 2.0, omega: 0.5 });
+/// assert_eq!((rate.x, rate.y, rate.theta), (2.0, 0.0, 0.5));
+/// ```
+#[inline]
+pub fn kinematics(pose: &Pose, twist: Twist) -> PoseRate {
+    let (s, c) = pose.theta.sin_cos();
+    PoseRate {
+        x: twist.v * c,
+        y: twist.v * s,
+        theta: twist.omega,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    #[test]
+    fn difference_wraps_only_the_heading() {
+        let a = Pose::new(1.0, 2.0, PI - 0.1);
+        let b = Pose::new(-1.0, 0.5, -PI + 0.1);
+        let d = a.difference(&b);
+        assert_eq!((d.x, d.y), (2.0, 1.5));
+        assert!((d.theta - (-0.2)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn body_to_world_rotates_the_offset() {
+        // Facing north, a point 2 m behind and 1 m to the left is at (−1, −2).
+        let p = Pose::new(0.0, 0.0, FRAC_PI_2).body_to_world([-2.0, 1.0]);
+        assert!((p[0] + 1.0).abs() < 1e-15 && (p[1] + 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn kinematics_moves_along_the_heading() {
+        let r = kinematics(
+            &Pose::new(0.0, 0.0, FRAC_PI_2),
+            Twist {
+                v: 3.0,
+                omega: -1.0,
+            },
+        );
+        assert!(r.x.abs() < 1e-15);
+        assert_eq!((r.y, r.theta), (3.0, -1.0));
+    }
+}
