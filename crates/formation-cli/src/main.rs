@@ -9,6 +9,8 @@ use formation::presets::{self, PRESETS};
 use formation::scenario::{Mode, Scenario};
 use formation::simulation::Simulation;
 use formation::{integrator::Method, metrics::Summary, output::RunOutput};
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -78,26 +80,35 @@ fn main() -> ExitCode {
     }
 }
 
+/// Writes a command's report to stdout; a reader that went away (`| head`) is
+/// not an error.
+fn emit(text: &str) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Failure::Run(
+            anyhow::Error::new(e).context("cannot write to stdout"),
+        )),
+        _ => Ok(()),
+    }
+}
+
 fn execute(command: Command) -> Result<(), Failure> {
-    match command {
-        Command::Run { scenario, out } => run(&load(&scenario)?, out),
-        Command::Check { scenario } => {
-            check(&load(&scenario)?);
-            Ok(())
-        }
+    let report = match command {
+        Command::Run { scenario, out } => run(&load(&scenario)?, out)?,
+        Command::Check { scenario } => check(&load(&scenario)?),
         Command::Presets => {
             let width = PRESETS.iter().map(|p| p.name.len()).max().unwrap_or(0);
-            for p in &PRESETS {
-                println!("{:width$}  {}", p.name, p.summary);
-            }
-            Ok(())
+            PRESETS
+                .iter()
+                .map(|p| format!("{:width$}  {}\n", p.name, p.summary))
+                .collect()
         }
         Command::Preset { name } => {
             let preset = presets::find(&name).ok_or_else(|| invalid(unknown_preset(&name)))?;
-            print!("{}", preset.toml);
-            Ok(())
+            preset.toml.to_owned()
         }
-    }
+    };
+    emit(&report)
 }
 
 fn unknown_preset(name: &str) -> anyhow::Error {
@@ -123,77 +134,97 @@ fn load(arg: &str) -> Result<Scenario, Failure> {
     }
 }
 
-fn run(scenario: &Scenario, out: Option<PathBuf>) -> Result<(), Failure> {
+/// Runs a scenario into `out` (default `out/<name>/`); returns the report.
+fn run(scenario: &Scenario, out: Option<PathBuf>) -> Result<String, Failure> {
     let dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.name));
     let simulation = Simulation::new(scenario).map_err(invalid)?;
-    let mut output = RunOutput::create(&dir, scenario.followers.len())
-        .with_context(|| format!("cannot write to {}", dir.display()))
-        .map_err(Failure::Run)?;
-    let summary = simulation
-        .run(output.recorder())
-        .with_context(|| {
-            format!(
-                "{} failed; nothing was written to {}",
-                scenario.name,
-                dir.display()
-            )
-        })
-        .map_err(Failure::Run)?;
-    let files = output
-        .finish(&summary)
-        .with_context(|| format!("cannot write to {}", dir.display()))
-        .map_err(Failure::Run)?;
-    print_summary(scenario, &summary);
-    println!("  wrote {}", files[0].display());
-    println!("        {}", files[1].display());
-    Ok(())
+    let existed = dir.exists();
+    let result = write_run(simulation, &dir, scenario);
+    if result.is_err() && !existed {
+        // Only removes the folder if the failed run left it empty.
+        let _ = std::fs::remove_dir(&dir);
+    }
+    let (summary, files) = result.map_err(Failure::Run)?;
+    let mut report = summary_report(scenario, &summary);
+    let _ = writeln!(report, "  wrote {}", files[0].display());
+    let _ = writeln!(report, "        {}", files[1].display());
+    Ok(report)
 }
 
-fn print_summary(s: &Scenario, r: &Summary) {
+fn write_run(
+    simulation: Simulation,
+    dir: &Path,
+    scenario: &Scenario,
+) -> Result<(Summary, [PathBuf; 2])> {
+    let cannot_write = || format!("cannot write to {}", dir.display());
+    let mut output = RunOutput::create(dir, scenario.followers.len()).with_context(cannot_write)?;
+    let summary = simulation.run(output.recorder()).with_context(|| {
+        format!(
+            "{} failed; nothing was written to {}",
+            scenario.name,
+            dir.display()
+        )
+    })?;
+    let files = output.finish(&summary).with_context(cannot_write)?;
+    Ok((summary, files))
+}
+
+fn summary_report(s: &Scenario, r: &Summary) -> String {
+    let mut o = String::new();
     let method = match s.integrator {
         Method::Rk4 => "RK4",
         Method::Euler => "Euler",
     };
+    let plural = if r.followers == 1 { "" } else { "s" };
     let info = match (r.followers, s.estimator.mode) {
         (0, _) => "leader only".to_owned(),
-        (n, Mode::Distributed) => format!("{n} followers, distributed estimator"),
-        (n, Mode::Global) => format!("{n} followers, global information"),
+        (n, Mode::Distributed) => format!("{n} follower{plural}, distributed estimator"),
+        (n, Mode::Global) => format!("{n} follower{plural}, global information"),
     };
-    println!(
+    let _ = writeln!(
+        o,
         "{}: {} steps of {} s ({method}), {info}",
         r.scenario, r.steps, s.dt
     );
     let l = &r.leader;
-    println!(
+    let _ = writeln!(
+        o,
         "  leader tracking error   {:.3e} m, {:.3e} rad (max {:.4} m)",
         l.final_position_error, l.final_heading_error, l.max_position_error
     );
     if let Some(f) = &r.formation {
-        println!("  final E                 {:.4}", f.final_e);
-        println!("  final position RMS      {:.4} m", f.final_position_rms);
-        match f.convergence_time {
-            Some(t) => println!(
+        let _ = writeln!(o, "  final E                 {:.4}", f.final_e);
+        let _ = writeln!(o, "  final position RMS      {:.4} m", f.final_position_rms);
+        let _ = match f.convergence_time {
+            Some(t) => writeln!(
+                o,
                 "  convergence time        {t:.2} s (all within {} m from then on)",
                 s.settle
             ),
-            None => println!(
+            None => writeln!(
+                o,
                 "  convergence time        none: not all within {} m at the end",
                 s.settle
             ),
-        }
+        };
     }
     if let Some(e) = &r.estimation {
-        println!(
+        let _ = writeln!(
+            o,
             "  estimation error        {:.3e} m, {:.3e} rad, {:.3e} m/s (worst follower)",
             e.final_max_position_error, e.final_max_heading_error, e.final_max_speed_error
         );
     }
-    println!("  wall time               {:.3} s", r.wall_time_s);
+    let _ = writeln!(o, "  wall time               {:.3} s", r.wall_time_s);
+    o
 }
 
-fn check(s: &Scenario) {
-    println!("{}: valid", s.name);
-    println!(
+/// The validation report: the time grid and the facts of the graph.
+fn check(s: &Scenario) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "{}: valid", s.name);
+    let _ = writeln!(
+        o,
         "  {} s at dt = {} s ({} steps), output every {} s",
         s.duration,
         s.dt,
@@ -201,19 +232,18 @@ fn check(s: &Scenario) {
         s.sample
     );
     let n = s.followers.len();
-    println!("  followers: {n}");
+    let _ = writeln!(o, "  followers: {n}");
+    if n == 0 {
+        return o;
+    }
     let mode = match s.estimator.mode {
         Mode::Distributed => "distributed estimator",
         Mode::Global => "global information (every follower knows the leader's state)",
     };
-    if n > 0 {
-        println!("  mode: {mode}");
-    }
+    let _ = writeln!(o, "  mode: {mode}");
     let Some(g) = &s.graph else {
-        if n > 0 {
-            println!("  no communication graph given");
-        }
-        return;
+        let _ = writeln!(o, "  no communication graph given");
+        return o;
     };
     let links: Vec<String> = (0..n)
         .flat_map(|i| {
@@ -223,18 +253,23 @@ fn check(s: &Scenario) {
                 .map(move |&(j, w)| weighted(format!("{}-{}", i + 1, j + 1), w))
         })
         .collect();
-    println!("  links: {} ({})", g.links(), links.join(", "));
+    let _ = writeln!(o, "  links: {} ({})", g.links(), links.join(", "));
     let hears: Vec<String> = g
         .hears_leader()
         .iter()
         .map(|&i| weighted((i + 1).to_string(), g.leader_weight(i)))
         .collect();
-    println!("  hears the leader: {}", hears.join(", "));
+    let _ = writeln!(o, "  hears the leader: {}", hears.join(", "));
     let (lo, hi) = g.eigenvalue_range();
-    println!("  H = L + diag(a_i0): lambda_min = {lo:.6}, lambda_max = {hi:.6}");
-    println!(
+    let _ = writeln!(
+        o,
+        "  H = L + diag(a_i0): lambda_min = {lo:.6}, lambda_max = {hi:.6}"
+    );
+    let _ = writeln!(
+        o,
         "  Assumption 2: holds (the follower graph is connected and a follower hears the leader)"
     );
+    o
 }
 
 fn weighted(label: String, w: f64) -> String {

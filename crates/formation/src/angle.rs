@@ -17,7 +17,14 @@ use std::f64::consts::{PI, TAU};
 /// ```
 #[inline]
 pub fn wrap(a: f64) -> f64 {
-    (a + PI).rem_euclid(TAU) - PI
+    let shifted = a + PI;
+    // `rem_euclid` is the identity on [0, 2π): skipping it there changes no bit.
+    let turned = if (0.0..TAU).contains(&shifted) {
+        shifted
+    } else {
+        shifted.rem_euclid(TAU)
+    };
+    turned - PI
 }
 
 /// `sinc(a) = sin(a)/a`, with `sinc(0) = 1` and the series `1 − a²/6` for
@@ -30,10 +37,16 @@ pub fn wrap(a: f64) -> f64 {
 /// ```
 #[inline]
 pub fn sinc(a: f64) -> f64 {
+    sinc_given_sin(a, a.sin())
+}
+
+/// [`sinc`] when `sin a` is already known.
+#[inline]
+pub fn sinc_given_sin(a: f64, sin_a: f64) -> f64 {
     if a.abs() < 1e-8 {
         1.0 - a * a / 6.0
     } else {
-        a.sin() / a
+        sin_a / a
     }
 }
 
@@ -70,6 +83,11 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn wrap_is_the_floored_modulo_formula(a in -1e3f64..1e3) {
+            prop_assert_eq!(wrap(a).to_bits(), ((a + PI).rem_euclid(TAU) - PI).to_bits());
+        }
+
         #[test]
         fn wrap_lands_in_range_and_is_idempotent(a in -1e6f64..1e6) {
             let w = wrap(a);

@@ -17,7 +17,7 @@ use crate::estimator::{LeaderEstimate, LeaderEstimateRate, LeaderState, TeamEsti
 use crate::formation_reference::{HeadingRule, follower_reference};
 use crate::shunting::Shunting;
 use crate::tracking::{Controller, FilterState, TrackingError};
-use crate::unicycle::{Pose, PoseRate, Twist, kinematics};
+use crate::unicycle::{Heading, Pose, PoseRate, Twist};
 
 /// The virtual reference robot's velocity profiles `(v_r(t), ω_r(t))`.
 pub trait VelocityProfile: Send + Sync {
@@ -141,6 +141,8 @@ pub struct ClosedLoop {
     followers: Vec<FollowerParams>,
     information: Information,
     heading: HeadingRule,
+    /// The last `(t, (v_r, ω_r))`.
+    profile_cache: Option<(f64, Twist)>,
     estimates: Vec<LeaderEstimate>,
     estimate_rates: Vec<LeaderEstimateRate>,
     commands: Commands,
@@ -165,6 +167,7 @@ impl ClosedLoop {
             followers,
             information,
             heading,
+            profile_cache: None,
             estimates: vec![LeaderEstimate::default(); n],
             estimate_rates: vec![LeaderEstimateRate::default(); n],
             commands: Commands {
@@ -199,18 +202,31 @@ impl ClosedLoop {
     pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         use layout::*;
         // 1. The reference and the leader.
-        let reference_twist = self.profile.at(t);
+        // RK4's two midpoint stages share their time: evaluate the profile once.
+        let reference_twist = match self.profile_cache {
+            Some((at, twist)) if at == t => twist,
+            _ => {
+                let twist = self.profile.at(t);
+                self.profile_cache = Some((t, twist));
+                twist
+            }
+        };
         let reference_pose = pose_at(y, REFERENCE);
         let leader_pose = pose_at(y, LEADER);
-        let leader_error = TrackingError::between(&leader_pose, &reference_pose);
+        let leader_heading = Heading::of(leader_pose.theta);
+        let leader_error = TrackingError::in_frame(&leader_pose, leader_heading, &reference_pose);
         let leader_out = self.leader.control(
             &leader_error,
             reference_twist,
             filter_at(y, LEADER),
             &self.shunting,
         );
-        let leader_state = LeaderState::new(leader_pose, leader_out.twist);
-        let reference_rate = kinematics(&reference_pose, reference_twist);
+        let leader_state = LeaderState {
+            pose: leader_pose,
+            rate: leader_heading.velocity(leader_out.twist),
+            speed: leader_out.twist.v,
+        };
+        let reference_rate = Heading::of(reference_pose.theta).velocity(reference_twist);
         dy[REFERENCE..REFERENCE + 3].copy_from_slice(&[
             reference_rate.x,
             reference_rate.y,
@@ -248,14 +264,15 @@ impl ClosedLoop {
             let reference =
                 follower_reference(&estimate, speed, turn_rate, params.offset, self.heading);
             let pose = pose_at(y, at);
-            let error = TrackingError::between(&pose, &reference.pose);
+            let heading = Heading::of(pose.theta);
+            let error = TrackingError::in_frame(&pose, heading, &reference.pose);
             let out = params.controller.control(
                 &error,
                 reference.twist,
                 filter_at(y, at),
                 &self.shunting,
             );
-            write_robot(dy, at, kinematics(&pose, out.twist), out.filter_rate);
+            write_robot(dy, at, heading.velocity(out.twist), out.filter_rate);
             let e = at + ESTIMATE;
             dy[e..e + 4].copy_from_slice(&[rate.pose.x, rate.pose.y, rate.pose.theta, rate.speed]);
             self.commands.followers[i] = out.twist;

@@ -9,7 +9,6 @@
 
 use crate::graph::CommunicationGraph;
 use crate::unicycle::{Pose, PoseRate, Twist, kinematics};
-use nalgebra::DMatrix;
 
 /// What a follower that hears the leader measures: the leader's pose `ξ_0`, its
 /// rate `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` and its speed `v_0`.
@@ -152,8 +151,9 @@ pub struct TeamEstimator {
     graph: CommunicationGraph,
     xi: Vec<[f64; 3]>,
     speed: SpeedGains,
-    /// Scratch right-hand sides, `n × 3`; allocated once.
-    rhs: DMatrix<f64>,
+    /// Scratch right-hand sides, one row of three pose components per follower;
+    /// allocated once.
+    rhs: Vec<[f64; 3]>,
 }
 
 impl TeamEstimator {
@@ -164,7 +164,7 @@ impl TeamEstimator {
     /// If `xi` does not have one entry per follower.
     pub fn new(graph: CommunicationGraph, xi: Vec<[f64; 3]>, speed: SpeedGains) -> Self {
         assert_eq!(xi.len(), graph.followers(), "one Ξ_i per follower");
-        let rhs = DMatrix::zeros(graph.followers(), 3);
+        let rhs = vec![[0.0; 3]; graph.followers()];
         Self {
             graph,
             xi,
@@ -197,9 +197,11 @@ impl TeamEstimator {
                 hears.map(|w| (w, leader.pose)),
             );
             let xi = self.xi[i];
-            self.rhs[(i, 0)] = -xi[0] * e.x + a0 * leader.rate.x;
-            self.rhs[(i, 1)] = -xi[1] * e.y + a0 * leader.rate.y;
-            self.rhs[(i, 2)] = -xi[2] * e.theta + a0 * leader.rate.theta;
+            self.rhs[i] = [
+                -xi[0] * e.x + a0 * leader.rate.x,
+                -xi[1] * e.y + a0 * leader.rate.y,
+                -xi[2] * e.theta + a0 * leader.rate.theta,
+            ];
             let ev = speed_disagreement(
                 own.speed,
                 g.neighbours(i)
@@ -209,9 +211,9 @@ impl TeamEstimator {
             );
             out[i].speed = speed_rate(ev, &self.speed);
         }
-        g.cholesky().solve_mut(&mut self.rhs);
-        for (i, r) in out.iter_mut().enumerate() {
-            r.pose = PoseRate::new(self.rhs[(i, 0)], self.rhs[(i, 1)], self.rhs[(i, 2)]);
+        g.solve_in_place(&mut self.rhs);
+        for (r, &[x, y, theta]) in out.iter_mut().zip(&self.rhs) {
+            r.pose = PoseRate::new(x, y, theta);
         }
     }
 }

@@ -6,7 +6,7 @@
 //! `a_i0 > 0` when follower `i` hears the leader. The matrix of the estimator is
 //! `H = L + diag(a_10 … a_n0)`: `H_ii = deg_i + a_i0`, `H_ij = −a_ij`.
 
-use nalgebra::{Cholesky, DMatrix, Dyn};
+use nalgebra::{Cholesky, DMatrix};
 use std::fmt;
 
 /// Which list of a topology an item came from (for error messages).
@@ -63,10 +63,11 @@ pub enum GraphError {
     /// The follower graph is not connected (Assumption 2); the components, each
     /// sorted, ordered by their smallest follower.
     Disconnected { components: Vec<Vec<usize>> },
-    /// No follower hears the leader (Assumption 2).
+    /// No follower hears the leader (Assumption 2); also the case of a graph
+    /// without followers.
     NoLeaderLink,
     /// `H` is not numerically positive definite although the graph meets
-    /// Assumption 2: its weights span too many orders of magnitude.
+    /// Assumption 2: its weights overflow or span too many orders of magnitude.
     IllConditioned,
 }
 
@@ -139,7 +140,7 @@ impl fmt::Display for GraphError {
             }
             GraphError::IllConditioned => write!(
                 f,
-                "H is not numerically positive definite: the weights span too many orders of magnitude"
+                "H is not numerically positive definite: the weights overflow or span too many orders of magnitude"
             ),
         }
     }
@@ -255,7 +256,7 @@ impl Topology {
                 errors.push(GraphError::Disconnected { components });
             }
         }
-        if n > 0 && self.leader.is_empty() {
+        if self.leader.is_empty() {
             errors.push(GraphError::NoLeaderLink);
         }
         errors
@@ -273,7 +274,11 @@ pub struct CommunicationGraph {
     leader_weight: Vec<f64>,
     links: usize,
     h: DMatrix<f64>,
-    cholesky: Cholesky<f64, Dyn>,
+    /// The Cholesky factor `L` of `H = L·Lᵀ`, packed row by row: `L_ij` at
+    /// `i(i+1)/2 + j` for `j ≤ i`.
+    factor: Vec<f64>,
+    /// `1/L_ii`.
+    inverse_diagonal: Vec<f64>,
 }
 
 impl CommunicationGraph {
@@ -297,13 +302,26 @@ impl CommunicationGraph {
         let h = topology.h_matrix();
         // Lemma 1: Assumption 2 makes H positive definite, so this fails only
         // through a weight range that loses all precision.
-        let cholesky = Cholesky::new(h.clone()).ok_or_else(|| vec![GraphError::IllConditioned])?;
+        let ill = || vec![GraphError::IllConditioned];
+        if h.iter().any(|x| !x.is_finite()) {
+            return Err(ill());
+        }
+        let l = Cholesky::new(h.clone()).ok_or_else(ill)?.l();
+        if (0..n).any(|i| !(l[(i, i)] > 0.0 && l[(i, i)].is_finite())) {
+            return Err(ill());
+        }
+        let factor = (0..n)
+            .flat_map(|i| (0..=i).map(move |j| (i, j)))
+            .map(|(i, j)| l[(i, j)])
+            .collect();
+        let inverse_diagonal = (0..n).map(|i| 1.0 / l[(i, i)]).collect();
         Ok(Self {
             neighbours,
             leader_weight,
             links: topology.edges.len(),
             h,
-            cholesky,
+            factor,
+            inverse_diagonal,
         })
     }
 
@@ -344,9 +362,39 @@ impl CommunicationGraph {
         &self.h
     }
 
-    /// The Cholesky factor of `H`, computed once.
-    pub fn cholesky(&self) -> &Cholesky<f64, Dyn> {
-        &self.cholesky
+    /// Solves `H·X = B` in place for right-hand sides stored row by row (`b[i]`
+    /// holds follower `i`'s `K` components), by forward and back substitution with
+    /// the Cholesky factor computed once with the graph. The `K` systems are
+    /// solved together, which keeps the processor busy. Allocation-free.
+    ///
+    /// # Panics
+    /// If `b` does not have one row per follower.
+    pub fn solve_in_place<const K: usize>(&self, b: &mut [[f64; K]]) {
+        let n = self.followers();
+        assert_eq!(b.len(), n, "one right-hand side row per follower");
+        let row = |i: usize| &self.factor[i * (i + 1) / 2..(i + 1) * (i + 2) / 2];
+        // L·Z = B
+        for i in 0..n {
+            let l = row(i);
+            let mut s = b[i];
+            for (lij, bj) in l[..i].iter().zip(&b[..i]) {
+                for k in 0..K {
+                    s[k] -= lij * bj[k];
+                }
+            }
+            b[i] = s.map(|x| x * self.inverse_diagonal[i]);
+        }
+        // Lᵀ·X = Z
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for (j, bj) in b.iter().enumerate().skip(i + 1) {
+                let lji = row(j)[i];
+                for k in 0..K {
+                    s[k] -= lji * bj[k];
+                }
+            }
+            b[i] = s.map(|x| x * self.inverse_diagonal[i]);
+        }
     }
 
     /// `(λ_min, λ_max)` of `H`.
@@ -499,6 +547,28 @@ mod tests {
                 prop_assert!(pd);
                 let (lo, _) = CommunicationGraph::new(&t).unwrap().eigenvalue_range();
                 prop_assert!(lo > 0.0);
+            }
+        }
+
+        /// The packed substitution agrees with nalgebra's Cholesky solve.
+        #[test]
+        fn solve_in_place_agrees_with_nalgebra(t in random_topology(), seed in proptest::collection::vec(-5.0f64..5.0, 8)) {
+            if let Ok(g) = CommunicationGraph::new(&t) {
+                let b = nalgebra::DVector::from_iterator(t.followers, seed.iter().copied().take(t.followers));
+                let expected = Cholesky::new(g.h().clone()).unwrap().solve(&b);
+                // Two right-hand sides at once: b and 2b.
+                let mut x: Vec<[f64; 2]> = b.iter().map(|&v| [v, 2.0 * v]).collect();
+                g.solve_in_place(&mut x);
+                for (a, e) in x.iter().zip(expected.iter()) {
+                    prop_assert!((a[0] - e).abs() <= 1e-9 * (1.0 + e.abs()), "{} vs {}", a[0], e);
+                    prop_assert!((a[1] - 2.0 * e).abs() <= 2e-9 * (1.0 + e.abs()));
+                }
+                // And it solves the system.
+                let first: Vec<f64> = x.iter().map(|a| a[0]).collect();
+                let back = g.h() * nalgebra::DVector::from_column_slice(&first);
+                for (a, e) in back.iter().zip(b.iter()) {
+                    prop_assert!((a - e).abs() <= 1e-9 * (1.0 + e.abs()));
+                }
             }
         }
 

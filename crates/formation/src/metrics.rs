@@ -6,7 +6,7 @@
 
 use crate::angle::wrap;
 use crate::closed_loop::Snapshot;
-use crate::unicycle::Twist;
+use crate::unicycle::{Pose, Twist};
 use serde::Serialize;
 
 /// The leader's part of the summary.
@@ -220,7 +220,7 @@ impl Metrics {
             self.followers[i].record(k, s.commands.followers[i], self.dt);
             let pose = s.follower_pose(i);
             let [fx, fy] = leader.body_to_world(self.offsets[i]);
-            let rho = (pose.x - fx).hypot(pose.y - fy);
+            let rho = pose.distance(&Pose::new(fx, fy, 0.0));
             let heading = wrap(pose.theta - leader.theta);
             sum += rho * rho + heading * heading;
             worst = worst.max(rho);

@@ -31,7 +31,7 @@ impl Recorder for Discard {
 pub enum RunError {
     /// A state component or command became NaN or infinite.
     NonFinite {
-        /// "reference", "leader" or "follower N".
+        /// "the reference robot", "the leader" or "follower N".
         robot: String,
         /// The quantity, such as `theta` or `command v`.
         quantity: String,
@@ -72,8 +72,8 @@ impl std::error::Error for RunError {}
 
 fn robot_name(robot: Option<usize>) -> String {
     match robot {
-        None => "reference".to_owned(),
-        Some(0) => "leader".to_owned(),
+        None => "the reference robot".to_owned(),
+        Some(0) => "the leader".to_owned(),
         Some(i) => format!("follower {i}"),
     }
 }

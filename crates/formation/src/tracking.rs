@@ -3,9 +3,9 @@
 //! Each law is a pure function of one robot's local inputs: its tracking errors,
 //! the reference velocities and its own filter states.
 
-use crate::angle::{sinc, wrap};
+use crate::angle::{sinc_given_sin, wrap};
 use crate::shunting::Shunting;
-use crate::unicycle::{Pose, Twist};
+use crate::unicycle::{Heading, Pose, Twist};
 
 /// Tracking errors of a robot against a reference pose, in the robot's own frame
 /// (SPEC §2, eqs. 10–11, 21–22):
@@ -35,9 +35,16 @@ impl TrackingError {
     /// ```
     #[inline]
     pub fn between(robot: &Pose, reference: &Pose) -> Self {
+        Self::in_frame(robot, Heading::of(robot.theta), reference)
+    }
+
+    /// [`between`](Self::between) when the robot's heading vector `h(θ)` is
+    /// already known.
+    #[inline]
+    pub fn in_frame(robot: &Pose, heading: Heading, reference: &Pose) -> Self {
         let ex = robot.x - reference.x;
         let ey = robot.y - reference.y;
-        let (s, c) = robot.theta.sin_cos();
+        let Heading { cos: c, sin: s } = heading;
         Self {
             x: c * ex + s * ey,
             y: -s * ex + c * ey,
@@ -143,9 +150,12 @@ fn backstepping_law(
     x_feedback: f64,
     theta_feedback: f64,
 ) -> Twist {
+    let (sin, cos) = e.theta.sin_cos();
     Twist {
-        v: reference.v * e.theta.cos() - g.k1 * x_feedback,
-        omega: reference.omega - g.k2 * theta_feedback - g.k3 * reference.v * e.y * sinc(e.theta),
+        v: reference.v * cos - g.k1 * x_feedback,
+        omega: reference.omega
+            - g.k2 * theta_feedback
+            - g.k3 * reference.v * e.y * sinc_given_sin(e.theta, sin),
     }
 }
 

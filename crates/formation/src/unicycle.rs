@@ -58,7 +58,8 @@ impl Pose {
     /// Euclidean distance between the positions, m.
     #[inline]
     pub fn distance(&self, other: &Pose) -> f64 {
-        (self.x - other.x).hypot(self.y - other.y)
+        let (dx, dy) = (self.x - other.x, self.y - other.y);
+        (dx * dx + dy * dy).sqrt()
     }
 
     /// The world position of a point given in this pose's body frame:
@@ -80,6 +81,35 @@ impl PoseRate {
     }
 }
 
+/// The unit heading vector `h(θ) = (cos θ, sin θ)`: computed once per robot and
+/// evaluation, shared by its tracking errors and its kinematics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heading {
+    /// `cos θ`
+    pub cos: f64,
+    /// `sin θ`
+    pub sin: f64,
+}
+
+impl Heading {
+    /// `h(θ)`.
+    #[inline]
+    pub fn of(theta: f64) -> Self {
+        let (sin, cos) = theta.sin_cos();
+        Self { cos, sin }
+    }
+
+    /// The unicycle kinematics of a robot with this heading: see [`kinematics`].
+    #[inline]
+    pub fn velocity(&self, twist: Twist) -> PoseRate {
+        PoseRate {
+            x: twist.v * self.cos,
+            y: twist.v * self.sin,
+            theta: twist.omega,
+        }
+    }
+}
+
 /// Unicycle kinematics (eqs. 8–9): `ẋ = v cos θ`, `ẏ = v sin θ`, `θ̇ = ω`.
 ///
 /// ```
@@ -89,12 +119,7 @@ impl PoseRate {
 /// ```
 #[inline]
 pub fn kinematics(pose: &Pose, twist: Twist) -> PoseRate {
-    let (s, c) = pose.theta.sin_cos();
-    PoseRate {
-        x: twist.v * c,
-        y: twist.v * s,
-        theta: twist.omega,
-    }
+    Heading::of(pose.theta).velocity(twist)
 }
 
 #[cfg(test)]

@@ -13,6 +13,9 @@ use crate::tracking::{Controller, Gains};
 use crate::unicycle::Pose;
 use std::ops::Range;
 
+/// The most steps a run may take: far beyond any useful run, well inside `usize`.
+const MAX_STEPS: f64 = 1e12;
+
 /// What a number must satisfy.
 #[derive(Clone, Copy)]
 enum Rule {
@@ -214,7 +217,24 @@ fn parse(text: &str) -> Result<RawScenario, (String, Option<Range<usize>>, Strin
             }
         }
         let inner = e.into_inner();
-        (key, inner.span(), inner.message().to_owned())
+        let message = inner.message().to_owned();
+        // "missing field `x`" names the key itself, not its table.
+        if let Some(field) = message
+            .strip_prefix("missing field `")
+            .and_then(|m| m.strip_suffix('`'))
+        {
+            let full = if key.is_empty() {
+                field.to_owned()
+            } else {
+                format!("{key}.{field}")
+            };
+            return (
+                full,
+                inner.span(),
+                "missing: this key is required".to_owned(),
+            );
+        }
+        (key, inner.span(), message)
     })
 }
 
@@ -260,6 +280,13 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scen
         }
         if let Some(duration) = duration {
             c.multiple("duration", raw.duration.span(), duration, sample, "sample");
+            if duration / dt > MAX_STEPS {
+                c.push(
+                    "duration",
+                    Some(raw.duration.span()),
+                    format!("{duration} s at dt = {dt} s is more than {MAX_STEPS:e} steps"),
+                );
+            }
         }
     }
     let integrator = match raw.integrator {
@@ -273,7 +300,13 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scen
 
     let leader_pose = c.pose("leader.pose", &raw.leader.pose);
     let leader_controller = match (raw.leader.controller, &raw.leader.gains) {
-        (LeaderControllerName::OpenLoop, _) => Some(Controller::OpenLoop),
+        (LeaderControllerName::OpenLoop, gains) => {
+            // Unused, but a wrong value is still a mistake worth reporting.
+            if let Some(g) = gains {
+                c.gains("leader.gains", g);
+            }
+            Some(Controller::OpenLoop)
+        }
         (name, Some(g)) => c.gains("leader.gains", g).map(|g| match name {
             LeaderControllerName::Backstepping => Controller::Backstepping(g),
             _ => Controller::Bioinspired(g),
@@ -307,7 +340,10 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scen
         Rule::Positive,
         1.0,
     );
-    let shunting = Shunting::new(a?, b?, d?);
+    let shunting = match (a, b, d) {
+        (Some(a), Some(b), Some(d)) => Shunting::new(a, b, d),
+        _ => None,
+    };
 
     let est = raw.estimator.as_ref().map(|e| e.get_ref());
     let xi = match est.and_then(|e| e.xi.as_ref()) {
@@ -521,6 +557,10 @@ fn topology(
         leader: leader.iter().map(|(_, i, w)| (i[0], *w)).collect(),
         edges: edges.iter().map(|(_, e, w)| (e[0], e[1], *w)).collect(),
     };
+    if n == 0 {
+        // Nothing to connect: a scenario without followers needs no graph.
+        return None;
+    }
     let problems = match CommunicationGraph::new(&topology) {
         Ok(graph) => return all_valid.then_some(graph),
         Err(problems) => problems,

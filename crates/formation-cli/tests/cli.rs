@@ -1,0 +1,1872 @@
+//! End-to-end tests of the `formation` binary: scenario validation (SPEC §11),
+//! the output files (SPEC §12) and the exit statuses (0 success, 1 a run that
+//! failed, 2 invalid input).
+//!
+//! Every scenario is derived from [`BASE`] by text substitution, so each case
+//! differs from a known-valid file in exactly the way its label says.
+
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// `paper-formation` (crates/formation/src/presets/paper-formation.toml) made
+/// instant: 1 s at dt = 0.01 s, a row every 0.1 s. Line numbers matter to
+/// `locations_point_at_the_bad_value`.
+const BASE: &str = r#"name = "cli-base"
+description = "the paper-formation preset, shortened for the CLI tests"
+duration = 1.0
+dt = 0.01
+sample = 0.1
+
+[reference]
+pose = [0.5, 1.0, "pi/4"]
+v = "3.25 - 0.25*cos(0.24*t)"
+omega = "0.1*cos(0.2*t)"
+
+[leader]
+pose = [2.0, 2.5, 0.6]
+controller = "bioinspired"
+gains = [0.5, 1.6, 2.0]
+
+[shunting]
+a = 1.0
+b = 1.0
+d = 1.0
+
+[estimator]
+mode = "distributed"
+xi = [1.0, 1.0, 1.0]
+alpha = 20.0
+beta = 5.0
+sign_width = 0.0
+
+[[follower]]
+pose = [5.0, 2.0, 0.0]
+offset = [-2.0, 2.0]
+estimate = [1.0, -0.99, "pi/3"]
+controller = "bioinspired"
+gains = [2.0, 3.0, 5.0]
+
+[[follower]]
+pose = [-3.0, 3.0, 0.5]
+offset = [-2.0, -2.0]
+estimate = [1.0, -1.0, "pi/3"]
+controller = "bioinspired"
+gains = [2.0, 3.0, 5.0]
+
+[[follower]]
+pose = [0.0, 0.0, -1.0]
+offset = [-4.0, 0.0]
+estimate = [-1.0, -1.0, "pi/3"]
+controller = "bioinspired"
+gains = [2.0, 3.0, 5.0]
+
+[topology]
+leader = [1]
+edges = [[1, 2], [2, 3]]
+"#;
+
+/// The four built-in presets, in the order `formation presets` lists them.
+const PRESETS: [&str; 4] = [
+    "paper-leader-tracking",
+    "paper-formation",
+    "paper-comparison-global",
+    "paper-comparison-distributed",
+];
+
+// ---------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------
+
+/// A scratch folder under the system temp dir, unique to this process and
+/// test, removed when dropped (also when the test fails).
+struct Scratch {
+    dir: PathBuf,
+}
+
+impl Scratch {
+    fn new(test: &str) -> Self {
+        let dir =
+            std::env::temp_dir().join(format!("formation-cli-test-{}-{test}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).expect("create the scratch folder");
+        Self { dir }
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Writes `contents` to `name` in the scratch folder; returns its path.
+    fn write(&self, name: &str, contents: impl AsRef<[u8]>) -> PathBuf {
+        let path = self.path(name);
+        fs::write(&path, contents).expect("write a scenario file");
+        path
+    }
+
+    /// Runs `formation ARGS` with the scratch folder as working directory, so a
+    /// default `out/` folder could only ever appear in there.
+    fn formation(&self, args: &[&str]) -> Run {
+        let output = Command::new(env!("CARGO_BIN_EXE_formation"))
+            .args(args)
+            .current_dir(&self.dir)
+            .env("RUST_BACKTRACE", "0")
+            .output()
+            .expect("start the formation binary");
+        Run {
+            args: args.join(" "),
+            status: output.status.code(),
+            stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+        }
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.dir);
+    }
+}
+
+/// What one invocation of the binary did.
+struct Run {
+    args: String,
+    status: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+impl Run {
+    /// For assertion messages; long outputs are cut.
+    fn describe(&self) -> String {
+        format!(
+            "`formation {}` exited with {:?}\n--- stdout ---\n{}\n--- stderr ---\n{}",
+            cut(&self.args, 300),
+            self.status,
+            cut(&self.stdout, 2000),
+            cut(&self.stderr, 2000)
+        )
+    }
+
+    fn assert_status(&self, status: i32) -> &Self {
+        assert_eq!(self.status, Some(status), "{}", self.describe());
+        self
+    }
+
+    fn assert_stdout(&self, needle: &str) -> &Self {
+        assert!(
+            self.stdout.contains(needle),
+            "stdout lacks {needle:?}\n{}",
+            self.describe()
+        );
+        self
+    }
+
+    fn assert_stderr(&self, needle: &str) -> &Self {
+        assert!(
+            self.stderr.contains(needle),
+            "stderr lacks {needle:?}\n{}",
+            self.describe()
+        );
+        self
+    }
+
+    fn assert_no_panic(&self) -> &Self {
+        assert!(
+            !self.stderr.contains("panicked"),
+            "the binary panicked\n{}",
+            self.describe()
+        );
+        self
+    }
+}
+
+fn cut(s: &str, max: usize) -> String {
+    if s.chars().count() <= max {
+        s.to_owned()
+    } else {
+        let head: String = s.chars().take(max).collect();
+        format!("{head}… ({} bytes in all)", s.len())
+    }
+}
+
+fn arg(p: &Path) -> &str {
+    p.to_str().expect("the temp dir path is UTF-8")
+}
+
+/// `text` with its only occurrence of `from` replaced by `to`.
+fn edit(text: &str, from: &str, to: &str) -> String {
+    let count = text.matches(from).count();
+    assert_eq!(count, 1, "{from:?} occurs {count} times, expected once");
+    text.replacen(from, to, 1)
+}
+
+/// `text` with the first `from` inside the section that starts at the `nth`
+/// (1-based) occurrence of the header line `header` replaced by `to`.
+fn edit_in(text: &str, header: &str, nth: usize, from: &str, to: &str) -> String {
+    let (start, end) = section(text, header, nth);
+    let at = text[start..end]
+        .find(from)
+        .unwrap_or_else(|| panic!("{from:?} is not in section {nth} of {header}"));
+    let at = start + at;
+    format!("{}{to}{}", &text[..at], &text[at + from.len()..])
+}
+
+/// `edit_in` for the `i`-th `[[follower]]`.
+fn in_follower(text: &str, i: usize, from: &str, to: &str) -> String {
+    edit_in(text, "[[follower]]", i, from, to)
+}
+
+/// Byte range of the section whose header line is the `nth` `header`: from the
+/// header to the next line that starts a table, or the end.
+fn section(text: &str, header: &str, nth: usize) -> (usize, usize) {
+    let line = format!("{header}\n");
+    let mut starts = text
+        .match_indices(&line)
+        .filter(|(i, _)| *i == 0 || text.as_bytes()[i - 1] == b'\n');
+    let (start, _) = starts
+        .nth(nth - 1)
+        .unwrap_or_else(|| panic!("no section {nth} of {header}"));
+    let body = start + line.len();
+    let end = text[body..]
+        .find("\n[")
+        .map_or(text.len(), |i| body + i + 1);
+    (start, end)
+}
+
+/// `text` without the `nth` section headed `header` (its header included).
+fn remove_section(text: &str, header: &str, nth: usize) -> String {
+    let (start, end) = section(text, header, nth);
+    format!("{}{}", &text[..start], &text[end..])
+}
+
+/// `text` with the line `after` followed by `line`.
+fn insert_after(text: &str, after: &str, line: &str) -> String {
+    edit(text, &format!("{after}\n"), &format!("{after}\n{line}\n"))
+}
+
+/// The base scenario with neither followers, nor estimator, nor topology.
+fn leader_only() -> String {
+    let mut text = remove_section(BASE, "[estimator]", 1);
+    while text.contains("[[follower]]") {
+        text = remove_section(&text, "[[follower]]", 1);
+    }
+    remove_section(&text, "[topology]", 1)
+}
+
+/// 1-based line and column (in characters) of the only occurrence of `needle`.
+fn line_col(text: &str, needle: &str) -> (usize, usize) {
+    let count = text.matches(needle).count();
+    assert_eq!(count, 1, "{needle:?} occurs {count} times, expected once");
+    let offset = text.find(needle).unwrap();
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[line_start..].chars().count() + 1)
+}
+
+/// One invalid scenario: its text and what stderr must mention besides the file.
+struct Invalid {
+    label: &'static str,
+    text: String,
+    expect: &'static [&'static str],
+}
+
+fn invalid(label: &'static str, text: String, expect: &'static [&'static str]) -> Invalid {
+    Invalid {
+        label,
+        text,
+        expect,
+    }
+}
+
+/// Checks that `formation check` and `formation run --out` both reject the
+/// case with status 2, name the file and every expected key, do not panic and
+/// create no output folder. `Err` describes every way it fell short.
+fn rejected(scratch: &Scratch, number: usize, case: &Invalid) -> Result<(), String> {
+    let file = scratch.write(&format!("case-{number:02}.toml"), &case.text);
+    let out = scratch.path(&format!("out-{number:02}"));
+    let mut problems = Vec::new();
+    for args in [
+        vec!["check", arg(&file)],
+        vec!["run", arg(&file), "--out", arg(&out)],
+    ] {
+        let run = scratch.formation(&args);
+        let mut wrong = Vec::new();
+        if run.status != Some(2) {
+            wrong.push(format!("exit status {:?}, expected 2", run.status));
+        }
+        if !run.stderr.contains(arg(&file)) {
+            wrong.push("stderr does not name the file".to_owned());
+        }
+        for key in case.expect {
+            if !run.stderr.contains(key) {
+                wrong.push(format!("stderr lacks {key:?}"));
+            }
+        }
+        if run.stderr.contains("panicked") {
+            wrong.push("panicked".to_owned());
+        }
+        if !wrong.is_empty() {
+            problems.push(format!("{}: {}", wrong.join("; "), run.describe()));
+        }
+    }
+    if out.exists() {
+        problems.push(format!("{} was created", out.display()));
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "case {number} ({}): {}",
+            case.label,
+            problems.join("\n")
+        ))
+    }
+}
+
+/// Asserts that every case is rejected; reports all failing cases at once.
+fn assert_all_rejected(test: &str, cases: &[Invalid]) {
+    let scratch = Scratch::new(test);
+    let failures: Vec<String> = cases
+        .iter()
+        .enumerate()
+        .filter_map(|(i, case)| rejected(&scratch, i + 1, case).err())
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases were not rejected as expected:\n\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n\n")
+    );
+}
+
+/// The header and the rows of a CSV file of numbers.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = fs::read_to_string(path).expect("read the CSV file");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("a header line")
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|line| {
+            line.split(',')
+                .map(|x| {
+                    x.parse::<f64>()
+                        .unwrap_or_else(|_| panic!("{x:?} is not a number"))
+                })
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&fs::read_to_string(path).expect("read summary.json"))
+        .expect("summary.json is JSON")
+}
+
+fn keys(v: &Value) -> BTreeSet<String> {
+    v.as_object()
+        .unwrap_or_else(|| panic!("{v} is not an object"))
+        .keys()
+        .cloned()
+        .collect()
+}
+
+fn set(names: &[&str]) -> BTreeSet<String> {
+    names.iter().map(|s| s.to_string()).collect()
+}
+
+/// The files in `dir` (none if it does not exist).
+fn files_in(dir: &Path) -> BTreeSet<String> {
+    match fs::read_dir(dir) {
+        Ok(entries) => entries
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect(),
+        Err(_) => BTreeSet::new(),
+    }
+}
+
+/// SPEC §12 summary keys.
+const TOP_KEYS: [&str; 11] = [
+    "scenario",
+    "duration",
+    "dt",
+    "steps",
+    "followers",
+    "leader",
+    "formation",
+    "estimation",
+    "per_follower",
+    "min_separation",
+    "wall_time_s",
+];
+const LEADER_KEYS: [&str; 7] = [
+    "final_position_error",
+    "final_heading_error",
+    "max_position_error",
+    "peak_linear_accel",
+    "peak_angular_accel",
+    "initial_v",
+    "initial_omega",
+];
+const FORMATION_KEYS: [&str; 5] = [
+    "final_E",
+    "max_E",
+    "iae_E",
+    "final_position_rms",
+    "convergence_time",
+];
+const ESTIMATION_KEYS: [&str; 3] = [
+    "final_max_position_error",
+    "final_max_heading_error",
+    "final_max_speed_error",
+];
+const FOLLOWER_KEYS: [&str; 10] = [
+    "id",
+    "final_position_error",
+    "final_heading_error",
+    "final_estimation_error",
+    "peak_linear_accel",
+    "peak_angular_accel",
+    "initial_v",
+    "initial_omega",
+    "max_abs_v",
+    "max_abs_omega",
+];
+
+/// Runs `formation run FILE --out DIR`, expecting success; returns the folder.
+fn run_ok(scratch: &Scratch, name: &str, text: &str) -> (PathBuf, Run) {
+    let file = scratch.write(&format!("{name}.toml"), text);
+    let out = scratch.path(&format!("{name}-out"));
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
+    run.assert_status(0).assert_no_panic();
+    assert_eq!(
+        files_in(&out),
+        set(&["summary.json", "timeseries.csv"]),
+        "the output folder holds exactly the two files"
+    );
+    (out, run)
+}
+
+/// Asserts the time column is 0, sample, …, duration.
+fn assert_times(rows: &[Vec<f64>], count: usize, sample: f64) {
+    assert_eq!(rows.len(), count, "number of data rows");
+    for (k, row) in rows.iter().enumerate() {
+        let t = k as f64 * sample;
+        assert!(
+            (row[0] - t).abs() < 1e-12,
+            "row {k}: t = {}, expected {t}",
+            row[0]
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 0. The base scenario itself
+// ---------------------------------------------------------------------------
+
+#[test]
+fn base_scenario_is_valid() {
+    let scratch = Scratch::new("base_scenario_is_valid");
+    let file = scratch.write("base.toml", BASE);
+    scratch
+        .formation(&["check", arg(&file)])
+        .assert_status(0)
+        .assert_stdout("cli-base: valid");
+}
+
+// ---------------------------------------------------------------------------
+// 1. Every rejection of SPEC §11
+// ---------------------------------------------------------------------------
+
+#[test]
+fn malformed_toml_is_rejected() {
+    assert_all_rejected(
+        "malformed_toml_is_rejected",
+        &[
+            invalid(
+                "unclosed table header",
+                edit(BASE, "[leader]\n", "[leader\n"),
+                &[":12:"],
+            ),
+            invalid(
+                "key without a value",
+                edit(BASE, "dt = 0.01\n", "dt = \n"),
+                &[":4:"],
+            ),
+            invalid(
+                "duplicate key",
+                edit(BASE, "dt = 0.01\n", "dt = 0.01\ndt = 0.02\n"),
+                &[":5:"],
+            ),
+            invalid(
+                "unterminated string",
+                edit(
+                    BASE,
+                    "omega = \"0.1*cos(0.2*t)\"",
+                    "omega = \"0.1*cos(0.2*t)",
+                ),
+                &[":10:"],
+            ),
+            invalid(
+                "unclosed array",
+                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [[1, 2], [2, 3]"),
+                &[":52:"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn missing_required_keys_are_rejected() {
+    assert_all_rejected(
+        "missing_required_keys_are_rejected",
+        &[
+            invalid(
+                "duration",
+                edit(BASE, "duration = 1.0\n", ""),
+                &["`duration`"],
+            ),
+            invalid(
+                "[leader] controller",
+                edit_in(BASE, "[leader]", 1, "controller = \"bioinspired\"\n", ""),
+                &["`leader.controller`"],
+            ),
+            invalid(
+                "[leader] gains (bioinspired leader)",
+                edit(BASE, "gains = [0.5, 1.6, 2.0]\n", ""),
+                &["`leader.gains`"],
+            ),
+            invalid(
+                "follower 2 gains",
+                in_follower(BASE, 2, "gains = [2.0, 3.0, 5.0]\n", ""),
+                &["`follower[2].gains`"],
+            ),
+            invalid(
+                "follower 3 offset",
+                in_follower(BASE, 3, "offset = [-4.0, 0.0]\n", ""),
+                &["`follower[3].offset`"],
+            ),
+            invalid(
+                "reference v",
+                edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"\n", ""),
+                &["`reference.v`"],
+            ),
+            invalid(
+                "the [leader] table",
+                remove_section(BASE, "[leader]", 1),
+                &["`leader`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn unknown_keys_are_rejected() {
+    assert_all_rejected(
+        "unknown_keys_are_rejected",
+        &[
+            invalid(
+                "top level",
+                insert_after(BASE, "sample = 0.1", "speed = 1.0"),
+                &["`speed`"],
+            ),
+            invalid(
+                "in [shunting]",
+                insert_after(BASE, "d = 1.0", "c = 1.0"),
+                &["`shunting.c`"],
+            ),
+            invalid(
+                "misspelt key in a follower",
+                in_follower(BASE, 2, "controller =", "controler ="),
+                &["`follower[2].controler`"],
+            ),
+            invalid(
+                "misspelt key in [estimator]",
+                edit(BASE, "sign_width = 0.0", "sign_widht = 0.0"),
+                &["`estimator.sign_widht`"],
+            ),
+            invalid(
+                "in [topology]",
+                insert_after(BASE, "leader = [1]", "edge = [[1, 3]]"),
+                &["`topology.edge`"],
+            ),
+            invalid(
+                "unknown table",
+                format!("{BASE}\n[metric]\nsettle = 0.1\n"),
+                &["`metric`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn wrong_types_are_rejected() {
+    assert_all_rejected(
+        "wrong_types_are_rejected",
+        &[
+            invalid("dt = true", edit(BASE, "dt = 0.01", "dt = true"), &["`dt`"]),
+            invalid(
+                "gains = \"fast\"",
+                in_follower(BASE, 1, "gains = [2.0, 3.0, 5.0]", "gains = \"fast\""),
+                &["`follower[1].gains`"],
+            ),
+            invalid(
+                "controller = 1",
+                edit_in(
+                    BASE,
+                    "[leader]",
+                    1,
+                    "controller = \"bioinspired\"",
+                    "controller = 1",
+                ),
+                &["`leader.controller`"],
+            ),
+            invalid(
+                "a follower index as a float",
+                edit(BASE, "leader = [1]", "leader = [1.0]"),
+                &["`topology.leader[1]`"],
+            ),
+            invalid(
+                "edges not a list of pairs",
+                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [1, 2]"),
+                &["`topology.edges[1]`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn unknown_names_are_rejected() {
+    assert_all_rejected(
+        "unknown_names_are_rejected",
+        &[
+            invalid(
+                "controller = \"pid\"",
+                edit_in(BASE, "[leader]", 1, "\"bioinspired\"", "\"pid\""),
+                &["`leader.controller`", "pid"],
+            ),
+            invalid(
+                "integrator = \"rk5\"",
+                insert_after(BASE, "sample = 0.1", "integrator = \"rk5\""),
+                &["`integrator`", "rk5"],
+            ),
+            invalid(
+                "mode = \"central\"",
+                edit(BASE, "mode = \"distributed\"", "mode = \"central\""),
+                &["`estimator.mode`", "central"],
+            ),
+            invalid(
+                "heading = \"north\"",
+                format!("{BASE}\n[formation]\nheading = \"north\"\n"),
+                &["`formation.heading`", "north"],
+            ),
+            invalid(
+                "a follower on open_loop",
+                in_follower(BASE, 2, "\"bioinspired\"", "\"open_loop\""),
+                &["`follower[2].controller`", "open_loop"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn non_finite_numbers_are_rejected() {
+    assert_all_rejected(
+        "non_finite_numbers_are_rejected",
+        &[
+            invalid("dt = inf", edit(BASE, "dt = 0.01", "dt = inf"), &["`dt`"]),
+            invalid(
+                "duration = nan",
+                edit(BASE, "duration = 1.0", "duration = nan"),
+                &["`duration`"],
+            ),
+            invalid(
+                "b = \"1/0\"",
+                edit(BASE, "b = 1.0", "b = \"1/0\""),
+                &["`shunting.b`"],
+            ),
+            invalid(
+                "a pose entry = \"sqrt(-1)\"",
+                in_follower(
+                    BASE,
+                    1,
+                    "pose = [5.0, 2.0, 0.0]",
+                    "pose = [5.0, \"sqrt(-1)\", 0.0]",
+                ),
+                &["`follower[1].pose[2]`"],
+            ),
+            invalid(
+                "a constant reference v = \"1/0\"",
+                edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"1/0\""),
+                &["`reference.v`"],
+            ),
+            invalid(
+                "alpha = -inf",
+                edit(BASE, "alpha = 20.0", "alpha = -inf"),
+                &["`estimator.alpha`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn values_that_must_be_positive_are_rejected() {
+    assert_all_rejected(
+        "values_that_must_be_positive_are_rejected",
+        &[
+            invalid(
+                "duration = 0",
+                edit(BASE, "duration = 1.0", "duration = 0"),
+                &["`duration`"],
+            ),
+            invalid(
+                "duration = -1",
+                edit(BASE, "duration = 1.0", "duration = -1.0"),
+                &["`duration`"],
+            ),
+            invalid("dt = 0", edit(BASE, "dt = 0.01", "dt = 0.0"), &["`dt`"]),
+            invalid(
+                "dt = -0.01",
+                edit(BASE, "dt = 0.01", "dt = -0.01"),
+                &["`dt`"],
+            ),
+            invalid(
+                "sample = 0",
+                edit(BASE, "sample = 0.1", "sample = 0"),
+                &["`sample`"],
+            ),
+            invalid(
+                "a leader gain = 0",
+                edit(BASE, "gains = [0.5, 1.6, 2.0]", "gains = [0.5, 0.0, 2.0]"),
+                &["`leader.gains[2]`"],
+            ),
+            invalid(
+                "a follower gain < 0",
+                in_follower(
+                    BASE,
+                    3,
+                    "gains = [2.0, 3.0, 5.0]",
+                    "gains = [-2.0, 3.0, 5.0]",
+                ),
+                &["`follower[3].gains[1]`"],
+            ),
+            invalid("b = 0", edit(BASE, "b = 1.0", "b = 0.0"), &["`shunting.b`"]),
+            invalid(
+                "d = -1",
+                edit(BASE, "d = 1.0", "d = -1.0"),
+                &["`shunting.d`"],
+            ),
+            invalid(
+                "estimator xi entry = 0",
+                edit(BASE, "xi = [1.0, 1.0, 1.0]", "xi = [1.0, 0.0, 1.0]"),
+                &["`estimator.xi[2]`"],
+            ),
+            invalid(
+                "follower xi entry < 0",
+                insert_after(
+                    BASE,
+                    "estimate = [1.0, -1.0, \"pi/3\"]",
+                    "xi = [1.0, 1.0, -1.0]",
+                ),
+                &["`follower[2].xi[3]`"],
+            ),
+            invalid(
+                "alpha = 0",
+                edit(BASE, "alpha = 20.0", "alpha = 0"),
+                &["`estimator.alpha`"],
+            ),
+            invalid(
+                "beta = -5",
+                edit(BASE, "beta = 5.0", "beta = -5.0"),
+                &["`estimator.beta`"],
+            ),
+            invalid(
+                "leader_weights = [0]",
+                insert_after(BASE, "leader = [1]", "leader_weights = [0.0]"),
+                &["`topology.leader_weights[1]`"],
+            ),
+            invalid(
+                "an edge weight < 0",
+                insert_after(
+                    BASE,
+                    "edges = [[1, 2], [2, 3]]",
+                    "edge_weights = [1.0, -1.0]",
+                ),
+                &["`topology.edge_weights[2]`"],
+            ),
+            invalid(
+                "a = -1 (a may be 0, not negative)",
+                edit(BASE, "a = 1.0", "a = -1.0"),
+                &["`shunting.a`"],
+            ),
+            invalid(
+                "sign_width = -0.01 (may be 0, not negative)",
+                edit(BASE, "sign_width = 0.0", "sign_width = -0.01"),
+                &["`estimator.sign_width`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn time_steps_that_do_not_divide_are_rejected() {
+    assert_all_rejected(
+        "time_steps_that_do_not_divide_are_rejected",
+        &[
+            invalid(
+                "sample not a whole multiple of dt: 0.025 with dt = 0.01",
+                edit(BASE, "sample = 0.1", "sample = 0.025"),
+                &["`sample`"],
+            ),
+            invalid(
+                "duration not a whole multiple of sample",
+                edit(BASE, "duration = 1.0", "duration = 1.05"),
+                &["`duration`"],
+            ),
+            invalid(
+                "dt > sample",
+                edit(BASE, "dt = 0.01", "dt = 0.2"),
+                &["`dt`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn wrong_length_arrays_are_rejected() {
+    assert_all_rejected(
+        "wrong_length_arrays_are_rejected",
+        &[
+            invalid(
+                "leader pose with 2 entries",
+                edit(BASE, "pose = [2.0, 2.5, 0.6]", "pose = [2.0, 2.5]"),
+                &["`leader.pose`"],
+            ),
+            invalid(
+                "reference pose with 4 entries",
+                edit(
+                    BASE,
+                    "pose = [0.5, 1.0, \"pi/4\"]",
+                    "pose = [0.5, 1.0, \"pi/4\", 0.0]",
+                ),
+                &["`reference.pose`"],
+            ),
+            invalid(
+                "gains with 4 entries",
+                in_follower(
+                    BASE,
+                    2,
+                    "gains = [2.0, 3.0, 5.0]",
+                    "gains = [2.0, 3.0, 5.0, 1.0]",
+                ),
+                &["`follower[2].gains`"],
+            ),
+            invalid(
+                "estimate with 5 entries",
+                in_follower(
+                    BASE,
+                    2,
+                    "estimate = [1.0, -1.0, \"pi/3\"]",
+                    "estimate = [1.0, -1.0, \"pi/3\", 0.0, 1.0]",
+                ),
+                &["`follower[2].estimate`"],
+            ),
+            invalid(
+                "estimate with 2 entries",
+                in_follower(
+                    BASE,
+                    1,
+                    "estimate = [1.0, -0.99, \"pi/3\"]",
+                    "estimate = [1.0, -0.99]",
+                ),
+                &["`follower[1].estimate`"],
+            ),
+            invalid(
+                "offset with 3 entries",
+                in_follower(BASE, 3, "offset = [-4.0, 0.0]", "offset = [-4.0, 0.0, 1.0]"),
+                &["`follower[3].offset`"],
+            ),
+            invalid(
+                "xi with 2 entries",
+                edit(BASE, "xi = [1.0, 1.0, 1.0]", "xi = [1.0, 1.0]"),
+                &["`estimator.xi`"],
+            ),
+            invalid(
+                "leader_weights longer than leader",
+                insert_after(BASE, "leader = [1]", "leader_weights = [1.0, 2.0]"),
+                &["`topology.leader_weights`"],
+            ),
+            invalid(
+                "edge_weights shorter than edges",
+                insert_after(BASE, "edges = [[1, 2], [2, 3]]", "edge_weights = [1.0]"),
+                &["`topology.edge_weights`"],
+            ),
+            invalid(
+                "an edge of three followers",
+                edit(
+                    BASE,
+                    "edges = [[1, 2], [2, 3]]",
+                    "edges = [[1, 2, 3], [2, 3]]",
+                ),
+                &["`topology.edges[1]`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn bad_follower_indices_and_edges_are_rejected() {
+    assert_all_rejected(
+        "bad_follower_indices_and_edges_are_rejected",
+        &[
+            invalid(
+                "leader = [0]",
+                edit(BASE, "leader = [1]", "leader = [0]"),
+                &["`topology.leader[1]`"],
+            ),
+            invalid(
+                "leader = [4] with 3 followers",
+                edit(BASE, "leader = [1]", "leader = [4]"),
+                &["`topology.leader[1]`"],
+            ),
+            invalid(
+                "leader = [-1]",
+                edit(BASE, "leader = [1]", "leader = [-1]"),
+                &["`topology.leader[1]`"],
+            ),
+            invalid(
+                "an edge to follower 4",
+                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [[1, 2], [2, 4]]"),
+                &["`topology.edges[2]`"],
+            ),
+            invalid(
+                "an edge from follower 0",
+                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [[0, 2], [2, 3]]"),
+                &["`topology.edges[1]`"],
+            ),
+            invalid(
+                "a follower listed twice in leader",
+                edit(BASE, "leader = [1]", "leader = [1, 1]"),
+                &["`topology.leader[2]`"],
+            ),
+            invalid(
+                "a self edge [2, 2]",
+                edit(
+                    BASE,
+                    "edges = [[1, 2], [2, 3]]",
+                    "edges = [[1, 2], [2, 2], [2, 3]]",
+                ),
+                &["`topology.edges[2]`"],
+            ),
+            invalid(
+                "[2, 1] after [1, 2]",
+                edit(
+                    BASE,
+                    "edges = [[1, 2], [2, 3]]",
+                    "edges = [[1, 2], [2, 3], [2, 1]]",
+                ),
+                &["`topology.edges[3]`"],
+            ),
+            invalid(
+                "[1, 2] twice",
+                edit(
+                    BASE,
+                    "edges = [[1, 2], [2, 3]]",
+                    "edges = [[1, 2], [1, 2], [2, 3]]",
+                ),
+                &["`topology.edges[2]`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn graphs_that_violate_assumption_2_are_rejected() {
+    let global = edit(BASE, "mode = \"distributed\"", "mode = \"global\"");
+    assert_all_rejected(
+        "graphs_that_violate_assumption_2_are_rejected",
+        &[
+            invalid(
+                "disconnected: follower 3 cut off",
+                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [[1, 2]]"),
+                &["`topology`", "{3}", "not connected"],
+            ),
+            invalid(
+                "no follower hears the leader: leader = []",
+                edit(BASE, "leader = [1]", "leader = []"),
+                &["`topology`", "no follower hears the leader"],
+            ),
+            invalid(
+                "no follower hears the leader: no leader key",
+                edit(BASE, "leader = [1]\n", ""),
+                &["`topology`", "no follower hears the leader"],
+            ),
+            invalid(
+                "global mode: a given topology is still validated",
+                edit(&global, "edges = [[1, 2], [2, 3]]", "edges = [[1, 2]]"),
+                &["`topology`", "{3}"],
+            ),
+            invalid(
+                "distributed with followers but no [topology]",
+                remove_section(BASE, "[topology]", 1),
+                &["`topology`"],
+            ),
+            invalid(
+                "followers but no [estimator]",
+                remove_section(BASE, "[estimator]", 1),
+                &["`estimator`"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn bad_expressions_are_rejected() {
+    assert_all_rejected(
+        "bad_expressions_are_rejected",
+        &[
+            invalid(
+                "v = \"3.25 - \" does not parse",
+                edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"3.25 - \""),
+                &["`reference.v`"],
+            ),
+            invalid(
+                "v = \"3*q\": unknown symbol",
+                edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"3*q\""),
+                &["`reference.v`", "`q`"],
+            ),
+            invalid(
+                "omega = \"sin(x)\": unknown symbol",
+                edit(BASE, "omega = \"0.1*cos(0.2*t)\"", "omega = \"sin(x)\""),
+                &["`reference.omega`", "`x`"],
+            ),
+            invalid(
+                "dt = \"t/1000\": t in a constant",
+                edit(BASE, "dt = 0.01", "dt = \"t/1000\""),
+                &["`dt`", "`t`"],
+            ),
+            invalid(
+                "t in the reference pose",
+                edit(
+                    BASE,
+                    "pose = [0.5, 1.0, \"pi/4\"]",
+                    "pose = [0.5, 1.0, \"t\"]",
+                ),
+                &["`reference.pose[3]`", "`t`"],
+            ),
+            invalid(
+                "unknown function in a gain",
+                edit(
+                    BASE,
+                    "gains = [0.5, 1.6, 2.0]",
+                    "gains = [\"foo(1)\", 1.6, 2.0]",
+                ),
+                &["`leader.gains[1]`", "foo"],
+            ),
+        ],
+    );
+}
+
+#[test]
+fn names_that_cannot_be_a_folder_are_rejected() {
+    assert_all_rejected(
+        "names_that_cannot_be_a_folder_are_rejected",
+        &[
+            invalid(
+                "name with a slash",
+                edit(BASE, "name = \"cli-base\"", "name = \"a/b\""),
+                &["`name`"],
+            ),
+            invalid(
+                "empty name",
+                edit(BASE, "name = \"cli-base\"", "name = \"\""),
+                &["`name`"],
+            ),
+        ],
+    );
+}
+
+// ---------------------------------------------------------------------------
+// 2. Several problems in one file
+// ---------------------------------------------------------------------------
+
+#[test]
+fn several_problems_are_all_reported() {
+    let scratch = Scratch::new("several_problems_are_all_reported");
+    let text = edit(BASE, "gains = [0.5, 1.6, 2.0]", "gains = [0.5, 0.0, 2.0]");
+    let text = edit(&text, "alpha = 20.0", "alpha = -1.0");
+    let text = in_follower(
+        &text,
+        2,
+        "gains = [2.0, 3.0, 5.0]",
+        "gains = [2.0, -3.0, 5.0]",
+    );
+    let text = in_follower(&text, 3, "offset = [-4.0, 0.0]", "offset = [-4.0]");
+    let text = insert_after(
+        &text,
+        "edges = [[1, 2], [2, 3]]",
+        "edge_weights = [1.0, -1.0]",
+    );
+    let file = scratch.write("several.toml", &text);
+    let run = scratch.formation(&["check", arg(&file)]);
+    run.assert_status(2)
+        .assert_no_panic()
+        .assert_stderr("5 problems");
+    for key in [
+        "`leader.gains[2]`",
+        "`estimator.alpha`",
+        "`follower[2].gains[2]`",
+        "`follower[3].offset`",
+        "`topology.edge_weights[2]`",
+    ] {
+        run.assert_stderr(key);
+    }
+}
+
+#[test]
+fn a_shunting_problem_does_not_hide_later_problems() {
+    let scratch = Scratch::new("a_shunting_problem_does_not_hide_later_problems");
+    let text = edit(BASE, "a = 1.0", "a = -1.0");
+    let text = in_follower(
+        &text,
+        2,
+        "gains = [2.0, 3.0, 5.0]",
+        "gains = [2.0, -3.0, 5.0]",
+    );
+    let text = insert_after(
+        &text,
+        "edges = [[1, 2], [2, 3]]",
+        "edge_weights = [1.0, -1.0]",
+    );
+    let file = scratch.write("shunting.toml", &text);
+    let run = scratch.formation(&["check", arg(&file)]);
+    run.assert_status(2)
+        .assert_no_panic()
+        .assert_stderr("3 problems");
+    for key in [
+        "`shunting.a`",
+        "`follower[2].gains[2]`",
+        "`topology.edge_weights[2]`",
+    ] {
+        run.assert_stderr(key);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 3. Line and column
+// ---------------------------------------------------------------------------
+
+#[test]
+fn locations_point_at_the_bad_value() {
+    let scratch = Scratch::new("locations_point_at_the_bad_value");
+
+    // Known by hand: `dt = inf` is line 4 and `inf` starts at column 6.
+    let text = edit(BASE, "dt = 0.01", "dt = inf");
+    assert_eq!(line_col(&text, "inf"), (4, 6));
+
+    let cases: Vec<(String, &str, &str)> = vec![
+        (text, "inf", "dt"),
+        (
+            in_follower(
+                BASE,
+                2,
+                "gains = [2.0, 3.0, 5.0]",
+                "gains = [2.0, -3.5, 5.0]",
+            ),
+            "-3.5",
+            "follower[2].gains[2]",
+        ),
+        (
+            insert_after(
+                BASE,
+                "edges = [[1, 2], [2, 3]]",
+                "edge_weights = [1.0, -2.5]",
+            ),
+            "-2.5",
+            "topology.edge_weights[2]",
+        ),
+        (
+            in_follower(BASE, 2, "controller =", "controler ="),
+            "controler",
+            "follower[2].controler",
+        ),
+        (
+            edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"3*q\""),
+            "\"3*q\"",
+            "reference.v",
+        ),
+        (
+            edit(
+                BASE,
+                "edges = [[1, 2], [2, 3]]",
+                "edges = [[1, 2], [2, 2], [2, 3]]",
+            ),
+            "[2, 2]",
+            "topology.edges[2]",
+        ),
+        (
+            edit(
+                BASE,
+                "gains = [0.5, 1.6, 2.0]",
+                "gains = [0.5, 1.6, 2.0, 3.0]",
+            ),
+            "[0.5, 1.6, 2.0, 3.0]",
+            "leader.gains",
+        ),
+    ];
+    for (i, (text, needle, key)) in cases.iter().enumerate() {
+        let file = scratch.write(&format!("loc-{i}.toml"), text);
+        let (line, col) = line_col(text, needle);
+        let expected = format!("{}:{line}:{col}: `{key}`", arg(&file));
+        scratch
+            .formation(&["check", arg(&file)])
+            .assert_status(2)
+            .assert_stderr(&expected);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 4. Valid variants
+// ---------------------------------------------------------------------------
+
+#[test]
+fn valid_variants_are_accepted() {
+    let scratch = Scratch::new("valid_variants_are_accepted");
+    let global = edit(BASE, "mode = \"distributed\"", "mode = \"global\"");
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        ("no followers at all", leader_only(), vec!["followers: 0"]),
+        (
+            "global mode without [topology]",
+            remove_section(&global, "[topology]", 1),
+            vec!["followers: 3", "mode: global information"],
+        ),
+        (
+            "global mode with a valid [topology]",
+            global.clone(),
+            vec!["mode: global information", "links: 2 (1-2, 2-3)"],
+        ),
+        ("a = 0", edit(BASE, "a = 1.0", "a = 0"), vec![]),
+        (
+            "sign_width = 0 (integer)",
+            edit(BASE, "sign_width = 0.0", "sign_width = 0"),
+            vec![],
+        ),
+        (
+            "sign_width = 0.05",
+            edit(BASE, "sign_width = 0.0", "sign_width = 0.05"),
+            vec![],
+        ),
+        (
+            "estimate with 4 entries",
+            in_follower(
+                BASE,
+                2,
+                "estimate = [1.0, -1.0, \"pi/3\"]",
+                "estimate = [1.0, -1.0, \"pi/3\", 3.0]",
+            ),
+            vec![],
+        ),
+        (
+            "no estimate",
+            in_follower(BASE, 3, "estimate = [-1.0, -1.0, \"pi/3\"]\n", ""),
+            vec![],
+        ),
+        (
+            "per-follower xi",
+            insert_after(
+                BASE,
+                "estimate = [1.0, -1.0, \"pi/3\"]",
+                "xi = [2.0, 0.5, 3.0]",
+            ),
+            vec![],
+        ),
+        (
+            "weights given",
+            insert_after(
+                &insert_after(BASE, "leader = [1]", "leader_weights = [2.0]"),
+                "edges = [[1, 2], [2, 3]]",
+                "edge_weights = [0.5, 3.0]",
+            ),
+            vec![
+                "links: 2 (1-2 (weight 0.5), 2-3 (weight 3))",
+                "hears the leader: 1 (weight 2)",
+            ],
+        ),
+        (
+            "integrator = \"euler\"",
+            insert_after(BASE, "sample = 0.1", "integrator = \"euler\""),
+            vec![],
+        ),
+        (
+            "expressions in numeric keys: -2^2 + 5 is 1, 1/100 is 0.01",
+            edit(
+                &edit(BASE, "duration = 1.0", "duration = \"-2^2 + 5\""),
+                "dt = 0.01",
+                "dt = \"1/100\"",
+            ),
+            vec!["1 s at dt = 0.01 s (100 steps)"],
+        ),
+        (
+            "pi/4 in a pose, -2^2 + 5 in b",
+            edit(
+                &edit(
+                    BASE,
+                    "pose = [2.0, 2.5, 0.6]",
+                    "pose = [2.0, 2.5, \"pi/4\"]",
+                ),
+                "b = 1.0",
+                "b = \"-2^2 + 5\"",
+            ),
+            vec![],
+        ),
+        (
+            "v = \"2 + 0.1*sin(t)\"",
+            edit(
+                BASE,
+                "v = \"3.25 - 0.25*cos(0.24*t)\"",
+                "v = \"2 + 0.1*sin(t)\"",
+            ),
+            vec![],
+        ),
+        (
+            "integer numbers for reals",
+            edit(BASE, "duration = 1.0", "duration = 1"),
+            vec!["1 s at dt = 0.01 s (100 steps)"],
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (i, (label, text, expect)) in cases.iter().enumerate() {
+        let file = scratch.write(&format!("valid-{i:02}.toml"), text);
+        let run = scratch.formation(&["check", arg(&file)]);
+        let mut wrong = Vec::new();
+        if run.status != Some(0) {
+            wrong.push(format!("exit status {:?}, expected 0", run.status));
+        }
+        for needle in std::iter::once(&"cli-base: valid").chain(expect.iter()) {
+            if !run.stdout.contains(needle) {
+                wrong.push(format!("stdout lacks {needle:?}"));
+            }
+        }
+        if !wrong.is_empty() {
+            failures.push(format!(
+                "case {} ({label}): {}\n{}",
+                i + 1,
+                wrong.join("; "),
+                run.describe()
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} valid variants were not accepted:\n\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n\n")
+    );
+}
+
+// ---------------------------------------------------------------------------
+// 5. `formation check` output
+// ---------------------------------------------------------------------------
+
+/// The root of `f` in `[lo, hi]` by bisection (`f(lo)` and `f(hi)` differ in sign).
+fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    assert!(f(lo) * f(hi) < 0.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(lo) * f(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn check_prints_the_facts_of_the_graph() {
+    // H for the path 1–2–3 with leader → 1, unit weights: [[2,-1,0],[-1,2,-1],[0,-1,1]],
+    // characteristic polynomial λ³ − 5λ² + 6λ − 1.
+    let p = |l: f64| l * l * l - 5.0 * l * l + 6.0 * l - 1.0;
+    let lo = bisect(p, 0.0, 0.5);
+    let hi = bisect(p, 3.0, 4.0);
+    assert_eq!(format!("{lo:.6}"), "0.198062");
+    assert_eq!(format!("{hi:.6}"), "3.246980");
+
+    let scratch = Scratch::new("check_prints_the_facts_of_the_graph");
+    let file = scratch.write("base.toml", BASE);
+    scratch
+        .formation(&["check", arg(&file)])
+        .assert_status(0)
+        .assert_stdout("cli-base: valid")
+        .assert_stdout("followers: 3")
+        .assert_stdout("links: 2 (1-2, 2-3)")
+        .assert_stdout("hears the leader: 1\n")
+        .assert_stdout(&format!("lambda_min = {lo:.6}"))
+        .assert_stdout(&format!("lambda_max = {hi:.6}"))
+        .assert_stdout("Assumption 2: holds");
+    assert!(
+        !scratch.path("out").exists(),
+        "check must not write an output folder"
+    );
+}
+
+// ---------------------------------------------------------------------------
+// 6. Presets and unknown names
+// ---------------------------------------------------------------------------
+
+#[test]
+fn presets_lists_the_four_presets() {
+    let scratch = Scratch::new("presets_lists_the_four_presets");
+    let run = scratch.formation(&["presets"]);
+    run.assert_status(0);
+    let lines: Vec<&str> = run.stdout.lines().collect();
+    assert_eq!(lines.len(), 4, "{}", run.describe());
+    for (line, name) in lines.iter().zip(PRESETS) {
+        let first = line.split_whitespace().next().unwrap_or("");
+        assert_eq!(first, name, "{}", run.describe());
+    }
+}
+
+#[test]
+fn every_preset_prints_a_valid_scenario() {
+    let scratch = Scratch::new("every_preset_prints_a_valid_scenario");
+    for name in PRESETS {
+        let run = scratch.formation(&["preset", name]);
+        run.assert_status(0);
+        let file = scratch.write(&format!("{name}.toml"), &run.stdout);
+        scratch
+            .formation(&["check", arg(&file)])
+            .assert_status(0)
+            .assert_stdout(&format!("{name}: valid"));
+        // The preset by name, too.
+        scratch.formation(&["check", name]).assert_status(0);
+    }
+    assert!(!scratch.path("out").exists());
+}
+
+#[test]
+fn unknown_presets_and_missing_files_exit_2() {
+    let scratch = Scratch::new("unknown_presets_and_missing_files_exit_2");
+    let run = scratch.formation(&["preset", "nope"]);
+    run.assert_status(2).assert_stderr("nope");
+    for name in PRESETS {
+        run.assert_stderr(name);
+    }
+    for args in [
+        ["run", "nope"],
+        ["run", "missing.toml"],
+        ["check", "nope"],
+        ["check", "missing.toml"],
+    ] {
+        scratch
+            .formation(&args)
+            .assert_status(2)
+            .assert_no_panic()
+            .assert_stderr(args[1]);
+    }
+    assert_eq!(
+        files_in(&scratch.dir),
+        BTreeSet::new(),
+        "nothing may be written (no default out/ folder)"
+    );
+}
+
+// ---------------------------------------------------------------------------
+// 7. Outputs of a run
+// ---------------------------------------------------------------------------
+
+/// SPEC §12 header for three followers, by hand.
+const HEADER_3: [&str; 39] = [
+    "t",
+    "ref_x",
+    "ref_y",
+    "ref_theta",
+    "ref_v",
+    "ref_omega", //
+    "r0_x",
+    "r0_y",
+    "r0_theta",
+    "r0_v",
+    "r0_omega", //
+    "r1_x",
+    "r1_y",
+    "r1_theta",
+    "r1_v",
+    "r1_omega", //
+    "r2_x",
+    "r2_y",
+    "r2_theta",
+    "r2_v",
+    "r2_omega", //
+    "r3_x",
+    "r3_y",
+    "r3_theta",
+    "r3_v",
+    "r3_omega", //
+    "r1_xhat",
+    "r1_yhat",
+    "r1_thetahat",
+    "r1_vhat", //
+    "r2_xhat",
+    "r2_yhat",
+    "r2_thetahat",
+    "r2_vhat", //
+    "r3_xhat",
+    "r3_yhat",
+    "r3_thetahat",
+    "r3_vhat", //
+    "E",
+];
+
+#[test]
+fn run_writes_the_timeseries_and_the_summary() {
+    let scratch = Scratch::new("run_writes_the_timeseries_and_the_summary");
+    let (out, run) = run_ok(&scratch, "base", BASE);
+
+    let (header, rows) = read_csv(&out.join("timeseries.csv"));
+    assert_eq!(header, HEADER_3);
+    assert_times(&rows, 11, 0.1);
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row.len(), header.len(), "row {k} has {} fields", row.len());
+        assert!(row.iter().all(|x| x.is_finite()), "row {k}: {row:?}");
+    }
+    // v_r(0) = 3.25 − 0.25 cos 0 = 3.
+    assert_eq!(rows[0][4], 3.0, "ref_v at t = 0");
+
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(keys(&s), set(&TOP_KEYS));
+    assert_eq!(keys(&s["leader"]), set(&LEADER_KEYS));
+    assert_eq!(keys(&s["formation"]), set(&FORMATION_KEYS));
+    assert_eq!(keys(&s["estimation"]), set(&ESTIMATION_KEYS));
+    let per = s["per_follower"]
+        .as_array()
+        .expect("per_follower is an array");
+    assert_eq!(per.len(), 3);
+    for (i, f) in per.iter().enumerate() {
+        assert_eq!(keys(f), set(&FOLLOWER_KEYS), "per_follower[{i}]");
+        assert_eq!(f["id"], i + 1);
+    }
+    assert_eq!(s["scenario"], "cli-base");
+    assert_eq!(s["duration"], 1.0);
+    assert_eq!(s["dt"], 0.01);
+    assert_eq!(s["steps"], 100);
+    assert_eq!(s["followers"], 3);
+    assert!(s["min_separation"].as_f64().is_some_and(|d| d > 0.0));
+
+    // The last row's E is the summary's final E; stdout shows it and both paths.
+    let final_e = s["formation"]["final_E"]
+        .as_f64()
+        .expect("final_E is a number");
+    let last_e = rows[10][38];
+    assert!(
+        (last_e - final_e).abs() <= 1e-12 * final_e.abs().max(1.0),
+        "E at t = 1 is {last_e}, final_E is {final_e}"
+    );
+    run.assert_stdout("final E")
+        .assert_stdout(&format!("{final_e:.4}"))
+        .assert_stdout(&out.join("timeseries.csv").display().to_string())
+        .assert_stdout(&out.join("summary.json").display().to_string());
+}
+
+#[test]
+fn run_in_global_mode_has_no_estimation_summary() {
+    let scratch = Scratch::new("run_in_global_mode_has_no_estimation_summary");
+    let text = edit(BASE, "mode = \"distributed\"", "mode = \"global\"");
+    let text = remove_section(&text, "[topology]", 1);
+    let (out, _) = run_ok(&scratch, "global", &text);
+
+    let (header, rows) = read_csv(&out.join("timeseries.csv"));
+    assert_eq!(header, HEADER_3);
+    assert_times(&rows, 11, 0.1);
+    // In global mode the estimate columns are the leader's true x, y, θ, v.
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for row in &rows {
+        for i in 1..=3 {
+            for (truth, estimate) in [
+                ("x", "xhat"),
+                ("y", "yhat"),
+                ("theta", "thetahat"),
+                ("v", "vhat"),
+            ] {
+                assert_eq!(
+                    row[col(&format!("r{i}_{estimate}"))],
+                    row[col(&format!("r0_{truth}"))],
+                    "r{i}_{estimate} at t = {}",
+                    row[0]
+                );
+            }
+        }
+    }
+
+    let s = read_json(&out.join("summary.json"));
+    let mut top = set(&TOP_KEYS);
+    top.remove("estimation");
+    assert_eq!(keys(&s), top);
+    assert_eq!(keys(&s["formation"]), set(&FORMATION_KEYS));
+    for f in s["per_follower"].as_array().expect("per_follower") {
+        assert_eq!(keys(f), set(&FOLLOWER_KEYS));
+        assert_eq!(f["final_estimation_error"], 0.0);
+    }
+}
+
+#[test]
+fn run_without_followers_has_only_the_leader() {
+    let scratch = Scratch::new("run_without_followers_has_only_the_leader");
+    let (out, run) = run_ok(&scratch, "alone", &leader_only());
+    run.assert_stdout("leader only");
+
+    let (header, rows) = read_csv(&out.join("timeseries.csv"));
+    assert_eq!(
+        header,
+        [
+            "t",
+            "ref_x",
+            "ref_y",
+            "ref_theta",
+            "ref_v",
+            "ref_omega",
+            "r0_x",
+            "r0_y",
+            "r0_theta",
+            "r0_v",
+            "r0_omega"
+        ]
+    );
+    assert_times(&rows, 11, 0.1);
+
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(
+        keys(&s),
+        set(&[
+            "scenario",
+            "duration",
+            "dt",
+            "steps",
+            "followers",
+            "leader",
+            "min_separation",
+            "wall_time_s"
+        ])
+    );
+    assert_eq!(keys(&s["leader"]), set(&LEADER_KEYS));
+    assert_eq!(s["followers"], 0);
+    assert!(
+        s["min_separation"].is_null(),
+        "min_separation: {}",
+        s["min_separation"]
+    );
+}
+
+#[test]
+fn the_reference_speed_follows_its_expression_of_t() {
+    let scratch = Scratch::new("the_reference_speed_follows_its_expression_of_t");
+    let text = edit(
+        BASE,
+        "v = \"3.25 - 0.25*cos(0.24*t)\"",
+        "v = \"2 + 0.1*sin(t)\"",
+    );
+    let (out, _) = run_ok(&scratch, "sine", &text);
+    let (_, rows) = read_csv(&out.join("timeseries.csv"));
+    for row in &rows {
+        let expected = 2.0 + 0.1 * row[0].sin();
+        assert!(
+            (row[4] - expected).abs() < 1e-12,
+            "ref_v at t = {}: {}",
+            row[0],
+            row[4]
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------
+// 8. Runs that fail midway
+// ---------------------------------------------------------------------------
+
+/// The time in "… at t = <time> s …".
+fn failure_time(stderr: &str) -> Option<f64> {
+    let rest = &stderr[stderr.find("t = ")? + 4..];
+    rest.split_whitespace().next()?.parse().ok()
+}
+
+fn assert_run_fails(test: &str, text: &str, near: f64) {
+    let scratch = Scratch::new(test);
+    let file = scratch.write("fails.toml", text);
+    let out = scratch.path("out");
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
+    run.assert_status(1)
+        .assert_no_panic()
+        .assert_stderr("not finite");
+    assert!(
+        ["reference", "leader", "follower"]
+            .iter()
+            .any(|robot| run.stderr.contains(robot)),
+        "stderr names no robot\n{}",
+        run.describe()
+    );
+    let t = failure_time(&run.stderr)
+        .unwrap_or_else(|| panic!("stderr names no time\n{}", run.describe()));
+    assert!(
+        (t - near).abs() <= 0.1,
+        "failed at t = {t}, expected near {near}"
+    );
+    assert_eq!(
+        files_in(&out),
+        BTreeSet::new(),
+        "a failed run leaves nothing in {}",
+        out.display()
+    );
+}
+
+#[test]
+fn a_run_that_blows_up_exits_1_and_writes_nothing() {
+    let text = edit(BASE, "duration = 1.0", "duration = 2.0");
+    let text = edit(
+        &text,
+        "v = \"3.25 - 0.25*cos(0.24*t)\"",
+        "v = \"1/(1 - t)\"",
+    );
+    assert_run_fails("a_run_that_blows_up_exits_1_and_writes_nothing", &text, 1.0);
+}
+
+#[test]
+fn a_run_that_fails_at_t_0_exits_1() {
+    let text = edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"ln(t)\"");
+    assert_run_fails("a_run_that_fails_at_t_0_exits_1", &text, 0.0);
+}
+
+// ---------------------------------------------------------------------------
+// 9. Garbage
+// ---------------------------------------------------------------------------
+
+#[test]
+fn garbage_is_rejected_without_a_panic() {
+    let scratch = Scratch::new("garbage_is_rejected_without_a_panic");
+    // Deterministic pseudo-random bytes, with bytes that are never UTF-8.
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut binary: Vec<u8> = (0..4096)
+        .map(|_| {
+            x = x
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (x >> 56) as u8
+        })
+        .collect();
+    binary.extend_from_slice(&[0xff, 0xfe, 0xc0, 0x80]);
+    let v = "v = \"3.25 - 0.25*cos(0.24*t)\"";
+    let deep = 10_000;
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("binary bytes", binary),
+        ("NUL bytes", vec![0; 1000]),
+        ("empty file", Vec::new()),
+        (
+            "10k nested parentheses in v",
+            edit(
+                BASE,
+                v,
+                &format!("v = \"{}t{}\"", "(".repeat(deep), ")".repeat(deep)),
+            )
+            .into_bytes(),
+        ),
+        (
+            "10k nested arrays",
+            edit(
+                BASE,
+                v,
+                &format!("v = {}{}", "[".repeat(deep), "]".repeat(deep)),
+            )
+            .into_bytes(),
+        ),
+        (
+            "10k nested inline tables",
+            edit(
+                BASE,
+                v,
+                &format!("v = {}1{}", "{a = ".repeat(deep), "}".repeat(deep)),
+            )
+            .into_bytes(),
+        ),
+        (
+            "50k dotted key",
+            format!("a{} = 1\n", ".a".repeat(50_000)).into_bytes(),
+        ),
+        ("a 1 MB line of x", "x".repeat(1 << 20).into_bytes()),
+        (
+            "a 1 MB expression",
+            edit(BASE, v, &format!("v = \"{}1\"", "1+".repeat(1 << 19))).into_bytes(),
+        ),
+        (
+            "a 1 MB unknown key",
+            format!("{}{} = 1\n", BASE, "k".repeat(1 << 20)).into_bytes(),
+        ),
+        (
+            "10k empty followers",
+            "[[follower]]\n".repeat(deep).into_bytes(),
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (i, (label, bytes)) in cases.iter().enumerate() {
+        let file = scratch.write(&format!("garbage-{i:02}.toml"), bytes);
+        let run = scratch.formation(&["check", arg(&file)]);
+        if run.status != Some(2)
+            || run.stderr.contains("panicked")
+            || !run.stderr.contains(arg(&file))
+        {
+            failures.push(format!("case {} ({label}): {}", i + 1, run.describe()));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+// ---------------------------------------------------------------------------
+// Bugs found while writing these tests
+// ---------------------------------------------------------------------------
+
+#[test]
+fn check_of_a_leader_only_scenario_with_a_topology_table_does_not_panic() {
+    // `formation run` accepts this very file and exits 0; `check` must too.
+    let scratch = Scratch::new("check_of_a_leader_only_scenario_with_a_topology_table");
+    let file = scratch.write(
+        "alone.toml",
+        format!("{}\n[topology]\nleader = []\n", leader_only()),
+    );
+    let out = scratch.path("out");
+    scratch
+        .formation(&["run", arg(&file), "--out", arg(&out)])
+        .assert_status(0);
+    scratch
+        .formation(&["check", arg(&file)])
+        .assert_no_panic()
+        .assert_status(0)
+        .assert_stdout("followers: 0");
+}
+
+#[test]
+fn weights_that_overflow_h_are_rejected_before_the_run() {
+    let scratch = Scratch::new("weights_that_overflow_h_are_rejected_before_the_run");
+    let text = insert_after(
+        BASE,
+        "edges = [[1, 2], [2, 3]]",
+        "edge_weights = [1e308, 1e308]",
+    );
+    let file = scratch.write("huge.toml", &text);
+    let out = scratch.path("out");
+    scratch
+        .formation(&["check", arg(&file)])
+        .assert_status(2)
+        .assert_stderr("`topology");
+    scratch
+        .formation(&["run", arg(&file), "--out", arg(&out)])
+        .assert_status(2)
+        .assert_stderr("`topology");
+    assert!(!out.exists());
+}
