@@ -57,7 +57,7 @@ impl fmt::Display for RunError {
                 step,
             } => write!(
                 f,
-                "the {robot}'s {quantity} is not finite at t = {t} s (step {step}); the run stopped there"
+                "{quantity} of {robot} is not finite at t = {t} s (step {step}); the run stopped there"
             ),
             RunError::Output(e) => write!(f, "cannot write the output: {e}"),
             RunError::MissingGraph => write!(
@@ -208,10 +208,6 @@ impl Simulation {
             t,
             step,
         };
-        if let Some(index) = self.state.iter().position(|x| !x.is_finite()) {
-            let (robot, quantity) = layout::describe(index);
-            return Err(fail(robot, quantity));
-        }
         let c = self.system.commands();
         let twists = [(None, c.reference), (Some(0), c.leader)]
             .into_iter()
@@ -228,6 +224,10 @@ impl Simulation {
             if !twist.omega.is_finite() {
                 return Err(fail(robot, "command omega"));
             }
+        }
+        if let Some(index) = self.state.iter().position(|x| !x.is_finite()) {
+            let (robot, quantity) = layout::describe(index);
+            return Err(fail(robot, quantity));
         }
         Ok(())
     }
