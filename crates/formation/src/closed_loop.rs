@@ -214,7 +214,13 @@ impl ClosedLoop {
         let reference_pose = pose_at(y, REFERENCE);
         let leader_pose = pose_at(y, LEADER);
         let leader_heading = Heading::of(leader_pose.theta);
-        let leader_error = TrackingError::in_frame(&leader_pose, leader_heading, &reference_pose);
+        let reference_heading = Heading::of(reference_pose.theta);
+        let leader_error = TrackingError::in_frame(
+            &leader_pose,
+            leader_heading,
+            &reference_pose,
+            reference_heading,
+        );
         let leader_out = self.leader.control(
             &leader_error,
             reference_twist,
@@ -226,7 +232,7 @@ impl ClosedLoop {
             rate: leader_heading.velocity(leader_out.twist),
             speed: leader_out.twist.v,
         };
-        let reference_rate = Heading::of(reference_pose.theta).velocity(reference_twist);
+        let reference_rate = reference_heading.velocity(reference_twist);
         dy[REFERENCE..REFERENCE + 3].copy_from_slice(&[
             reference_rate.x,
             reference_rate.y,
@@ -265,7 +271,7 @@ impl ClosedLoop {
                 follower_reference(&estimate, speed, turn_rate, params.offset, self.heading);
             let pose = pose_at(y, at);
             let heading = Heading::of(pose.theta);
-            let error = TrackingError::in_frame(&pose, heading, &reference.pose);
+            let error = TrackingError::in_frame(&pose, heading, &reference.pose, reference.heading);
             let out = params.controller.control(
                 &error,
                 reference.twist,

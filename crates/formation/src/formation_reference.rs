@@ -7,7 +7,7 @@
 //! estimated leader moving at `v̂_i` along `θ̂_i` and turning at `ω̂_i` moves at
 //! `u_f = v̂_i − ω̂_i o_iy` along `θ̂_i` and `u_l = ω̂_i o_ix` to its left.
 
-use crate::unicycle::{Pose, Twist};
+use crate::unicycle::{Heading, Pose, Twist};
 
 /// How the follower's reference heading and speed are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -24,10 +24,12 @@ pub enum HeadingRule {
 }
 
 /// A reference pose with its velocities.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reference {
     /// `(x_ir, y_ir, θ_ir)`
     pub pose: Pose,
+    /// `h(θ_ir)`, computed along the way.
+    pub heading: Heading,
     /// `(v_ir, ω_ir)`
     pub twist: Twist,
 }
@@ -51,15 +53,33 @@ pub fn follower_reference(
     offset: [f64; 2],
     rule: HeadingRule,
 ) -> Reference {
-    let [x, y] = estimate.body_to_world(offset);
+    let leader_heading = Heading::of(estimate.theta);
+    let [x, y] = estimate.body_to_world_with(leader_heading, offset);
     let forward = speed - turn_rate * offset[1];
     let left = turn_rate * offset[0];
-    let (theta, v) = match rule {
-        HeadingRule::Leader => (estimate.theta, forward),
-        HeadingRule::Path => (estimate.theta + left.atan2(forward), forward.hypot(left)),
+    let (theta, heading, v) = match rule {
+        HeadingRule::Leader => (estimate.theta, leader_heading, forward),
+        HeadingRule::Path => {
+            let v = forward.hypot(left);
+            // h(atan2(u_l, u_f)), with atan2(0, 0) = 0.
+            let turn = if v > 0.0 {
+                Heading {
+                    cos: forward / v,
+                    sin: left / v,
+                }
+            } else {
+                Heading { cos: 1.0, sin: 0.0 }
+            };
+            (
+                estimate.theta + left.atan2(forward),
+                leader_heading.rotated_by(&turn),
+                v,
+            )
+        }
     };
     Reference {
         pose: Pose::new(x, y, theta),
+        heading,
         twist: Twist {
             v,
             omega: turn_rate,
@@ -87,6 +107,11 @@ mod tests {
         assert_eq!((p.pose.x, p.pose.y), (l.pose.x, l.pose.y));
         assert!((p.pose.theta - (FRAC_PI_2 + (-1f64).atan2(2.5))).abs() < 1e-15);
         assert!((p.twist.v - 7.25f64.sqrt()).abs() < 1e-15);
+        // The heading vectors are those of the reference headings.
+        for r in [l, p] {
+            assert!((r.heading.cos - r.pose.theta.cos()).abs() < 1e-15);
+            assert!((r.heading.sin - r.pose.theta.sin()).abs() < 1e-15);
+        }
         assert_eq!(p.twist.omega, 0.5);
     }
 

@@ -6,7 +6,7 @@
 
 use crate::angle::wrap;
 use crate::closed_loop::Snapshot;
-use crate::unicycle::{Pose, Twist};
+use crate::unicycle::{Heading, Pose, Twist};
 use serde::Serialize;
 
 /// The leader's part of the summary.
@@ -214,12 +214,13 @@ impl Metrics {
             .leader_max_position_error
             .max(self.leader_position_error);
 
+        let leader_heading = Heading::of(leader.theta);
         let mut sum = 0.0;
         let mut worst: f64 = 0.0;
         for i in 0..self.followers.len() {
             self.followers[i].record(k, s.commands.followers[i], self.dt);
             let pose = s.follower_pose(i);
-            let [fx, fy] = leader.body_to_world(self.offsets[i]);
+            let [fx, fy] = leader.body_to_world_with(leader_heading, self.offsets[i]);
             let rho = pose.distance(&Pose::new(fx, fy, 0.0));
             let heading = wrap(pose.theta - leader.theta);
             sum += rho * rho + heading * heading;

@@ -12,7 +12,7 @@ use crate::unicycle::{Heading, Pose, Twist};
 ///
 /// `x̃ = cos θ·e_x + sin θ·e_y`, `ỹ = −sin θ·e_x + cos θ·e_y`, `θ̃ = wrap(θ − θ*)`
 /// with `e = p − p*`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingError {
     /// Along-track error x̃, m (positive: the robot is ahead).
     pub x: f64,
@@ -20,6 +20,8 @@ pub struct TrackingError {
     pub y: f64,
     /// Heading error θ̃, rad, in `[−π, π)`.
     pub theta: f64,
+    /// `(cos θ̃, sin θ̃)`, which the control laws need.
+    pub heading: Heading,
 }
 
 impl TrackingError {
@@ -35,13 +37,24 @@ impl TrackingError {
     /// ```
     #[inline]
     pub fn between(robot: &Pose, reference: &Pose) -> Self {
-        Self::in_frame(robot, Heading::of(robot.theta), reference)
+        Self::in_frame(
+            robot,
+            Heading::of(robot.theta),
+            reference,
+            Heading::of(reference.theta),
+        )
     }
 
-    /// [`between`](Self::between) when the robot's heading vector `h(θ)` is
-    /// already known.
+    /// [`between`](Self::between) when the heading vectors `h(θ)` of the robot and
+    /// `h(θ*)` of the reference are already known: `cos θ̃` and `sin θ̃` then follow
+    /// from them without a trigonometric call.
     #[inline]
-    pub fn in_frame(robot: &Pose, heading: Heading, reference: &Pose) -> Self {
+    pub fn in_frame(
+        robot: &Pose,
+        heading: Heading,
+        reference: &Pose,
+        reference_heading: Heading,
+    ) -> Self {
         let ex = robot.x - reference.x;
         let ey = robot.y - reference.y;
         let Heading { cos: c, sin: s } = heading;
@@ -49,6 +62,17 @@ impl TrackingError {
             x: c * ex + s * ey,
             y: -s * ex + c * ey,
             theta: wrap(robot.theta - reference.theta),
+            heading: heading.relative_to(&reference_heading),
+        }
+    }
+
+    /// Errors given directly (`heading` computed from `theta`).
+    pub fn new(x: f64, y: f64, theta: f64) -> Self {
+        Self {
+            x,
+            y,
+            theta,
+            heading: Heading::of(theta),
         }
     }
 }
@@ -107,7 +131,7 @@ impl Controller {
     /// use formation::shunting::Shunting;
     /// use formation::unicycle::Twist;
     /// let c = Controller::Backstepping(Gains { k1: 1.0, k2: 2.0, k3: 3.0 });
-    /// let e = TrackingError { x: 0.5, y: 0.0, theta: 0.0 };
+    /// let e = TrackingError::new(0.5, 0.0, 0.0);
     /// let out = c.control(&e, Twist { v: 1.0, omega: 0.25 }, FilterState::default(), &Shunting::default());
     /// assert_eq!(out.twist, Twist { v: 0.5, omega: 0.25 });
     /// ```
@@ -150,7 +174,7 @@ fn backstepping_law(
     x_feedback: f64,
     theta_feedback: f64,
 ) -> Twist {
-    let (sin, cos) = e.theta.sin_cos();
+    let Heading { cos, sin } = e.heading;
     Twist {
         v: reference.v * cos - g.k1 * x_feedback,
         omega: reference.omega
@@ -191,11 +215,7 @@ mod tests {
 
     #[test]
     fn backstepping_matches_hand_values() {
-        let e = TrackingError {
-            x: 0.2,
-            y: -0.4,
-            theta: FRAC_PI_2,
-        };
+        let e = TrackingError::new(0.2, -0.4, FRAC_PI_2);
         let r = Twist { v: 3.0, omega: 0.1 };
         let out = Controller::Backstepping(G).control(
             &e,
@@ -212,11 +232,7 @@ mod tests {
 
     #[test]
     fn bioinspired_feeds_back_the_filter_states() {
-        let e = TrackingError {
-            x: 0.2,
-            y: -0.4,
-            theta: 0.3,
-        };
+        let e = TrackingError::new(0.2, -0.4, 0.3);
         let r = Twist { v: 3.0, omega: 0.1 };
         let f = FilterState {
             x: 0.05,
@@ -238,11 +254,7 @@ mod tests {
             v: 2.2,
             omega: -0.7,
         };
-        let e = TrackingError {
-            x: 5.0,
-            y: 5.0,
-            theta: 1.0,
-        };
+        let e = TrackingError::new(5.0, 5.0, 1.0);
         let out = Controller::OpenLoop.control(&e, r, FilterState::default(), &Shunting::default());
         assert_eq!(out.twist, r);
     }

@@ -66,7 +66,14 @@ impl Pose {
     /// `p + R(θ)·o` (SPEC §7, §10).
     #[inline]
     pub fn body_to_world(&self, offset: [f64; 2]) -> [f64; 2] {
-        let (s, c) = self.theta.sin_cos();
+        self.body_to_world_with(Heading::of(self.theta), offset)
+    }
+
+    /// [`body_to_world`](Self::body_to_world) when this pose's heading vector is
+    /// already known.
+    #[inline]
+    pub fn body_to_world_with(&self, heading: Heading, offset: [f64; 2]) -> [f64; 2] {
+        let Heading { cos: c, sin: s } = heading;
         [
             self.x + offset[0] * c - offset[1] * s,
             self.y + offset[0] * s + offset[1] * c,
@@ -97,6 +104,26 @@ impl Heading {
     pub fn of(theta: f64) -> Self {
         let (sin, cos) = theta.sin_cos();
         Self { cos, sin }
+    }
+
+    /// The heading `h(θ − θ*)` of this heading relative to `reference` = `h(θ*)`,
+    /// by the angle-difference identities (no trigonometric call).
+    #[inline]
+    pub fn relative_to(&self, reference: &Heading) -> Heading {
+        Heading {
+            cos: self.cos * reference.cos + self.sin * reference.sin,
+            sin: self.sin * reference.cos - self.cos * reference.sin,
+        }
+    }
+
+    /// This heading turned by `turn` = `h(φ)`: `h(θ + φ)`, by the angle-sum
+    /// identities.
+    #[inline]
+    pub fn rotated_by(&self, turn: &Heading) -> Heading {
+        Heading {
+            cos: self.cos * turn.cos - self.sin * turn.sin,
+            sin: self.sin * turn.cos + self.cos * turn.sin,
+        }
     }
 
     /// The unicycle kinematics of a robot with this heading: see [`kinematics`].
@@ -141,6 +168,16 @@ mod tests {
         // Facing north, a point 2 m behind and 1 m to the left is at (−1, −2).
         let p = Pose::new(0.0, 0.0, FRAC_PI_2).body_to_world([-2.0, 1.0]);
         assert!((p[0] + 1.0).abs() < 1e-15 && (p[1] + 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn heading_identities_match_the_angles() {
+        let (a, b) = (2.5, -1.2);
+        let (ha, hb) = (Heading::of(a), Heading::of(b));
+        let d = ha.relative_to(&hb);
+        let s = ha.rotated_by(&hb);
+        assert!((d.cos - (a - b).cos()).abs() < 1e-15 && (d.sin - (a - b).sin()).abs() < 1e-15);
+        assert!((s.cos - (a + b).cos()).abs() < 1e-15 && (s.sin - (a + b).sin()).abs() < 1e-15);
     }
 
     #[test]
