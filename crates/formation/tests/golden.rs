@@ -45,10 +45,10 @@ fn compare_json(path: &str, ours: &Value, theirs: &Value, failures: &mut Vec<Str
                 failures.push(format!("{path}: keys {ka:?} != {kb:?}"));
             }
             for (k, v) in a {
-                if k != "wall_time_s" {
-                    if let Some(w) = b.get(k) {
-                        compare_json(&format!("{path}.{k}"), v, w, failures);
-                    }
+                if let Some(w) = b.get(k)
+                    && k != "wall_time_s"
+                {
+                    compare_json(&format!("{path}.{k}"), v, w, failures);
                 }
             }
         }
@@ -92,7 +92,7 @@ fn reproduce(name: &str) {
     let off: Vec<String> = header
         .iter()
         .zip(&worst)
-        .filter(|&(_, &w)| !(w <= TOLERANCE))
+        .filter(|&(_, &w)| w.is_nan() || w > TOLERANCE)
         .map(|(c, w)| format!("{c}: {w:e}"))
         .collect();
     assert!(

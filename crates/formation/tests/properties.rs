@@ -87,10 +87,13 @@ proptest! {
             }).collect();
             let mut sum = 0.0;
             for i in 0..4 {
-                for c in 0..3 {
-                    let e: f64 = (0..4).map(|j| h[(i, j)] * delta[j][c]).sum();
-                    sum += e * e;
+                let mut e = [0.0; 3];
+                for (j, d) in delta.iter().enumerate() {
+                    for (ec, dc) in e.iter_mut().zip(d) {
+                        *ec += h[(i, j)] * dc;
+                    }
                 }
+                sum += e.iter().map(|x| x * x).sum::<f64>();
             }
             sum.sqrt()
         });
