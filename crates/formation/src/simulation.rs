@@ -45,6 +45,10 @@ pub enum RunError {
     /// A distributed scenario without a communication graph over all its
     /// followers (one built by hand rather than loaded).
     MissingGraph,
+    /// A time grid that cannot be stepped: `dt`, `sample` or `duration` not
+    /// positive and finite, or `sample` shorter than `dt` (a scenario built by
+    /// hand rather than loaded).
+    TimeGrid,
 }
 
 impl fmt::Display for RunError {
@@ -60,6 +64,10 @@ impl fmt::Display for RunError {
                 "{quantity} of {robot} is not finite at t = {t} s (step {step}); the run stopped there"
             ),
             RunError::Output(e) => write!(f, "cannot write the output: {e}"),
+            RunError::TimeGrid => write!(
+                f,
+                "the time grid needs positive finite dt, sample and duration, with dt <= sample"
+            ),
             RunError::MissingGraph => write!(
                 f,
                 "distributed mode needs a communication graph over every follower"
@@ -95,6 +103,14 @@ pub struct Simulation {
 impl Simulation {
     /// Builds the closed loop of `scenario` and its initial state.
     pub fn new(scenario: &Scenario) -> Result<Self, RunError> {
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let grid_ok = positive(scenario.dt)
+            && positive(scenario.sample)
+            && positive(scenario.duration)
+            && scenario.sample_every() >= 1;
+        if !grid_ok {
+            return Err(RunError::TimeGrid);
+        }
         let n = scenario.followers.len();
         let information = match (scenario.estimator.mode, n) {
             (_, 0) | (Mode::Global, _) => Information::Global,

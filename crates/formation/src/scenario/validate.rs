@@ -474,10 +474,6 @@ fn follower(c: &mut Checker, key: &str, f: &RawFollower) -> Option<FollowerSpec>
     })
 }
 
-/// A list of follower numbers with their weights, checked for range and length;
-/// returns `(original position, 0-based follower, weight)` for valid entries.
-type Entries = Vec<(usize, Vec<usize>, f64)>;
-
 fn weights(c: &mut Checker, key: &str, given: Option<&SReals>, count: usize) -> Option<Vec<f64>> {
     match given {
         None => Some(vec![1.0; count]),
@@ -517,10 +513,17 @@ fn topology(
         raw.leader_weights.as_ref(),
         leader_list.get_ref().len(),
     );
-    let mut leader: Entries = Vec::new();
+    let weight = |w: &Option<Vec<f64>>, p: usize| w.as_ref().map_or(1.0, |w| w[p]);
+    let mut topology = Topology {
+        followers: n,
+        ..Topology::default()
+    };
+    // The position in the file of each entry kept in `topology`.
+    let (mut leader_at, mut edge_at) = (Vec::new(), Vec::new());
     for (p, k) in leader_list.get_ref().iter().enumerate() {
         if let Some(i) = index(c, &format!("topology.leader[{}]", p + 1), k, n) {
-            leader.push((p, vec![i], leader_w.as_ref().map_or(1.0, |w| w[p])));
+            topology.leader.push((i, weight(&leader_w, p)));
+            leader_at.push(p);
         }
     }
     let empty_edges = toml::Spanned::new(0..0, Vec::new());
@@ -531,32 +534,24 @@ fn topology(
         raw.edge_weights.as_ref(),
         edge_list.get_ref().len(),
     );
-    let mut edges: Entries = Vec::new();
     for (p, e) in edge_list.get_ref().iter().enumerate() {
         let key = format!("topology.edges[{}]", p + 1);
-        if e.get_ref().len() != 2 {
+        let [a, b] = e.get_ref().as_slice() else {
+            let found = e.get_ref().len();
             c.push(
                 &key,
                 Some(e.span()),
-                format!(
-                    "an edge is two follower numbers, found {}",
-                    e.get_ref().len()
-                ),
+                format!("an edge is two follower numbers, found {found}"),
             );
             continue;
-        }
-        let ends: Vec<Option<usize>> = e.get_ref().iter().map(|k| index(c, &key, k, n)).collect();
-        if let Some(ends) = ends.into_iter().collect::<Option<Vec<usize>>>() {
-            edges.push((p, ends, edge_w.as_ref().map_or(1.0, |w| w[p])));
+        };
+        if let (Some(i), Some(j)) = (index(c, &key, a, n), index(c, &key, b, n)) {
+            topology.edges.push((i, j, weight(&edge_w, p)));
+            edge_at.push(p);
         }
     }
-    let all_valid =
-        leader.len() == leader_list.get_ref().len() && edges.len() == edge_list.get_ref().len();
-    let topology = Topology {
-        followers: n,
-        leader: leader.iter().map(|(_, i, w)| (i[0], *w)).collect(),
-        edges: edges.iter().map(|(_, e, w)| (e[0], e[1], *w)).collect(),
-    };
+    let all_valid = leader_at.len() == leader_list.get_ref().len()
+        && edge_at.len() == edge_list.get_ref().len();
     if n == 0 {
         // Nothing to connect: a scenario without followers needs no graph.
         return None;
@@ -573,14 +568,14 @@ fn topology(
         }
         let (key, span) = match problem.item() {
             Some((List::Leader, p)) => {
-                let p = leader[p].0;
+                let p = leader_at[p];
                 (
                     format!("topology.leader[{}]", p + 1),
                     leader_list.get_ref()[p].span(),
                 )
             }
             Some((List::Edges, p)) => {
-                let p = edges[p].0;
+                let p = edge_at[p];
                 (
                     format!("topology.edges[{}]", p + 1),
                     edge_list.get_ref()[p].span(),
