@@ -130,7 +130,7 @@ pub struct ExprError {
 }
 
 impl fmt::Display for ExprError {
-    /// Formats as "<message> at character <position + 1>".
+    /// Formats as `"<message> at character <position + 1>"`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{} at character {}", self.message, self.position + 1)
     }

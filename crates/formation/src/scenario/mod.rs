@@ -1,5 +1,5 @@
 //! Scenario files (SPEC §11): loading in two stages, a raw serde form
-//! ([`raw`]) and the validated [`Scenario`], with every problem reported with its
+//! (the private `raw` module) and the validated [`Scenario`], with every problem reported with its
 //! file, key, line and column.
 
 pub mod expr;
