@@ -94,8 +94,11 @@ fn emit(text: &str) -> Result<(), Failure> {
 
 fn execute(command: Command) -> Result<(), Failure> {
     let report = match command {
-        Command::Run { scenario, out } => run(&load(&scenario)?, out)?,
-        Command::Check { scenario } => check(&load(&scenario)?),
+        Command::Run { scenario, out } => {
+            let (scenario, text) = load(&scenario)?;
+            run(&scenario, &text, out)?
+        }
+        Command::Check { scenario } => check(&load(&scenario)?.0),
         Command::Presets => {
             let width = PRESETS.iter().map(|p| p.name.len()).max().unwrap_or(0);
             PRESETS
@@ -116,14 +119,14 @@ fn unknown_preset(name: &str) -> anyhow::Error {
     anyhow::anyhow!("no preset named {name:?} (presets: {})", names.join(", "))
 }
 
-/// A scenario file, or else a preset of that name.
-fn load(arg: &str) -> Result<Scenario, Failure> {
+/// A scenario file, or else a preset of that name, with its text.
+fn load(arg: &str) -> Result<(Scenario, String), Failure> {
     let path = Path::new(arg);
     if path.is_file() {
-        return Scenario::load(path).map_err(invalid);
+        return Scenario::load_with_text(path).map_err(invalid);
     }
     match presets::find(arg) {
-        Some(p) => p.scenario().map_err(invalid),
+        Some(p) => Ok((p.scenario().map_err(invalid)?, p.toml.to_owned())),
         None if arg.ends_with(".toml") || arg.contains(['/', '\\']) => {
             Err(invalid(anyhow::anyhow!("cannot read {arg}: no such file")))
         }
@@ -135,11 +138,11 @@ fn load(arg: &str) -> Result<Scenario, Failure> {
 }
 
 /// Runs a scenario into `out` (default `out/<name>/`); returns the report.
-fn run(scenario: &Scenario, out: Option<PathBuf>) -> Result<String, Failure> {
+fn run(scenario: &Scenario, text: &str, out: Option<PathBuf>) -> Result<String, Failure> {
     let dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.name));
     let simulation = Simulation::new(scenario).map_err(invalid)?;
     let existed = dir.exists();
-    let result = write_run(simulation, &dir, scenario);
+    let result = write_run(simulation, &dir, scenario, text);
     if result.is_err() && !existed {
         // Only removes the folder if the failed run left it empty.
         let _ = std::fs::remove_dir(&dir);
@@ -155,6 +158,7 @@ fn write_run(
     simulation: Simulation,
     dir: &Path,
     scenario: &Scenario,
+    text: &str,
 ) -> Result<(Summary, [PathBuf; 2])> {
     let cannot_write = || format!("cannot write to {}", dir.display());
     let mut output = RunOutput::create(dir, scenario.followers.len()).with_context(cannot_write)?;
@@ -165,7 +169,7 @@ fn write_run(
             dir.display()
         )
     })?;
-    let files = output.finish(&summary).with_context(cannot_write)?;
+    let files = output.finish(&summary, text).with_context(cannot_write)?;
     Ok((summary, files))
 }
 

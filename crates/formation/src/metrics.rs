@@ -7,10 +7,10 @@
 use crate::angle::wrap;
 use crate::closed_loop::Snapshot;
 use crate::unicycle::{Heading, Pose, Twist};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The leader's part of the summary.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LeaderSummary {
     /// `‖p_0 − p_r‖` at `t_N`, m.
     pub final_position_error: f64,
@@ -29,7 +29,7 @@ pub struct LeaderSummary {
 }
 
 /// The formation's part of the summary.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FormationSummary {
     /// `E(t_N)`.
     #[serde(rename = "final_E")]
@@ -48,7 +48,7 @@ pub struct FormationSummary {
 }
 
 /// The estimator's part of the summary (distributed mode only).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EstimationSummary {
     /// `max_i ‖(x̂_i, ŷ_i) − p_0‖` at `t_N`, m.
     pub final_max_position_error: f64,
@@ -59,7 +59,7 @@ pub struct EstimationSummary {
 }
 
 /// One follower's part of the summary.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FollowerSummary {
     /// Follower number, from 1.
     pub id: usize,
@@ -84,7 +84,7 @@ pub struct FollowerSummary {
 }
 
 /// `summary.json` (SPEC §12).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,

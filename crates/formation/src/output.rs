@@ -168,16 +168,22 @@ impl RunOutput {
         &mut self.timeseries
     }
 
-    /// Writes the summary and moves both files to their final names; returns
-    /// their paths.
-    pub fn finish(self, summary: &Summary) -> io::Result<[PathBuf; 2]> {
+    /// Writes the summary and a copy of the scenario file as run
+    /// (`scenario.toml`, so that the folder can be drawn or compared later), and
+    /// moves all three to their final names; returns the paths of the time series
+    /// and the summary.
+    pub fn finish(self, summary: &Summary, scenario_toml: &str) -> io::Result<[PathBuf; 2]> {
         self.timeseries.finish()?.sync_all()?;
         let (json, file) = PendingFile::create(&self.dir, "summary.json")?;
         let mut out = BufWriter::new(file);
         write_summary(&mut out, summary)?;
         out.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        let (scenario, mut file) = PendingFile::create(&self.dir, "scenario.toml")?;
+        file.write_all(scenario_toml.as_bytes())?;
+        file.sync_all()?;
         let csv = self.pending.commit()?;
         let json = json.commit()?;
+        scenario.commit()?;
         Ok([csv, json])
     }
 }

@@ -147,6 +147,11 @@ impl Scenario {
 
     /// Reads and validates a scenario file; its name defaults to the file stem.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        Self::load_with_text(path).map(|(scenario, _)| scenario)
+    }
+
+    /// [`load`](Self::load), also returning the file's text.
+    pub fn load_with_text(path: &Path) -> Result<(Self, String), ScenarioError> {
         let source = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
             source: source.clone(),
@@ -160,7 +165,7 @@ impl Scenario {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        Self::from_toml(&text, &source, &stem)
+        Self::from_toml(&text, &source, &stem).map(|scenario| (scenario, text))
     }
 }
 
