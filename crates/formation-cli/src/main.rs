@@ -1,15 +1,17 @@
-//! `formation`: run, check and list formation-control scenarios.
+//! `formation`: run, check, compare and list formation-control scenarios.
 //!
-//! A thin layer over the `formation` library: argument parsing, messages and
-//! exit codes (0 success, 1 a run that failed, 2 invalid input).
+//! A thin layer over the `formation` and `formation-report` libraries: argument
+//! parsing, messages and exit codes (0 success, 1 a run that failed, 2 invalid
+//! input).
 
-use anyhow::{Context, Result};
+mod check;
+mod compare;
+mod run;
+
 use clap::{Parser, Subcommand};
 use formation::presets::{self, PRESETS};
-use formation::scenario::{Mode, Scenario};
-use formation::simulation::Simulation;
-use formation::{integrator::Method, metrics::Summary, output::RunOutput};
-use std::fmt::Write as _;
+use formation::scenario::Scenario;
+use formation_report::figures::Format;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -22,18 +24,47 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Print nothing but errors (no progress bar, no summary).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+}
+
+/// `png,svg` and the like.
+fn formats(arg: &str) -> Result<Format, String> {
+    Format::parse(arg).ok_or_else(|| format!("unknown format {arg:?} (png, svg)"))
 }
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario file or a preset; writes timeseries.csv and summary.json.
+    /// Run a scenario file or a preset; writes timeseries.csv, summary.json,
+    /// the figures and report.html.
     Run {
         /// A scenario file (.toml) or a preset name (see `formation presets`).
         #[arg(default_value = "paper-formation")]
         scenario: String,
-        /// Output folder [default: out/<scenario name>/].
+        /// Output folder [default: out/NAME/, NAME the scenario's name].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Draw no figures (report.html is still written, without them).
+        #[arg(long)]
+        no_figures: bool,
+        /// Figure formats, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "png,svg", value_parser = formats)]
+        formats: Vec<Format>,
+    },
+    /// Compare runs side by side: overlaid figures, a metrics table (Markdown and
+    /// CSV) and report.html. Each RUN is a run folder, a scenario file or a preset
+    /// (run first, into DIR/runs/).
+    Compare {
+        /// Two or more runs.
+        #[arg(required = true, num_args = 2..)]
+        runs: Vec<String>,
+        /// Output folder [default: out/compare/].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Figure formats, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "png,svg", value_parser = formats)]
+        formats: Vec<Format>,
     },
     /// Validate a scenario and print the facts of its communication graph.
     Check {
@@ -57,6 +88,7 @@ enum Failure {
     Run(anyhow::Error),
 }
 
+/// Bad input.
 fn invalid(e: impl Into<anyhow::Error>) -> Failure {
     Failure::Invalid(e.into())
 }
@@ -66,8 +98,10 @@ fn main() -> ExitCode {
     let command = cli.command.unwrap_or(Command::Run {
         scenario: "paper-formation".to_owned(),
         out: None,
+        no_figures: false,
+        formats: vec![Format::Png, Format::Svg],
     });
-    match execute(command) {
+    match execute(command, cli.quiet) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Invalid(e)) => {
             eprintln!("error: {e:#}");
@@ -92,13 +126,24 @@ fn emit(text: &str) -> Result<(), Failure> {
     }
 }
 
-fn execute(command: Command) -> Result<(), Failure> {
+fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
     let report = match command {
-        Command::Run { scenario, out } => {
+        Command::Run {
+            scenario,
+            out,
+            no_figures,
+            formats,
+        } => {
             let (scenario, text) = load(&scenario)?;
-            run(&scenario, &text, out)?
+            let options = run::Options {
+                figures: !no_figures,
+                formats,
+                quiet,
+            };
+            run::run(&scenario, &text, out, &options)?
         }
-        Command::Check { scenario } => check(&load(&scenario)?.0),
+        Command::Compare { runs, out, formats } => compare::compare(&runs, out, &formats, quiet)?,
+        Command::Check { scenario } => check::check(&load(&scenario)?.0),
         Command::Presets => {
             let width = PRESETS.iter().map(|p| p.name.len()).max().unwrap_or(0);
             PRESETS
@@ -111,6 +156,9 @@ fn execute(command: Command) -> Result<(), Failure> {
             preset.toml.to_owned()
         }
     };
+    if quiet {
+        return Ok(());
+    }
     emit(&report)
 }
 
@@ -134,152 +182,5 @@ fn load(arg: &str) -> Result<(Scenario, String), Failure> {
             "{arg:?} is neither a scenario file nor a preset; {}",
             unknown_preset(arg)
         ))),
-    }
-}
-
-/// Runs a scenario into `out` (default `out/<name>/`); returns the report.
-fn run(scenario: &Scenario, text: &str, out: Option<PathBuf>) -> Result<String, Failure> {
-    let dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.name));
-    let simulation = Simulation::new(scenario).map_err(invalid)?;
-    let existed = dir.exists();
-    let result = write_run(simulation, &dir, scenario, text);
-    if result.is_err() && !existed {
-        // Only removes the folder if the failed run left it empty.
-        let _ = std::fs::remove_dir(&dir);
-    }
-    let (summary, files) = result.map_err(Failure::Run)?;
-    let mut report = summary_report(scenario, &summary);
-    let _ = writeln!(report, "  wrote {}", files[0].display());
-    let _ = writeln!(report, "        {}", files[1].display());
-    Ok(report)
-}
-
-fn write_run(
-    simulation: Simulation,
-    dir: &Path,
-    scenario: &Scenario,
-    text: &str,
-) -> Result<(Summary, [PathBuf; 2])> {
-    let cannot_write = || format!("cannot write to {}", dir.display());
-    let mut output = RunOutput::create(dir, scenario.followers.len()).with_context(cannot_write)?;
-    let summary = simulation.run(output.recorder()).with_context(|| {
-        format!(
-            "{} failed; nothing was written to {}",
-            scenario.name,
-            dir.display()
-        )
-    })?;
-    let files = output.finish(&summary, text).with_context(cannot_write)?;
-    Ok((summary, files))
-}
-
-fn summary_report(s: &Scenario, r: &Summary) -> String {
-    let mut o = String::new();
-    let method = match s.integrator {
-        Method::Rk4 => "RK4",
-        Method::Euler => "Euler",
-    };
-    let plural = if r.followers == 1 { "" } else { "s" };
-    let info = match (r.followers, s.estimator.mode) {
-        (0, _) => "leader only".to_owned(),
-        (n, Mode::Distributed) => format!("{n} follower{plural}, distributed estimator"),
-        (n, Mode::Global) => format!("{n} follower{plural}, global information"),
-    };
-    let _ = writeln!(
-        o,
-        "{}: {} steps of {} s ({method}), {info}",
-        r.scenario, r.steps, s.dt
-    );
-    let l = &r.leader;
-    let _ = writeln!(
-        o,
-        "  leader tracking error   {:.3e} m, {:.3e} rad (max {:.4} m)",
-        l.final_position_error, l.final_heading_error, l.max_position_error
-    );
-    if let Some(f) = &r.formation {
-        let _ = writeln!(o, "  final E                 {:.4}", f.final_e);
-        let _ = writeln!(o, "  final position RMS      {:.4} m", f.final_position_rms);
-        let _ = match f.convergence_time {
-            Some(t) => writeln!(
-                o,
-                "  convergence time        {t:.2} s (all within {} m from then on)",
-                s.settle
-            ),
-            None => writeln!(
-                o,
-                "  convergence time        none: not all within {} m at the end",
-                s.settle
-            ),
-        };
-    }
-    if let Some(e) = &r.estimation {
-        let _ = writeln!(
-            o,
-            "  estimation error        {:.3e} m, {:.3e} rad, {:.3e} m/s (worst follower)",
-            e.final_max_position_error, e.final_max_heading_error, e.final_max_speed_error
-        );
-    }
-    let _ = writeln!(o, "  wall time               {:.3} s", r.wall_time_s);
-    o
-}
-
-/// The validation report: the time grid and the facts of the graph.
-fn check(s: &Scenario) -> String {
-    let mut o = String::new();
-    let _ = writeln!(o, "{}: valid", s.name);
-    let _ = writeln!(
-        o,
-        "  {} s at dt = {} s ({} steps), output every {} s",
-        s.duration,
-        s.dt,
-        s.steps(),
-        s.sample
-    );
-    let n = s.followers.len();
-    let _ = writeln!(o, "  followers: {n}");
-    if n == 0 {
-        return o;
-    }
-    let mode = match s.estimator.mode {
-        Mode::Distributed => "distributed estimator",
-        Mode::Global => "global information (every follower knows the leader's state)",
-    };
-    let _ = writeln!(o, "  mode: {mode}");
-    let Some(g) = &s.graph else {
-        let _ = writeln!(o, "  no communication graph given");
-        return o;
-    };
-    let links: Vec<String> = (0..n)
-        .flat_map(|i| {
-            g.neighbours(i)
-                .iter()
-                .filter(move |&&(j, _)| j > i)
-                .map(move |&(j, w)| weighted(format!("{}-{}", i + 1, j + 1), w))
-        })
-        .collect();
-    let _ = writeln!(o, "  links: {} ({})", g.links(), links.join(", "));
-    let hears: Vec<String> = g
-        .hears_leader()
-        .iter()
-        .map(|&i| weighted((i + 1).to_string(), g.leader_weight(i)))
-        .collect();
-    let _ = writeln!(o, "  hears the leader: {}", hears.join(", "));
-    let (lo, hi) = g.eigenvalue_range();
-    let _ = writeln!(
-        o,
-        "  H = L + diag(a_i0): lambda_min = {lo:.6}, lambda_max = {hi:.6}"
-    );
-    let _ = writeln!(
-        o,
-        "  Assumption 2: holds (the follower graph is connected and a follower hears the leader)"
-    );
-    o
-}
-
-fn weighted(label: String, w: f64) -> String {
-    if w == 1.0 {
-        label
-    } else {
-        format!("{label} (weight {w})")
     }
 }

@@ -442,18 +442,140 @@ const FOLLOWER_KEYS: [&str; 10] = [
     "max_abs_omega",
 ];
 
-/// Runs `formation run FILE --out DIR`, expecting success; returns the folder.
+/// Runs `formation run FILE --out DIR --no-figures`, expecting success; returns
+/// the folder.
 fn run_ok(scratch: &Scratch, name: &str, text: &str) -> (PathBuf, Run) {
     let file = scratch.write(&format!("{name}.toml"), text);
     let out = scratch.path(&format!("{name}-out"));
-    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out), "--no-figures"]);
     run.assert_status(0).assert_no_panic();
     assert_eq!(
         files_in(&out),
-        set(&["summary.json", "timeseries.csv"]),
-        "the output folder holds exactly the two files"
+        set(&[
+            "report.html",
+            "scenario.toml",
+            "summary.json",
+            "timeseries.csv"
+        ]),
+        "the output folder holds exactly the outputs and the report"
+    );
+    assert_eq!(
+        fs::read_to_string(out.join("scenario.toml")).unwrap(),
+        text,
+        "the scenario as run"
     );
     (out, run)
+}
+
+#[test]
+fn run_draws_the_figures_in_the_formats_asked_for() {
+    let scratch = Scratch::new("run_draws_the_figures_in_the_formats_asked_for");
+    let file = scratch.write("base.toml", BASE);
+    let out = scratch.path("out");
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out), "--formats", "png"]);
+    run.assert_status(0)
+        .assert_no_panic()
+        .assert_stdout("report.html");
+    let files = files_in(&out);
+    for stem in [
+        "trajectories",
+        "leader_tracking_errors",
+        "leader_velocities",
+        "estimates",
+        "estimation_errors",
+        "formation_errors",
+        "speed_estimates",
+        "speed_estimation_errors",
+        "follower_velocities",
+        "formation_error_total",
+    ] {
+        assert!(
+            files.contains(&format!("{stem}.png")),
+            "no {stem}.png in {files:?}"
+        );
+        assert!(
+            !files.contains(&format!("{stem}.svg")),
+            "{stem}.svg was not asked for"
+        );
+    }
+    assert!(files.iter().all(|f| !f.ends_with(".partial")), "{files:?}");
+    let bad = scratch.formation(&["run", arg(&file), "--out", arg(&out), "--formats", "gif"]);
+    bad.assert_status(2).assert_stderr("gif");
+}
+
+#[test]
+fn quiet_prints_nothing() {
+    let scratch = Scratch::new("quiet_prints_nothing");
+    let file = scratch.write("base.toml", BASE);
+    let out = scratch.path("out");
+    let run = scratch.formation(&[
+        "run",
+        arg(&file),
+        "--out",
+        arg(&out),
+        "--quiet",
+        "--no-figures",
+    ]);
+    run.assert_status(0);
+    assert_eq!(run.stdout, "");
+    assert_eq!(run.stderr, "");
+    assert!(out.join("summary.json").is_file());
+}
+
+#[test]
+fn compare_writes_the_table_and_both_runs_figures() {
+    let scratch = Scratch::new("compare_writes_the_table_and_both_runs_figures");
+    let file = scratch.write("base.toml", BASE);
+    let global = scratch.write(
+        "global.toml",
+        edit(
+            &edit(BASE, "name = \"cli-base\"", "name = \"cli-global\""),
+            "mode = \"distributed\"",
+            "mode = \"global\"",
+        ),
+    );
+    let out = scratch.path("cmp");
+    let run = scratch.formation(&["compare", arg(&file), arg(&global), "--out", arg(&out)]);
+    run.assert_status(0)
+        .assert_no_panic()
+        .assert_stdout("metrics.md");
+    let table = fs::read_to_string(out.join("metrics.md")).unwrap();
+    assert!(
+        table.contains("cli-base") && table.contains("cli-global"),
+        "{table}"
+    );
+    assert!(
+        table.contains("| mode | | distributed | global |"),
+        "{table}"
+    );
+    let csv = fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert!(csv.starts_with("metric,unit,cli-base,cli-global"), "{csv}");
+    for f in [
+        "compare_formation_error_total.png",
+        "compare_trajectories.svg",
+        "report.html",
+    ] {
+        assert!(out.join(f).is_file(), "no {f}");
+    }
+    // Both runs were run into the comparison's folder and can be compared again.
+    let again = scratch.formation(&[
+        "compare",
+        arg(&out.join("runs/cli-base")),
+        arg(&out.join("runs/cli-global")),
+        "--out",
+        arg(&scratch.path("cmp2")),
+        "--formats",
+        "svg",
+    ]);
+    again.assert_status(0);
+    let same = scratch.formation(&[
+        "compare",
+        arg(&file),
+        arg(&file),
+        "--out",
+        arg(&scratch.path("cmp3")),
+    ]);
+    same.assert_status(2).assert_stderr("two runs are named");
 }
 
 /// Asserts the time column is 0, sample, …, duration.

@@ -236,7 +236,7 @@ fn picked(row: usize, rows: usize, count: usize) -> bool {
         return true;
     }
     let every = (rows - 1).div_ceil(count.max(2) - 1);
-    row % every == 0
+    row.is_multiple_of(every)
 }
 
 fn read(path: &Path) -> Result<String, LoadError> {
@@ -268,14 +268,7 @@ impl RunData {
         let global = scenario.estimator.mode == Mode::Global;
         let (links, hears_leader) = match &scenario.graph {
             Some(g) => (
-                (0..n)
-                    .flat_map(|i| {
-                        g.neighbours(i)
-                            .iter()
-                            .filter(move |&&(j, _)| j > i)
-                            .map(move |&(j, _)| (i, j))
-                    })
-                    .collect(),
+                g.edges().map(|(i, j, _)| (i, j)).collect(),
                 g.hears_leader(),
             ),
             None => (Vec::new(), Vec::new()),

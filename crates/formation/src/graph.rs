@@ -340,6 +340,16 @@ impl CommunicationGraph {
         &self.neighbours[i]
     }
 
+    /// Every undirected link once, as `(i, j, a_ij)` with `i < j`, in order.
+    pub fn edges(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        self.neighbours.iter().enumerate().flat_map(|(i, links)| {
+            links
+                .iter()
+                .filter(move |&&(j, _)| j > i)
+                .map(move |&(j, w)| (i, j, w))
+        })
+    }
+
     /// `a_i0`: the weight with which follower `i` hears the leader, 0 if it does not.
     pub fn leader_weight(&self, i: usize) -> f64 {
         self.leader_weight[i]

@@ -135,6 +135,15 @@ impl Drop for PendingFile {
     }
 }
 
+/// Writes `dir/name` whole or not at all: under a temporary name first, renamed
+/// once complete. Returns the final path.
+pub fn write_file(dir: &Path, name: &str, contents: &[u8]) -> io::Result<PathBuf> {
+    let (pending, mut file) = PendingFile::create(dir, name)?;
+    file.write_all(contents)?;
+    file.sync_all()?;
+    pending.commit()
+}
+
 /// Writes `summary.json` to any writer, pretty-printed.
 pub fn write_summary(out: impl Write, summary: &Summary) -> io::Result<()> {
     let mut out = out;
@@ -178,12 +187,9 @@ impl RunOutput {
         let mut out = BufWriter::new(file);
         write_summary(&mut out, summary)?;
         out.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        let (scenario, mut file) = PendingFile::create(&self.dir, "scenario.toml")?;
-        file.write_all(scenario_toml.as_bytes())?;
-        file.sync_all()?;
         let csv = self.pending.commit()?;
         let json = json.commit()?;
-        scenario.commit()?;
+        write_file(&self.dir, "scenario.toml", scenario_toml.as_bytes())?;
         Ok([csv, json])
     }
 }

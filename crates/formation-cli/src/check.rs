@@ -1,0 +1,61 @@
+//! `formation check`: the validation report.
+
+use formation::scenario::{Mode, Scenario};
+use std::fmt::Write as _;
+
+/// The validation report: the time grid and the facts of the graph.
+pub fn check(s: &Scenario) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "{}: valid", s.name);
+    let _ = writeln!(
+        o,
+        "  {} s at dt = {} s ({} steps), output every {} s",
+        s.duration,
+        s.dt,
+        s.steps(),
+        s.sample
+    );
+    let n = s.followers.len();
+    let _ = writeln!(o, "  followers: {n}");
+    if n == 0 {
+        return o;
+    }
+    let mode = match s.estimator.mode {
+        Mode::Distributed => "distributed estimator",
+        Mode::Global => "global information (every follower knows the leader's state)",
+    };
+    let _ = writeln!(o, "  mode: {mode}");
+    let Some(g) = &s.graph else {
+        let _ = writeln!(o, "  no communication graph given");
+        return o;
+    };
+    let links: Vec<String> = g
+        .edges()
+        .map(|(i, j, w)| weighted(format!("{}-{}", i + 1, j + 1), w))
+        .collect();
+    let _ = writeln!(o, "  links: {} ({})", g.links(), links.join(", "));
+    let hears: Vec<String> = g
+        .hears_leader()
+        .iter()
+        .map(|&i| weighted((i + 1).to_string(), g.leader_weight(i)))
+        .collect();
+    let _ = writeln!(o, "  hears the leader: {}", hears.join(", "));
+    let (lo, hi) = g.eigenvalue_range();
+    let _ = writeln!(
+        o,
+        "  H = L + diag(a_i0): lambda_min = {lo:.6}, lambda_max = {hi:.6}"
+    );
+    let _ = writeln!(
+        o,
+        "  Assumption 2: holds (the follower graph is connected and a follower hears the leader)"
+    );
+    o
+}
+
+fn weighted(label: String, w: f64) -> String {
+    if w == 1.0 {
+        label
+    } else {
+        format!("{label} (weight {w})")
+    }
+}

@@ -1,0 +1,194 @@
+//! `formation run`: simulate a scenario, write its outputs, figures and report.
+
+use crate::Failure;
+use anyhow::{Context, Result};
+use formation::closed_loop::Snapshot;
+use formation::output::{RunOutput, write_file};
+use formation::scenario::{Mode, Scenario};
+use formation::simulation::{Recorder, Simulation};
+use formation::{integrator::Method, metrics::Summary};
+use formation_report::data::RunData;
+use formation_report::figures::{self, Format};
+use formation_report::report;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What to produce besides the time series and the summary.
+pub struct Options {
+    /// Draw the figures.
+    pub figures: bool,
+    /// In these formats.
+    pub formats: Vec<Format>,
+    /// No progress bar, no report on stdout.
+    pub quiet: bool,
+}
+
+/// Runs below this many robot-steps finish too fast for a progress bar.
+const INSTANT: usize = 1_000_000;
+
+/// Passes rows on to the output while moving a progress bar.
+struct WithProgress<'a> {
+    inner: &'a mut dyn Recorder,
+    bar: ProgressBar,
+}
+
+impl Recorder for WithProgress<'_> {
+    fn record(&mut self, s: &Snapshot, formation_error: f64) -> std::io::Result<()> {
+        self.bar.set_position(s.step as u64);
+        self.inner.record(s, formation_error)
+    }
+}
+
+fn progress_bar(scenario: &Scenario, quiet: bool) -> ProgressBar {
+    let work = scenario.steps() * (scenario.followers.len() + 1);
+    if quiet || work < INSTANT {
+        return ProgressBar::hidden();
+    }
+    // Draws on stderr, and only when it is a terminal.
+    let bar = ProgressBar::new(scenario.steps() as u64);
+    if let Ok(style) =
+        ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(scenario.name.clone());
+    bar
+}
+
+/// Runs a scenario into `out` (default `out/<name>/`); returns the report for
+/// stdout.
+pub fn run(
+    scenario: &Scenario,
+    text: &str,
+    out: Option<PathBuf>,
+    options: &Options,
+) -> Result<String, Failure> {
+    let dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.name));
+    let simulation = Simulation::new(scenario).map_err(crate::invalid)?;
+    let existed = dir.exists();
+    let bar = progress_bar(scenario, options.quiet);
+    let result = simulate(simulation, &dir, scenario, text, &bar);
+    bar.finish_and_clear();
+    if result.is_err() && !existed {
+        // Only removes the folder if the failed run left it empty.
+        let _ = std::fs::remove_dir(&dir);
+    }
+    let (summary, [csv, json]) = result.map_err(Failure::Run)?;
+    let (figures, html) = illustrate(&dir, options).map_err(Failure::Run)?;
+    if options.quiet {
+        return Ok(String::new());
+    }
+    let mut report = summary_report(scenario, &summary);
+    let _ = writeln!(report, "  wrote {}", csv.display());
+    let _ = writeln!(report, "        {}", json.display());
+    let _ = writeln!(report, "        {} (open it in a browser)", html.display());
+    if !figures.is_empty() {
+        let _ = writeln!(
+            report,
+            "        {} figures in {}",
+            figures.len(),
+            dir.display()
+        );
+    }
+    Ok(report)
+}
+
+fn simulate(
+    simulation: Simulation,
+    dir: &Path,
+    scenario: &Scenario,
+    text: &str,
+    bar: &ProgressBar,
+) -> Result<(Summary, [PathBuf; 2])> {
+    let cannot_write = || format!("cannot write to {}", dir.display());
+    let mut output = RunOutput::create(dir, scenario.followers.len()).with_context(cannot_write)?;
+    let mut recorder = WithProgress {
+        inner: output.recorder(),
+        bar: bar.clone(),
+    };
+    let summary = simulation.run(&mut recorder).with_context(|| {
+        format!(
+            "{} failed; nothing was written to {}",
+            scenario.name,
+            dir.display()
+        )
+    })?;
+    let files = output.finish(&summary, text).with_context(cannot_write)?;
+    Ok((summary, files))
+}
+
+/// Draws the figures of the run in `dir` (unless disabled) and writes its
+/// `report.html`; returns the figure files and the report's path.
+fn illustrate(dir: &Path, options: &Options) -> Result<(Vec<PathBuf>, PathBuf)> {
+    let run = RunData::load(dir)
+        .with_context(|| format!("cannot read back the run in {}", dir.display()))?;
+    let (files, svgs) = if options.figures {
+        let files =
+            figures::draw_run(&run, dir, &options.formats).context("cannot draw the figures")?;
+        (
+            files,
+            figures::run_svgs(&run).context("cannot draw the figures")?,
+        )
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let inline: Vec<(&str, &str)> = svgs
+        .iter()
+        .map(|f| (f.title.as_str(), f.svg.as_str()))
+        .collect();
+    let html = report::run_report(&run, &inline);
+    let path = write_file(dir, "report.html", html.as_bytes())
+        .with_context(|| format!("cannot write to {}", dir.display()))?;
+    Ok((files, path))
+}
+
+fn summary_report(s: &Scenario, r: &Summary) -> String {
+    let mut o = String::new();
+    let method = match s.integrator {
+        Method::Rk4 => "RK4",
+        Method::Euler => "Euler",
+    };
+    let plural = if r.followers == 1 { "" } else { "s" };
+    let info = match (r.followers, s.estimator.mode) {
+        (0, _) => "leader only".to_owned(),
+        (n, Mode::Distributed) => format!("{n} follower{plural}, distributed estimator"),
+        (n, Mode::Global) => format!("{n} follower{plural}, global information"),
+    };
+    let _ = writeln!(
+        o,
+        "{}: {} steps of {} s ({method}), {info}",
+        r.scenario, r.steps, s.dt
+    );
+    let l = &r.leader;
+    let _ = writeln!(
+        o,
+        "  leader tracking error   {:.3e} m, {:.3e} rad (max {:.4} m)",
+        l.final_position_error, l.final_heading_error, l.max_position_error
+    );
+    if let Some(f) = &r.formation {
+        let _ = writeln!(o, "  final E                 {:.4}", f.final_e);
+        let _ = writeln!(o, "  final position RMS      {:.4} m", f.final_position_rms);
+        let _ = match f.convergence_time {
+            Some(t) => writeln!(
+                o,
+                "  convergence time        {t:.2} s (all within {} m from then on)",
+                s.settle
+            ),
+            None => writeln!(
+                o,
+                "  convergence time        none: not all within {} m at the end",
+                s.settle
+            ),
+        };
+    }
+    if let Some(e) = &r.estimation {
+        let _ = writeln!(
+            o,
+            "  estimation error        {:.3e} m, {:.3e} rad, {:.3e} m/s (worst follower)",
+            e.final_max_position_error, e.final_max_heading_error, e.final_max_speed_error
+        );
+    }
+    let _ = writeln!(o, "  wall time               {:.3} s", r.wall_time_s);
+    o
+}
