@@ -5,7 +5,7 @@ use anyhow::Context;
 use formation::output::write_file;
 use formation_report::data::RunData;
 use formation_report::figures::{self, Format};
-use formation_report::{compare as table, report};
+use formation_report::{compare, report};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -61,15 +61,16 @@ pub fn compare(
     let svgs = figures::comparison_svgs(&runs)
         .context("cannot draw the figures")
         .map_err(Failure::Run)?;
-    let markdown = table::markdown(&runs);
+    let table = compare::table(&runs);
+    let markdown = table.markdown();
     let inline: Vec<(&str, &str)> = svgs
         .iter()
         .map(|f| (f.title.as_str(), f.svg.as_str()))
         .collect();
-    let html = report::comparison_report(&runs, &markdown, &inline);
+    let html = report::comparison_report(&runs, &table, &inline);
     let written = [
         ("metrics.md", markdown.as_bytes()),
-        ("metrics.csv", table::csv(&runs).as_bytes()),
+        ("metrics.csv", table.csv().as_bytes()),
         ("report.html", html.as_bytes()),
     ]
     .map(|(name, bytes)| write_file(&dir, name, bytes));

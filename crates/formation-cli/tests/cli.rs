@@ -544,9 +544,15 @@ fn compare_writes_the_table_and_both_runs_figures() {
         table.contains("cli-base") && table.contains("cli-global"),
         "{table}"
     );
-    assert!(
-        table.contains("| mode | | distributed | global |"),
-        "{table}"
+    let mode = table
+        .lines()
+        .find(|l| l.starts_with("| mode |"))
+        .unwrap_or_default();
+    assert!(mode.ends_with("| distributed | global |"), "{table}");
+    assert_eq!(
+        table.lines().count(),
+        23,
+        "header, rule, mode and 20 metrics:\n{table}"
     );
     let csv = fs::read_to_string(out.join("metrics.csv")).unwrap();
     assert!(csv.starts_with("metric,unit,cli-base,cli-global"), "{csv}");

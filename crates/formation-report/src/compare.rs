@@ -1,6 +1,7 @@
 //! The metrics of several runs side by side, as Markdown and CSV.
 
 use crate::data::RunData;
+use crate::report::format_value;
 use formation::metrics::{EstimationSummary, FollowerSummary, FormationSummary};
 
 /// One row of the table: a metric, its unit, and how to read it from a run.
@@ -41,8 +42,8 @@ const METRICS: [Metric; 20] = [
     ("final speed estimation error (worst)", "m/s", |r| estimation(r).map(|e| e.final_max_speed_error)),
     ("follower peak linear acceleration (worst)", "m/s²", |r| worst(r, |f| f.peak_linear_accel)),
     ("follower peak angular acceleration (worst)", "rad/s²", |r| worst(r, |f| f.peak_angular_accel)),
-    ("follower max |v| (worst)", "m/s", |r| worst(r, |f| f.max_abs_v)),
-    ("follower max |ω| (worst)", "rad/s", |r| worst(r, |f| f.max_abs_omega)),
+    ("follower max speed (worst)", "m/s", |r| worst(r, |f| f.max_abs_v)),
+    ("follower max turn rate (worst)", "rad/s", |r| worst(r, |f| f.max_abs_omega)),
     ("min separation", "m", |r| r.summary.min_separation),
     ("wall time", "s", |r| Some(r.summary.wall_time_s)),
 ];
@@ -55,78 +56,93 @@ fn mode(r: &RunData) -> &'static str {
     }
 }
 
-/// A value for the Markdown table: 4 significant digits, `–` when absent.
-fn shown(x: Option<f64>) -> String {
-    match x {
-        None => "–".to_owned(),
-        Some(x) if x == x.trunc() && x.abs() < 1e9 => format!("{x}"),
-        Some(x) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e6) => format!("{x:.3e}"),
-        Some(x) => {
-            let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
-            format!("{x:.digits$}")
+/// One metric of every run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableRow {
+    /// What is measured.
+    pub metric: &'static str,
+    /// Its unit, empty when it has none.
+    pub unit: &'static str,
+    /// One value per run, as shown (4 significant digits, `–` when absent).
+    pub shown: Vec<String>,
+    /// One value per run at full precision (empty when absent).
+    pub exact: Vec<String>,
+}
+
+/// The metrics of several runs side by side: one row per metric, one column per
+/// run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// The runs' names, in order.
+    pub runs: Vec<String>,
+    /// The rows, the mode first.
+    pub rows: Vec<TableRow>,
+}
+
+/// The table of `runs`.
+pub fn table(runs: &[RunData]) -> Table {
+    let modes: Vec<String> = runs.iter().map(|r| mode(r).to_owned()).collect();
+    let mut rows = vec![TableRow {
+        metric: "mode",
+        unit: "",
+        shown: modes.clone(),
+        exact: modes,
+    }];
+    rows.extend(METRICS.iter().map(|(metric, unit, value)| {
+        let values: Vec<Option<f64>> = runs.iter().map(value).collect();
+        TableRow {
+            metric,
+            unit,
+            shown: values
+                .iter()
+                .map(|v| v.map_or("–".to_owned(), format_value))
+                .collect(),
+            exact: values
+                .iter()
+                .map(|v| v.map_or(String::new(), |x| format!("{x:?}")))
+                .collect(),
         }
+    }));
+    Table {
+        runs: runs.iter().map(|r| r.name.clone()).collect(),
+        rows,
     }
 }
 
-/// The metrics table in Markdown: one row per metric, one column per run.
-pub fn markdown(runs: &[RunData]) -> String {
-    let mut out = String::from("| metric | unit |");
-    for r in runs {
-        out.push_str(&format!(" {} |", r.name));
-    }
-    out.push_str("\n|---|---|");
-    out.push_str(&"---:|".repeat(runs.len()));
-    out.push_str("\n| mode | |");
-    for r in runs {
-        out.push_str(&format!(" {} |", mode(r)));
-    }
-    for (name, unit, value) in &METRICS {
-        out.push_str(&format!("\n| {name} | {unit} |"));
-        for r in runs {
-            out.push_str(&format!(" {} |", shown(value(r))));
+impl Table {
+    /// As a Markdown table.
+    pub fn markdown(&self) -> String {
+        let mut out = format!("| metric | unit | {} |\n|---|---|", self.runs.join(" | "));
+        out.push_str(&"---:|".repeat(self.runs.len()));
+        for row in &self.rows {
+            out.push_str(&format!(
+                "\n| {} | {} | {} |",
+                row.metric,
+                row.unit,
+                row.shown.join(" | ")
+            ));
         }
+        out.push('\n');
+        out
     }
-    out.push('\n');
-    out
-}
 
-/// The metrics table as CSV (full precision; empty cells when absent).
-pub fn csv(runs: &[RunData]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec!["metric".to_owned(), "unit".to_owned()];
-    header.extend(runs.iter().map(|r| r.name.clone()));
-    let mut rows = vec![header];
-    let mut modes = vec!["mode".to_owned(), String::new()];
-    modes.extend(runs.iter().map(|r| mode(r).to_owned()));
-    rows.push(modes);
-    for (name, unit, value) in &METRICS {
-        let mut row = vec![name.to_string(), unit.to_string()];
-        row.extend(
-            runs.iter()
-                .map(|r| value(r).map_or(String::new(), |x| format!("{x:?}"))),
-        );
-        rows.push(row);
-    }
-    for row in rows {
+    /// As CSV, at full precision.
+    pub fn csv(&self) -> String {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let header = ["metric", "unit"]
+            .into_iter()
+            .chain(self.runs.iter().map(String::as_str));
         // Writing to memory cannot fail.
-        let _ = w.write_record(&row);
-    }
-    w.into_inner()
-        .map(|b| String::from_utf8_lossy(&b).into_owned())
-        .unwrap_or_default()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::shown;
-
-    #[test]
-    fn values_keep_four_significant_digits() {
-        assert_eq!(shown(None), "–");
-        assert_eq!(shown(Some(3.0)), "3");
-        assert_eq!(shown(Some(0.145790)), "0.1458");
-        assert_eq!(shown(Some(52.68342)), "52.68");
-        assert_eq!(shown(Some(8.03e-13)), "8.030e-13");
-        assert_eq!(shown(Some(7.0600000000000005)), "7.060");
+        let _ = w.write_record(header);
+        for row in &self.rows {
+            let _ = w.write_record(
+                [row.metric, row.unit]
+                    .into_iter()
+                    .chain(row.exact.iter().map(String::as_str)),
+            );
+        }
+        w.into_inner()
+            .map(|b| String::from_utf8_lossy(&b).into_owned())
+            .unwrap_or_default()
     }
 }

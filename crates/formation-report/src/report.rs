@@ -14,6 +14,7 @@
 //!
 //! Colours follow [`REFERENCE_COLOR`], [`LEADER_COLOR`] and [`FOLLOWER_COLORS`].
 
+use crate::compare::Table;
 use crate::data::{Frame, RunData};
 use formation::integrator::Method;
 use formation::metrics::Summary;
@@ -84,14 +85,7 @@ pub fn run_report(run: &RunData, figures: &[(&str, &str)]) -> String {
 /// The report of a comparison: the metrics table of the runs side by side, the
 /// comparison figures, and a replay per run (chosen with a run selector,
 /// `id="run-select"`), followed by each run's scenario file.
-///
-/// `table_markdown` is a Markdown table (as `compare::markdown` writes it); it is
-/// rendered as an HTML table (any other line as a paragraph).
-pub fn comparison_report(
-    runs: &[RunData],
-    table_markdown: &str,
-    figures: &[(&str, &str)],
-) -> String {
+pub fn comparison_report(runs: &[RunData], table: &Table, figures: &[(&str, &str)]) -> String {
     let names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
     let mut body = String::new();
     body.push_str(
@@ -126,7 +120,7 @@ pub fn comparison_report(
         ("scenario", "Scenarios"),
     ]));
     body.push_str("<main>\n<section id=\"metrics\" class=\"card\">\n<h2>Metrics</h2>\n");
-    body.push_str(&markdown_to_html(table_markdown));
+    body.push_str(&table_html(table));
     body.push_str("</section>\n");
     body.push_str(&figures_section(figures));
     body.push_str(&replay_section(runs));
@@ -147,19 +141,29 @@ pub fn comparison_report(
     )
 }
 
-/// A metric as the report shows it: 4 significant digits, scientific notation
-/// below 1e-3 and from 1e6, whole numbers as they are.
+/// A metric as the report shows it: whole numbers and numbers of at most 4
+/// significant digits as they are,
+/// others with 4 significant digits, in scientific notation below 1e-3 and from
+/// 1e6.
 pub fn format_value(x: f64) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }
     // No "-0".
     let x = x + 0.0;
+    let plain = format!("{x}");
     if x == x.trunc() && x.abs() < 1e9 {
-        return format!("{x}");
+        return plain;
     }
     if x.abs() < 1e-3 || x.abs() >= 1e6 {
         return format!("{x:.3e}");
+    }
+    let significant = plain
+        .trim_start_matches(['-', '0', '.'])
+        .replace('.', "")
+        .len();
+    if significant <= 4 {
+        return plain;
     }
     let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
     format!("{x:.digits$}")
@@ -602,126 +606,39 @@ fn data_json(runs: &[RunData]) -> Value {
     })
 }
 
-/// Inline Markdown of a table cell or a paragraph: `code` spans, the rest as text.
-fn inline_markdown(text: &str) -> String {
-    let mut out = String::new();
-    for (k, part) in text.split('`').enumerate() {
-        if k % 2 == 1 {
-            let _ = write!(out, "<code>{}</code>", escape(part));
-        } else {
-            out.push_str(&escape(part));
-        }
+/// The comparison table as HTML: metrics as row headers, one column per run.
+fn table_html(table: &Table) -> String {
+    let mut out = String::from(
+        "<div class=\"wide\"><table class=\"metrics comparison\">\n<thead><tr><th>metric</th><th>unit</th>",
+    );
+    for run in &table.runs {
+        let _ = write!(out, "<th class=\"num\">{}</th>", escape(run));
     }
-    out
-}
-
-/// The cells of a table row `| a | b |`, trimmed; `\|` is a literal bar.
-fn cells(line: &str) -> Vec<String> {
-    raw_cells(line)
-        .into_iter()
-        .map(|c| c.trim().to_owned())
-        .collect()
-}
-
-/// The cells of a table row, untrimmed.
-fn raw_cells(line: &str) -> Vec<String> {
-    let line = line.trim();
-    let line = line.strip_prefix('|').unwrap_or(line);
-    let line = line.strip_suffix('|').unwrap_or(line);
-    let mut out = vec![String::new()];
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '\\' if chars.peek() == Some(&'|') => {
-                chars.next();
-                if let Some(last) = out.last_mut() {
-                    last.push('|');
-                }
-            }
-            '|' => out.push(String::new()),
-            c => {
-                if let Some(last) = out.last_mut() {
-                    last.push(c);
-                }
-            }
+    out.push_str("</tr></thead>\n<tbody>\n");
+    for row in &table.rows {
+        let _ = write!(
+            out,
+            "<tr><th scope=\"row\">{}</th><td>{}</td>",
+            escape(row.metric),
+            escape(row.unit)
+        );
+        for (shown, exact) in row.shown.iter().zip(&row.exact) {
+            let _ = write!(
+                out,
+                "<td class=\"num\" title=\"{}\">{}</td>",
+                escape(exact),
+                escape(shown)
+            );
         }
+        out.push_str("</tr>\n");
     }
-    out
-}
-
-fn is_separator(line: &str) -> bool {
-    let c = cells(line);
-    !c.is_empty()
-        && c.iter().all(|c| {
-            !c.is_empty() && c.chars().all(|ch| matches!(ch, '-' | ':')) && c.contains('-')
-        })
-}
-
-/// Renders a Markdown table (and any other line as a paragraph) as HTML.
-///
-/// A body row with more cells than the header (a name holding an unescaped `|`,
-/// like `max |v|`) has its first cells joined back together.
-fn markdown_to_html(markdown: &str) -> String {
-    let lines: Vec<&str> = markdown.lines().collect();
-    let mut out = String::new();
-    let mut k = 0;
-    while k < lines.len() {
-        let line = lines[k].trim();
-        if line.is_empty() {
-            k += 1;
-            continue;
-        }
-        let table_start =
-            line.starts_with('|') && lines.get(k + 1).is_some_and(|next| is_separator(next));
-        if !table_start {
-            let _ = writeln!(out, "<p>{}</p>", inline_markdown(line));
-            k += 1;
-            continue;
-        }
-        let header = cells(line);
-        let width = header.len();
-        let align: Vec<&str> = cells(lines[k + 1])
-            .iter()
-            .map(|c| match (c.starts_with(':'), c.ends_with(':')) {
-                (_, true) => " class=\"num\"",
-                _ => "",
-            })
-            .collect();
-        let class = |i: usize| align.get(i).copied().unwrap_or("");
-        out.push_str("<div class=\"wide\"><table class=\"metrics comparison\">\n<thead><tr>");
-        for (i, h) in header.iter().enumerate() {
-            let _ = write!(out, "<th{}>{}</th>", class(i), inline_markdown(h));
-        }
-        out.push_str("</tr></thead>\n<tbody>\n");
-        k += 2;
-        while k < lines.len() && lines[k].trim().starts_with('|') {
-            let mut row = raw_cells(lines[k]);
-            if row.len() > width && width > 0 {
-                let extra = row.len() - width;
-                let joined = row[..=extra].join("|");
-                row.splice(..=extra, [joined]);
-            }
-            let row: Vec<&str> = row.iter().map(|c| c.trim()).collect();
-            out.push_str("<tr>");
-            for i in 0..width.max(row.len()) {
-                let cell = row.get(i).copied().unwrap_or("");
-                if i == 0 {
-                    let _ = write!(out, "<th scope=\"row\">{}</th>", inline_markdown(cell));
-                } else {
-                    let _ = write!(out, "<td{}>{}</td>", class(i), inline_markdown(cell));
-                }
-            }
-            out.push_str("</tr>\n");
-            k += 1;
-        }
-        out.push_str("</tbody>\n</table></div>\n");
-    }
+    out.push_str("</tbody>\n</table></div>\n");
     out
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{escape, format_value, inline_svg, markdown_to_html, script_json};
+    use super::{escape, format_value, inline_svg, script_json};
     use serde_json::json;
 
     #[test]
@@ -730,6 +647,10 @@ mod tests {
         assert_eq!(format_value(0.145790), "0.1458");
         assert_eq!(format_value(52.68342), "52.68");
         assert_eq!(format_value(8.03e-13), "8.030e-13");
+        assert_eq!(format_value(0.001), "0.001");
+        assert_eq!(format_value(-2.5), "-2.5");
+        assert_eq!(format_value(7.0600000000000005), "7.060");
+        assert_eq!(format_value(-0.0), "0");
     }
 
     #[test]
@@ -751,17 +672,5 @@ mod tests {
             "<svg/>"
         );
         assert_eq!(inline_svg("<svg/>"), "<svg/>");
-    }
-
-    #[test]
-    fn markdown_tables_keep_bars_in_names() {
-        let html = markdown_to_html(
-            "| metric | unit | a | b |\n|---|---|---:|---:|\n| max |v| (worst) | m/s | 1 | 2 |\n",
-        );
-        assert!(
-            html.contains("<th scope=\"row\">max |v| (worst)</th>"),
-            "{html}"
-        );
-        assert!(html.contains("<td class=\"num\">2</td>"), "{html}");
     }
 }

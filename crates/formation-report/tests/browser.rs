@@ -5,7 +5,7 @@
 mod common;
 
 use base64::Engine as _;
-use formation_report::compare::markdown;
+use formation_report::compare::table;
 use formation_report::data::RunData;
 use formation_report::report::{comparison_report, escape, format_value, run_report};
 use serde_json::{Value, json};
@@ -223,13 +223,18 @@ fn a_comparison_renders_its_table_and_a_replay_per_run() {
     let dir = common::scratch("report-comparison");
     let a = RunData::load(&common::run_folder(&dir, "paper-formation", 5.0)).unwrap();
     let b = RunData::load(&common::run_folder(&dir, "paper-leader-tracking", 5.0)).unwrap();
-    let table = "| metric | unit | paper-formation | paper-leader-tracking |\n\
-                 |---|---|---:|---:|\n\
-                 | final E | | 0.1458 | – |\n\
-                 | follower max |v| (worst) | m/s | 3.2 | – |\n";
-    let html = formation_report::report::comparison_report(&[a, b], table, &[("E(t)", DUMMY_SVG)]);
-    assert!(html.contains("<th scope=\"row\">follower max |v| (worst)</th>"));
-    assert!(html.contains("<td class=\"num\">0.1458</td>"));
+    let runs = [a, b];
+    let table = table(&runs);
+    let final_e = table.rows.iter().find(|r| r.metric == "final E").unwrap();
+    let html = formation_report::report::comparison_report(&runs, &table, &[("E(t)", DUMMY_SVG)]);
+    assert!(html.contains("<th scope=\"row\">final E</th>"));
+    let cell = format!(
+        "<td class=\"num\" title=\"{}\">{}</td>",
+        final_e.exact[0], final_e.shown[0]
+    );
+    assert!(html.contains(&cell), "no {cell}");
+    // The leader-only run has no E.
+    assert!(html.contains("<td class=\"num\" title=\"\">–</td>"));
     assert!(html.contains("id=\"run-select\""));
     assert!(html.contains("<h3>E(t)</h3>"));
     let data = run_data_json(&html);
@@ -648,7 +653,7 @@ fn the_report_loads_from_disk_and_its_replay_plays() {
     let comparison = dir.join("comparison.html");
     std::fs::write(
         &comparison,
-        comparison_report(&runs, &markdown(&runs), &[("dummy", DUMMY_SVG)]),
+        comparison_report(&runs, &table(&runs), &[("dummy", DUMMY_SVG)]),
     )
     .unwrap();
     let comparison_url = format!("file://{}", comparison.display());
