@@ -119,6 +119,8 @@ static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 const WIDTH: u32 = 1200;
 const TITLE_SIZE: u32 = 28;
+/// The smallest a long title may shrink to.
+const MIN_TITLE_SIZE: u32 = 16;
 const CAPTION_SIZE: u32 = 22;
 const AXIS_SIZE: u32 = 20;
 const TICK_SIZE: u32 = 16;
@@ -753,7 +755,7 @@ fn comparison_figures(runs: &[RunData]) -> Vec<Figure> {
         return Vec::new();
     }
     let names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
-    let title = |what: &str| format!("Comparison of {}: {what}", names.join(", "));
+    let title = |what: &str| format!("{}: {what}", names.join(" vs "));
     let mut figures = Vec::new();
 
     let e: Vec<Curve> = runs
@@ -1023,7 +1025,19 @@ fn render<DB: DrawingBackend>(
     raster: bool,
 ) -> DrawResult<DB> {
     root.fill(&WHITE)?;
-    let body = root.titled(&figure.title, (FONT, TITLE_SIZE).into_font().color(&BLACK))?;
+    // Long titles (comparisons of long names) shrink to fit the width.
+    let width = root.dim_in_pixel().0;
+    let mut size = TITLE_SIZE;
+    while size > MIN_TITLE_SIZE
+        && root
+            .estimate_text_size(&figure.title, &(FONT, size).into_text_style(root))?
+            .0
+            + 40
+            > width
+    {
+        size -= 2;
+    }
+    let body = root.titled(&figure.title, (FONT, size).into_font().color(&BLACK))?;
     let areas = body.split_evenly((figure.panels.len().max(1), 1));
     for (area, panel) in areas.iter().zip(&figure.panels) {
         draw_panel(area, panel, raster)?;
