@@ -1998,3 +1998,44 @@ fn weights_that_overflow_h_are_rejected_before_the_run() {
         .assert_stderr("`topology");
     assert!(!out.exists());
 }
+
+#[test]
+fn compare_of_the_papers_two_presets() {
+    let scratch = Scratch::new("compare_of_the_papers_two_presets");
+    let out = scratch.path("cmp");
+    let run = scratch.formation(&[
+        "compare",
+        "paper-comparison-global",
+        "paper-comparison-distributed",
+        "--out",
+        arg(&out),
+    ]);
+    run.assert_status(0).assert_no_panic();
+    let csv = fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert!(
+        csv.starts_with("metric,unit,paper-comparison-global,paper-comparison-distributed"),
+        "{csv}"
+    );
+    let files = files_in(&out);
+    for stem in [
+        "compare_formation_error_total",
+        "compare_leader_velocities",
+        "compare_follower_velocities",
+        "compare_trajectories",
+    ] {
+        for ext in ["png", "svg"] {
+            assert!(files.contains(&format!("{stem}.{ext}")), "no {stem}.{ext}");
+        }
+    }
+    // The figures name both runs.
+    let svg = fs::read_to_string(out.join("compare_formation_error_total.svg")).unwrap();
+    assert!(
+        svg.contains("paper-comparison-global") && svg.contains("paper-comparison-distributed")
+    );
+    for run in ["paper-comparison-global", "paper-comparison-distributed"] {
+        assert!(
+            out.join("runs").join(run).join("summary.json").is_file(),
+            "{run} was not run"
+        );
+    }
+}
