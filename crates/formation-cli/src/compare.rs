@@ -24,6 +24,7 @@ fn obtain(arg: &str, dir: &Path, quiet: bool) -> Result<RunData, Failure> {
         figures: false,
         formats: Vec::new(),
         quiet,
+        continuous: false,
     };
     run::run(&scenario, &text, Some(folder.clone()), &options)?;
     RunData::load(&folder)

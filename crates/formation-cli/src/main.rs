@@ -51,6 +51,10 @@ enum Command {
         /// Figure formats, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "png,svg", value_parser = formats)]
         formats: Vec<Format>,
+        /// Run the continuous-time closed loop even if the scenario has a
+        /// [network] section (which otherwise runs every robot as its own agent).
+        #[arg(long)]
+        continuous: bool,
     },
     /// Compare runs side by side: overlaid figures, a metrics table (Markdown and
     /// CSV) and report.html. Each RUN is a run folder, a scenario file or a preset
@@ -100,6 +104,7 @@ fn main() -> ExitCode {
         out: None,
         no_figures: false,
         formats: vec![Format::Png, Format::Svg],
+        continuous: false,
     });
     match execute(command, cli.quiet) {
         Ok(()) => ExitCode::SUCCESS,
@@ -133,12 +138,14 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             out,
             no_figures,
             formats,
+            continuous,
         } => {
             let (scenario, text) = load(&scenario)?;
             let options = run::Options {
                 figures: !no_figures,
                 formats,
                 quiet,
+                continuous,
             };
             run::run(&scenario, &text, out, &options)?
         }

@@ -22,6 +22,8 @@ pub struct Options {
     pub formats: Vec<Format>,
     /// No progress bar, no report on stdout.
     pub quiet: bool,
+    /// The continuous-time closed loop even with a `[network]` section.
+    pub continuous: bool,
 }
 
 /// Runs below this many robot-steps finish too fast for a progress bar.
@@ -65,7 +67,7 @@ pub fn run(
     options: &Options,
 ) -> Result<String, Failure> {
     let dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.name));
-    let simulation = Simulation::new(scenario).map_err(crate::invalid)?;
+    let simulation = Simulation::of(scenario, options.continuous).map_err(crate::invalid)?;
     let existed = dir.exists();
     let bar = progress_bar(scenario, options.quiet);
     let result = simulate(simulation, &dir, scenario, text, &bar);
@@ -188,6 +190,30 @@ fn summary_report(s: &Scenario, r: &Summary) -> String {
             "  estimation error        {:.3e} m, {:.3e} rad, {:.3e} m/s (worst follower)",
             e.final_max_position_error, e.final_max_heading_error, e.final_max_speed_error
         );
+    }
+    if let Some(n) = &r.network {
+        let _ = writeln!(
+            o,
+            "  network                 agents every {} s; {} of {} messages delivered, {} lost",
+            n.period, n.messages_delivered, n.messages_sent, n.messages_lost
+        );
+        for f in &n.failures {
+            let robot = if f.robot == 0 {
+                "the leader".to_owned()
+            } else {
+                format!("follower {}", f.robot)
+            };
+            let _ = writeln!(o, "  failure                 {robot} at t = {} s", f.at);
+        }
+        for f in r.per_follower.iter().flatten() {
+            if let Some(lost) = f.network.as_ref().and_then(|n| n.path_lost_at.first()) {
+                let _ = writeln!(
+                    o,
+                    "  follower {}              lost its path to the leader at t = {lost} s",
+                    f.id
+                );
+            }
+        }
     }
     let _ = writeln!(o, "  wall time               {:.3} s", r.wall_time_s);
     o

@@ -2039,3 +2039,53 @@ fn compare_of_the_papers_two_presets() {
         );
     }
 }
+
+#[test]
+fn a_network_section_runs_the_agents_unless_continuous() {
+    let scenario = format!(
+        "{BASE}\n[network]\nperiod = 0.02\nlatency = 0.04\nloss = 0.1\nfailures = [{{ robot = 3, at = 0.5 }}]\n"
+    );
+    let scratch = Scratch::new("a_network_section_runs_the_agents_unless_continuous");
+    let file = scratch.write("net.toml", &scenario);
+    let out = scratch.path("agents");
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out), "--no-figures"]);
+    run.assert_status(0)
+        .assert_no_panic()
+        .assert_stdout("agents every 0.02 s")
+        .assert_stdout("follower 3 at t = 0.5 s");
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["network"]["period"], 0.02);
+    assert_eq!(s["network"]["failures"][0]["robot"], 3);
+    assert_eq!(s["per_follower"][2]["network"]["failed_at"], 0.5);
+    for key in [
+        "messages_received",
+        "messages_lost",
+        "undecodable",
+        "stale_events",
+        "path_lost_at",
+        "path_regained_at",
+    ] {
+        assert!(!s["per_follower"][0]["network"][key].is_null(), "no {key}");
+    }
+    let continuous = scratch.path("continuous");
+    let run = scratch.formation(&[
+        "run",
+        arg(&file),
+        "--out",
+        arg(&continuous),
+        "--no-figures",
+        "--continuous",
+    ]);
+    run.assert_status(0);
+    let s = read_json(&continuous.join("summary.json"));
+    assert!(
+        s.get("network").is_none(),
+        "a continuous run has no network"
+    );
+    let bad = scratch.write(
+        "bad.toml",
+        scenario.replace("period = 0.02", "period = 0.015"),
+    );
+    let run = scratch.formation(&["check", arg(&bad)]);
+    run.assert_status(2).assert_stderr("`network.period`");
+}

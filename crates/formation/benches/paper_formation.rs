@@ -1,8 +1,10 @@
 //! The `paper-formation` preset (300 s, dt = 1 ms, RK4, 4 robots), end to end
-//! without file output: the closed loop, the metrics and nothing else.
+//! without file output: the continuous closed loop, and every robot as its own
+//! agent over a perfect network at period = dt.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use formation::presets;
+use formation::scenario::Scenario;
 use formation::simulation::{Discard, Simulation};
 use std::hint::black_box;
 
@@ -15,6 +17,19 @@ fn paper_formation(c: &mut Criterion) {
     group.bench_function("paper-formation", |b| {
         b.iter(|| {
             let summary = Simulation::new(&scenario).and_then(|s| s.run(&mut Discard));
+            black_box(summary.map(|s| s.formation.map(|f| f.final_e)).ok())
+        })
+    });
+    let preset = presets::find("paper-formation").map_or("", |p| p.toml);
+    let agents = Scenario::from_toml(
+        &format!("{preset}\n[network]\nperiod = 0.001\n"),
+        "bench",
+        "bench",
+    )
+    .expect("the agents' scenario is valid");
+    group.bench_function("paper-formation-agents", |b| {
+        b.iter(|| {
+            let summary = Simulation::of(&agents, false).and_then(|s| s.run(&mut Discard));
             black_box(summary.map(|s| s.formation.map(|f| f.final_e)).ok())
         })
     });

@@ -23,6 +23,9 @@
 //! | [`metrics`] | errors, peaks, convergence, the summary | §10, §12 |
 //! | [`scenario`], [`presets`] | scenario files and the paper's experiments | §11, §13 |
 //! | [`simulation`], [`output`] | the run loop, CSV and JSON outputs | §9, §12 |
+//! | [`network`] | the simulated network: latency, jitter, loss, failures, sensing noise | §6 (agents) |
+//! | [`sampled`] | sampled-data agents over a simulated network | §6 (agents) |
+//! | [`agent`] | per-robot sampled-data agents, their message codec and transport | §4–§8 |
 //!
 //! "SPEC" is the project's specification of the method; `docs/method.md` in the
 //! repository explains it. Per-robot laws ([`tracking::Controller::control`],
@@ -38,6 +41,7 @@
 //! assert_eq!(summary.steps, 1000);
 //! ```
 
+pub mod agent;
 pub mod angle;
 pub mod closed_loop;
 pub mod estimator;
@@ -45,8 +49,10 @@ pub mod formation_reference;
 pub mod graph;
 pub mod integrator;
 pub mod metrics;
+pub mod network;
 pub mod output;
 pub mod presets;
+pub mod sampled;
 pub mod scenario;
 pub mod shunting;
 pub mod simulation;

@@ -81,6 +81,52 @@ pub struct FollowerSummary {
     pub max_abs_v: f64,
     /// Largest `|ω_i|`, rad/s.
     pub max_abs_omega: f64,
+    /// Its messages and paths to the leader (sampled-data runs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<FollowerNetworkSummary>,
+}
+
+/// One follower's side of the network in a sampled-data run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FollowerNetworkSummary {
+    /// Messages that reached it.
+    pub messages_received: u64,
+    /// Messages to it that the network lost (or that arrived after it failed).
+    pub messages_lost: u64,
+    /// Received messages that did not decode (dropped).
+    pub undecodable: u64,
+    /// Times a neighbour (or the leader) it listens to went stale.
+    pub stale_events: u64,
+    /// When it lost every path to the leader, s.
+    pub path_lost_at: Vec<f64>,
+    /// When it found a path again, s.
+    pub path_regained_at: Vec<f64>,
+    /// When it failed, if it did, s.
+    pub failed_at: Option<f64>,
+}
+
+/// A robot's failure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailureSummary {
+    /// 0 the leader, 1… the followers.
+    pub robot: usize,
+    /// s
+    pub at: f64,
+}
+
+/// The network of a sampled-data run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NetworkSummary {
+    /// Control period of the agents, s.
+    pub period: f64,
+    /// Copies of messages put on the network (one per receiver).
+    pub messages_sent: u64,
+    /// Copies delivered.
+    pub messages_delivered: u64,
+    /// Copies lost.
+    pub messages_lost: u64,
+    /// The robots that failed.
+    pub failures: Vec<FailureSummary>,
 }
 
 /// `summary.json` (SPEC §12).
@@ -107,6 +153,9 @@ pub struct Summary {
     /// Absent without followers.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub per_follower: Option<Vec<FollowerSummary>>,
+    /// The network (sampled-data runs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<NetworkSummary>,
     /// Smallest distance between two robots (leader and followers) over the output
     /// rows, m; `None` with fewer than two robots.
     pub min_separation: Option<f64>,
@@ -325,6 +374,7 @@ impl Metrics {
                     initial_omega: c.initial.omega,
                     max_abs_v: c.max_abs_v,
                     max_abs_omega: c.max_abs_omega,
+                    network: None,
                 })
                 .collect()
         });
@@ -338,6 +388,7 @@ impl Metrics {
             formation,
             estimation,
             per_follower,
+            network: None,
             min_separation: self.min_separation,
             wall_time_s,
         }

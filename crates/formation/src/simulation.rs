@@ -2,10 +2,11 @@
 //! feeds the metrics and streams output rows to a [`Recorder`] (SPEC §9–§10).
 //! Memory stays constant whatever the duration.
 
-use crate::closed_loop::{ClosedLoop, FollowerParams, Information, Snapshot, layout};
+use crate::closed_loop::{ClosedLoop, Commands, FollowerParams, Information, Snapshot, layout};
 use crate::estimator::TeamEstimator;
 use crate::integrator::Integrator;
 use crate::metrics::{Metrics, Summary};
+use crate::sampled::SampledLoop;
 use crate::scenario::{Mode, Scenario};
 use std::fmt;
 use std::time::Instant;
@@ -24,6 +25,49 @@ impl Recorder for Discard {
     fn record(&mut self, _: &Snapshot, _: f64) -> std::io::Result<()> {
         Ok(())
     }
+}
+
+/// What the run loop steps: the state's rate, the commands of the last
+/// evaluation, and what happens at the start of each step.
+///
+/// The continuous closed loop ([`ClosedLoop`]) and the sampled-data agents with
+/// their plant ([`crate::sampled::SampledLoop`]) both implement it, so both share
+/// one run loop, one set of metrics and one output format.
+pub trait System {
+    /// Called at the start of step `step` (time `t`), before its first evaluation;
+    /// may update the state (sampled-data agents tick here and mirror their
+    /// internal states into it).
+    fn begin_step(&mut self, step: usize, t: f64, state: &mut [f64]);
+
+    /// The rate `dy = f(t, y)`; keeps the commands for [`commands`](Self::commands).
+    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+
+    /// The commands of the last evaluation.
+    fn commands(&self) -> &Commands;
+
+    /// Whether followers use the leader's true state.
+    fn is_global(&self) -> bool;
+
+    /// Adds what this system knows to the finished run's summary.
+    fn annotate(&self, summary: &mut Summary);
+}
+
+impl System for ClosedLoop {
+    fn begin_step(&mut self, _: usize, _: f64, _: &mut [f64]) {}
+
+    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        ClosedLoop::evaluate(self, t, y, dy);
+    }
+
+    fn commands(&self) -> &Commands {
+        ClosedLoop::commands(self)
+    }
+
+    fn is_global(&self) -> bool {
+        ClosedLoop::is_global(self)
+    }
+
+    fn annotate(&self, _: &mut Summary) {}
 }
 
 /// Why a run stopped early.
@@ -93,7 +137,7 @@ pub struct Simulation {
     dt: f64,
     steps: usize,
     sample_every: usize,
-    system: ClosedLoop,
+    system: Box<dyn System>,
     integrator: Integrator,
     state: Vec<f64>,
     k1: Vec<f64>,
@@ -101,16 +145,10 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Builds the closed loop of `scenario` and its initial state.
+    /// The continuous-time closed loop of `scenario` (SPEC §9), even when it has a
+    /// `[network]` section.
     pub fn new(scenario: &Scenario) -> Result<Self, RunError> {
-        let positive = |x: f64| x.is_finite() && x > 0.0;
-        let grid_ok = positive(scenario.dt)
-            && positive(scenario.sample)
-            && positive(scenario.duration)
-            && scenario.sample_every() >= 1;
-        if !grid_ok {
-            return Err(RunError::TimeGrid);
-        }
+        check_time_grid(scenario)?;
         let n = scenario.followers.len();
         let information = match (scenario.estimator.mode, n) {
             (_, 0) | (Mode::Global, _) => Information::Global,
@@ -142,20 +180,28 @@ impl Simulation {
             information,
             scenario.heading,
         );
-        let mut state = vec![0.0; layout::len(n)];
-        let r = scenario.reference.pose;
-        let l = scenario.leader.pose;
-        state[layout::REFERENCE..layout::REFERENCE + 3].copy_from_slice(&[r.x, r.y, r.theta]);
-        state[layout::LEADER..layout::LEADER + 3].copy_from_slice(&[l.x, l.y, l.theta]);
-        for (i, f) in scenario.followers.iter().enumerate() {
-            let at = layout::follower(i);
-            let e = f.estimate;
-            state[at..at + 3].copy_from_slice(&[f.pose.x, f.pose.y, f.pose.theta]);
-            let est = at + layout::ESTIMATE;
-            state[est..est + 4].copy_from_slice(&[e.pose.x, e.pose.y, e.pose.theta, e.speed]);
+        Ok(Self::with_system(scenario, Box::new(system)))
+    }
+
+    /// The run of `scenario` as it asks: sampled-data agents over its simulated
+    /// network when it has a `[network]` section (unless `continuous`), the
+    /// continuous-time closed loop otherwise.
+    pub fn of(scenario: &Scenario, continuous: bool) -> Result<Self, RunError> {
+        match &scenario.network {
+            Some(network) if !continuous => {
+                check_time_grid(scenario)?;
+                let system = SampledLoop::new(scenario, network)?;
+                Ok(Self::with_system(scenario, Box::new(system)))
+            }
+            _ => Self::new(scenario),
         }
+    }
+
+    /// A run of `scenario`'s time grid, metrics and initial state with `system`.
+    fn with_system(scenario: &Scenario, system: Box<dyn System>) -> Self {
+        let state = initial_state(scenario);
         let len = state.len();
-        Ok(Self {
+        Self {
             name: scenario.name.clone(),
             duration: scenario.duration,
             dt: scenario.dt,
@@ -170,7 +216,7 @@ impl Simulation {
             integrator: Integrator::new(scenario.integrator, len),
             state,
             k1: vec![0.0; len],
-        })
+        }
     }
 
     /// Number of steps `N`.
@@ -184,6 +230,7 @@ impl Simulation {
         let global = self.system.is_global();
         for k in 0..=self.steps {
             let t = k as f64 * self.dt;
+            self.system.begin_step(k, t, &mut self.state);
             self.system.evaluate(t, &self.state, &mut self.k1);
             self.check_finite(k, t)?;
             let snapshot = Snapshot {
@@ -212,9 +259,11 @@ impl Simulation {
             }
         }
         let wall = started.elapsed().as_secs_f64();
-        Ok(self
+        let mut summary = self
             .metrics
-            .summary(&self.name, self.duration, global, wall))
+            .summary(&self.name, self.duration, global, wall);
+        self.system.annotate(&mut summary);
+        Ok(summary)
     }
 
     fn check_finite(&self, step: usize, t: f64) -> Result<(), RunError> {
@@ -247,4 +296,34 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// Rejects a time grid that cannot be stepped (a scenario built by hand rather
+/// than loaded).
+fn check_time_grid(scenario: &Scenario) -> Result<(), RunError> {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    let ok = positive(scenario.dt)
+        && positive(scenario.sample)
+        && positive(scenario.duration)
+        && scenario.sample_every() >= 1;
+    if ok { Ok(()) } else { Err(RunError::TimeGrid) }
+}
+
+/// The state at `t = 0` (layout of [`layout`]): initial poses and estimates,
+/// filter states 0.
+pub(crate) fn initial_state(scenario: &Scenario) -> Vec<f64> {
+    let n = scenario.followers.len();
+    let mut state = vec![0.0; layout::len(n)];
+    let r = scenario.reference.pose;
+    let l = scenario.leader.pose;
+    state[layout::REFERENCE..layout::REFERENCE + 3].copy_from_slice(&[r.x, r.y, r.theta]);
+    state[layout::LEADER..layout::LEADER + 3].copy_from_slice(&[l.x, l.y, l.theta]);
+    for (i, f) in scenario.followers.iter().enumerate() {
+        let at = layout::follower(i);
+        let e = f.estimate;
+        state[at..at + 3].copy_from_slice(&[f.pose.x, f.pose.y, f.pose.theta]);
+        let est = at + layout::ESTIMATE;
+        state[est..est + 4].copy_from_slice(&[e.pose.x, e.pose.y, e.pose.theta, e.speed]);
+    }
+    state
 }

@@ -11,6 +11,7 @@ use crate::estimator::{LeaderEstimate, SpeedGains};
 use crate::formation_reference::HeadingRule;
 use crate::graph::CommunicationGraph;
 use crate::integrator::Method;
+use crate::network::NetworkSpec;
 use crate::shunting::Shunting;
 use crate::tracking::Controller;
 use crate::unicycle::{Pose, Twist};
@@ -115,6 +116,9 @@ pub struct Scenario {
     pub followers: Vec<FollowerSpec>,
     /// The communication graph, when given (checked against Assumption 2).
     pub graph: Option<CommunicationGraph>,
+    /// The `[network]` section: when given, the run uses sampled-data agents
+    /// talking over this simulated network.
+    pub network: Option<NetworkSpec>,
 }
 
 impl Scenario {

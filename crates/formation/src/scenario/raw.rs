@@ -99,6 +99,7 @@ pub struct RawScenario {
     #[serde(default)]
     pub follower: Vec<RawFollower>,
     pub topology: Option<Spanned<RawTopology>>,
+    pub network: Option<Spanned<RawNetwork>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -165,4 +166,44 @@ pub struct RawTopology {
     pub leader_weights: Option<SReals>,
     pub edges: Option<Spanned<Vec<SIndices>>>,
     pub edge_weights: Option<SReals>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawNetwork {
+    pub period: SReal,
+    pub latency: Option<SReal>,
+    pub jitter: Option<SReal>,
+    pub loss: Option<SReal>,
+    pub seed: Option<Spanned<i64>>,
+    pub timeout: Option<SReal>,
+    pub noise: Option<RawNoise>,
+    #[serde(default)]
+    pub failures: Vec<RawFailure>,
+    #[serde(default)]
+    pub link: Vec<RawLink>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawNoise {
+    pub position: Option<SReal>,
+    pub heading: Option<SReal>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFailure {
+    pub robot: Spanned<i64>,
+    pub at: SReal,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLink {
+    pub from: Spanned<i64>,
+    pub to: Spanned<i64>,
+    pub latency: Option<SReal>,
+    pub jitter: Option<SReal>,
+    pub loss: Option<SReal>,
 }

@@ -8,6 +8,7 @@ use crate::estimator::{LeaderEstimate, SpeedGains};
 use crate::formation_reference::HeadingRule;
 use crate::graph::{CommunicationGraph, GraphError, List, Topology};
 use crate::integrator::Method;
+use crate::network::{LinkSpec, NetworkSpec};
 use crate::shunting::Shunting;
 use crate::tracking::{Controller, Gains};
 use crate::unicycle::Pose;
@@ -22,6 +23,8 @@ enum Rule {
     Finite,
     Positive,
     NonNegative,
+    /// In `[0, 1)`.
+    Probability,
 }
 
 /// Collects problems while converting raw values.
@@ -89,6 +92,8 @@ impl Checker<'_> {
             Rule::Finite => None,
             Rule::Positive => (x <= 0.0).then(|| format!("must be positive, found {x}")),
             Rule::NonNegative => (x < 0.0).then(|| format!("must not be negative, found {x}")),
+            Rule::Probability => (!(0.0..1.0).contains(&x))
+                .then(|| format!("must be at least 0 and less than 1, found {x}")),
         };
         match reason {
             Some(reason) => {
@@ -410,6 +415,10 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scen
             None
         }
     };
+    let network = raw
+        .network
+        .as_ref()
+        .map(|t| network(c, t, dt, n, mode, graph.as_ref()));
 
     Some(Scenario {
         name,
@@ -441,6 +450,10 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scen
         settle: settle?,
         followers: followers.into_iter().collect::<Option<Vec<_>>>()?,
         graph,
+        network: match network {
+            Some(spec) => Some(spec?),
+            None => None,
+        },
     })
 }
 
@@ -595,4 +608,241 @@ fn topology(
         c.push(key, Some(span), reason);
     }
     None
+}
+
+/// Robot numbers `0` (the leader) and `1…n` (the followers); `None` (with a
+/// problem) if out of range.
+fn robot(c: &mut Checker, key: &str, value: &toml::Spanned<i64>, n: usize) -> Option<usize> {
+    let k = *value.get_ref();
+    if k >= 0 && (k as u64) <= n as u64 {
+        Some(k as usize)
+    } else {
+        let robots = match n {
+            0 => "there are no followers: the leader is robot 0".to_owned(),
+            1 => "robots are 0, the leader, and 1, the follower".to_owned(),
+            n => format!("robots are 0, the leader, and followers 1…{n}"),
+        };
+        c.push(
+            key,
+            Some(value.span()),
+            format!("robot {k} does not exist ({robots})"),
+        );
+        None
+    }
+}
+
+/// A link's own value if given, else the section's (`None` if that was invalid).
+fn override_or(
+    c: &mut Checker,
+    key: &str,
+    value: Option<&SReal>,
+    rule: Rule,
+    default: Option<f64>,
+) -> Option<f64> {
+    match value {
+        Some(v) => c.real(key, v, rule),
+        None => default,
+    }
+}
+
+/// The `[network]` section. Links are checked against the graph only when
+/// `[topology]` is valid (`graph` given) or there are no followers.
+fn network(
+    c: &mut Checker,
+    t: &toml::Spanned<RawNetwork>,
+    dt: Option<f64>,
+    n: usize,
+    mode: Mode,
+    graph: Option<&CommunicationGraph>,
+) -> Option<NetworkSpec> {
+    let raw = t.get_ref();
+    if mode == Mode::Global {
+        c.push(
+            "network",
+            Some(t.span()),
+            "the network carries the estimator's messages; global mode has none",
+        );
+    }
+    let period = c.real("network.period", &raw.period, Rule::Positive);
+    if let (Some(period), Some(dt)) = (period, dt) {
+        c.multiple("network.period", raw.period.span(), period, dt, "dt");
+    }
+    let latency = c.real_or(
+        "network.latency",
+        raw.latency.as_ref(),
+        Rule::NonNegative,
+        0.0,
+    );
+    let jitter = c.real_or(
+        "network.jitter",
+        raw.jitter.as_ref(),
+        Rule::NonNegative,
+        0.0,
+    );
+    let loss = c.real_or("network.loss", raw.loss.as_ref(), Rule::Probability, 0.0);
+    let seed = match &raw.seed {
+        Some(s) if *s.get_ref() < 0 => {
+            let k = *s.get_ref();
+            c.push(
+                "network.seed",
+                Some(s.span()),
+                format!("must not be negative, found {k}"),
+            );
+            None
+        }
+        Some(s) => Some(*s.get_ref() as u64),
+        None => Some(0),
+    };
+    let timeout = match &raw.timeout {
+        Some(v) => c.real("network.timeout", v, Rule::Positive),
+        None => period.map(|p| 5.0 * p),
+    };
+    let noise = raw.noise.as_ref();
+    let position_noise = c.real_or(
+        "network.noise.position",
+        noise.and_then(|x| x.position.as_ref()),
+        Rule::NonNegative,
+        0.0,
+    );
+    let heading_noise = c.real_or(
+        "network.noise.heading",
+        noise.and_then(|x| x.heading.as_ref()),
+        Rule::NonNegative,
+        0.0,
+    );
+
+    let mut valid = true;
+    let mut failures = Vec::new();
+    // (robot, position in the list) of each valid robot number.
+    let mut failing: Vec<(usize, usize)> = Vec::new();
+    for (p, f) in raw.failures.iter().enumerate() {
+        let key = format!("network.failures[{}]", p + 1);
+        let r = robot(c, &format!("{key}.robot"), &f.robot, n);
+        let at = c.real(&format!("{key}.at"), &f.at, Rule::NonNegative);
+        let Some(r) = r else {
+            valid = false;
+            continue;
+        };
+        if let Some(&(_, q)) = failing.iter().find(|&&(s, _)| s == r) {
+            c.push(
+                format!("{key}.robot"),
+                Some(f.robot.span()),
+                format!("robot {r} already fails in network.failures[{}]", q + 1),
+            );
+            valid = false;
+            continue;
+        }
+        failing.push((r, p));
+        match at {
+            Some(at) => failures.push((r, at)),
+            None => valid = false,
+        }
+    }
+
+    let mut overrides = Vec::new();
+    // (from, to, position in the list) of each link between robots that talk.
+    let mut linked: Vec<(usize, usize, usize)> = Vec::new();
+    for (p, l) in raw.link.iter().enumerate() {
+        let key = format!("network.link[{}]", p + 1);
+        let from = robot(c, &format!("{key}.from"), &l.from, n);
+        let to = robot(c, &format!("{key}.to"), &l.to, n);
+        let spec = (
+            override_or(
+                c,
+                &format!("{key}.latency"),
+                l.latency.as_ref(),
+                Rule::NonNegative,
+                latency,
+            ),
+            override_or(
+                c,
+                &format!("{key}.jitter"),
+                l.jitter.as_ref(),
+                Rule::NonNegative,
+                jitter,
+            ),
+            override_or(
+                c,
+                &format!("{key}.loss"),
+                l.loss.as_ref(),
+                Rule::Probability,
+                loss,
+            ),
+        );
+        let (Some(from), Some(to)) = (from, to) else {
+            valid = false;
+            continue;
+        };
+        let to_key = format!("{key}.to");
+        let reason = if from == to {
+            Some(format!("a link from robot {from} to itself"))
+        } else if to == 0 {
+            Some(format!(
+                "followers never send to the leader (a link from follower {from} to robot 0)"
+            ))
+        } else if let Some(graph) = graph {
+            if from == 0 {
+                (graph.leader_weight(to - 1) <= 0.0).then(|| {
+                    format!("follower {to} does not hear the leader (it is not in topology.leader)")
+                })
+            } else {
+                (!graph.neighbours(from - 1).iter().any(|&(j, _)| j == to - 1)).then(|| {
+                    format!(
+                        "followers {from} and {to} do not communicate (no edge {from}–{to} in topology.edges)"
+                    )
+                })
+            }
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            c.push(to_key, Some(l.to.span()), reason);
+            valid = false;
+            continue;
+        }
+        if let Some(&(_, _, q)) = linked.iter().find(|&&(f, t, _)| f == from && t == to) {
+            c.push(
+                key,
+                Some(l.from.span()),
+                format!(
+                    "the link {from}→{to} is already given in network.link[{}]",
+                    q + 1
+                ),
+            );
+            valid = false;
+            continue;
+        }
+        linked.push((from, to, p));
+        let (Some(latency), Some(jitter), Some(loss)) = spec else {
+            valid = false;
+            continue;
+        };
+        overrides.push((
+            from,
+            to,
+            LinkSpec {
+                latency,
+                jitter,
+                loss,
+            },
+        ));
+    }
+
+    if !valid {
+        return None;
+    }
+    Some(NetworkSpec {
+        period: period?,
+        timeout: timeout?,
+        seed: seed?,
+        link: LinkSpec {
+            latency: latency?,
+            jitter: jitter?,
+            loss: loss?,
+        },
+        overrides,
+        position_noise: position_noise?,
+        heading_noise: heading_noise?,
+        failures,
+    })
 }

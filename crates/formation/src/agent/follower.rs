@@ -1,0 +1,1518 @@
+//! A follower's sampled-data agent (SPEC §6–§8, paper eqs. 15–18, 27–31):
+//! [`FollowerAgent`], its configuration and its statistics, and the exact
+//! shunting-filter step the leader's agent shares.
+
+use super::message::{FollowerMessage, LeaderMessage, Message, NO_PATH};
+use crate::estimator::{
+    LeaderEstimate, LeaderEstimateRate, SpeedGains, pose_disagreement, pose_rate,
+    speed_disagreement, speed_rate,
+};
+use crate::formation_reference::{HeadingRule, follower_reference};
+use crate::shunting::Shunting;
+use crate::tracking::{Controller, FilterState, TrackingError};
+use crate::unicycle::{Heading, Pose, PoseRate, Twist, kinematics};
+
+/// A follower agent's fixed parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FollowerConfig {
+    /// 0-based follower index `i`; its messages carry `id = i + 1`.
+    pub id: usize,
+    /// Team size `n`: a distance of `n` hops or more means no path.
+    pub followers: usize,
+    /// `o_i = (o_ix, o_iy)` in the leader's body frame, m (SPEC §7).
+    pub offset: [f64; 2],
+    /// Its tracking controller (SPEC §4, §8).
+    pub controller: Controller,
+    /// The shunting filter parameters `A, B, D` (SPEC §3).
+    pub shunting: Shunting,
+    /// The diagonal of `Ξ_i`, all positive (SPEC §6, eq. 16).
+    pub xi: [f64; 3],
+    /// `α, β, ε` of the speed estimator (SPEC §6, eq. 18).
+    pub speed: SpeedGains,
+    /// How its reference heading and speed are chosen (SPEC §7).
+    pub heading: HeadingRule,
+    /// `(j, a_ij)`: 0-based neighbour index and link weight. Entries that are no
+    /// link — `a_ij` not finite and positive (SPEC §5), `j = i`, or a repeated `j`
+    /// — are ignored.
+    pub neighbours: Vec<(usize, f64)>,
+    /// `a_i0`: positive when it hears the leader, else 0.
+    pub leader_weight: f64,
+    /// Control period `P`, s, > 0.
+    pub period: f64,
+    /// A source unheard for longer than this is stale, s, > 0.
+    pub timeout: f64,
+}
+
+/// What happened to a follower agent's inputs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AgentStats {
+    /// Messages that decoded, whether kept or ignored.
+    pub received: u64,
+    /// Byte strings that did not decode, dropped.
+    pub undecodable: u64,
+    /// Fresh → stale transitions of its sources (neighbours and leader).
+    pub stale_events: u64,
+    /// Ticks at which it lost every path to the leader, s.
+    pub path_lost_at: Vec<f64>,
+    /// Ticks at which it found a path again, s.
+    pub path_regained_at: Vec<f64>,
+}
+
+/// What the agent needs of a message: its sequence number, stamp, pose and rate.
+trait Broadcast: Copy {
+    fn seq(&self) -> u32;
+    fn stamp(&self) -> f64;
+    fn pose(&self) -> Pose;
+    fn rate(&self) -> PoseRate;
+}
+
+impl Broadcast for LeaderMessage {
+    fn seq(&self) -> u32 {
+        self.seq
+    }
+    fn stamp(&self) -> f64 {
+        self.stamp
+    }
+    fn pose(&self) -> Pose {
+        self.state.pose
+    }
+    fn rate(&self) -> PoseRate {
+        self.state.rate
+    }
+}
+
+impl Broadcast for FollowerMessage {
+    fn seq(&self) -> u32 {
+        self.seq
+    }
+    fn stamp(&self) -> f64 {
+        self.stamp
+    }
+    fn pose(&self) -> Pose {
+        self.estimate.pose
+    }
+    fn rate(&self) -> PoseRate {
+        self.rate
+    }
+}
+
+/// `seq` is newer than `last` in serial-number arithmetic (RFC 1982): less than
+/// half the `u32` range ahead, so that the counter may wrap.
+#[inline]
+fn is_newer(seq: u32, last: u32) -> bool {
+    let ahead = seq.wrapping_sub(last);
+    ahead != 0 && ahead < 1 << 31
+}
+
+/// `p + dt·r` component-wise (the heading stays unwrapped).
+#[inline]
+fn advanced(p: Pose, r: PoseRate, dt: f64) -> Pose {
+    Pose::new(p.x + dt * r.x, p.y + dt * r.y, p.theta + dt * r.theta)
+}
+
+/// The most a command held over one control period may turn the robot, rad.
+pub const MAX_TURN_PER_PERIOD: f64 = 0.5;
+
+/// A command as held over one period `P`: its turn rate limited to
+/// `±MAX_TURN_PER_PERIOD / P`. A sampled-data loop cannot follow a faster turn
+/// (the heading would jump by radians between two ticks and the heading loop
+/// alias); the paper's gains ask for hundreds of rad/s in the first instants
+/// after a large initial error, which only the continuous-time loop can carry
+/// out. At `P = 1 ms` the limit is 500 rad/s.
+#[inline]
+pub(super) fn held(command: Twist, period: f64) -> Twist {
+    let limit = MAX_TURN_PER_PERIOD / period;
+    Twist {
+        v: command.v,
+        omega: command.omega.clamp(-limit, limit),
+    }
+}
+
+/// A rate `r = (ẋ, ẏ, θ̇)` of something turning at `θ̇`, `dt` later: its velocity
+/// `(ẋ, ẏ)` rotated by `θ̇·dt` (constant speed and turn rate).
+#[inline]
+fn turned(r: PoseRate, dt: f64) -> PoseRate {
+    let (s, c) = (r.theta * dt).sin_cos();
+    PoseRate::new(c * r.x - s * r.y, s * r.x + c * r.y, r.theta)
+}
+
+/// `p` moved for `dt` along the arc of constant speed and turn rate that starts
+/// with rate `r` (the midpoint rule on the arc: the chord direction is the
+/// velocity turned half-way).
+#[inline]
+fn along_arc(p: Pose, r: PoseRate, dt: f64) -> Pose {
+    advanced(p, turned(r, 0.5 * dt), dt)
+}
+
+/// What the agent keeps of one source: its newest message with the local time it
+/// arrived, and, as of the last tick, whether it is fresh and its extrapolated
+/// pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Source<M> {
+    last: Option<(M, f64)>,
+    fresh: bool,
+    pose: Pose,
+    rate: PoseRate,
+}
+
+impl<M: Broadcast> Source<M> {
+    const fn unheard() -> Self {
+        Self {
+            last: None,
+            fresh: false,
+            pose: Pose::new(0.0, 0.0, 0.0),
+            rate: PoseRate::new(0.0, 0.0, 0.0),
+        }
+    }
+
+    /// Keeps `message` if it is newer (by `seq`) than the last one.
+    fn offer(&mut self, message: M, now: f64) {
+        if self
+            .last
+            .is_none_or(|(last, _)| is_newer(message.seq(), last.seq()))
+        {
+            self.last = Some((message, now));
+        }
+    }
+
+    /// Tick steps 1–2: freshness and the pose extrapolated to `now`. Returns
+    /// whether the source went from fresh to stale.
+    fn refresh(&mut self, now: f64, timeout: f64) -> bool {
+        let was_fresh = self.fresh;
+        self.fresh = false;
+        if let Some((m, heard_at)) = self.last
+            && now - heard_at <= timeout
+        {
+            self.fresh = true;
+            let age = now - m.stamp();
+            self.pose = along_arc(m.pose(), m.rate(), age);
+            self.rate = turned(m.rate(), age);
+        }
+        was_fresh && !self.fresh
+    }
+
+    /// The last message, if the source is fresh.
+    fn fresh_message(&self) -> Option<&M> {
+        self.last.as_ref().filter(|_| self.fresh).map(|(m, _)| m)
+    }
+}
+
+/// One neighbour `j` with its weight `a_ij`.
+#[derive(Debug, Clone, PartialEq)]
+struct Neighbour {
+    index: usize,
+    weight: f64,
+    source: Source<FollowerMessage>,
+}
+
+/// A follower's agent.
+///
+/// The agent owns only its local state: its estimate `(ξ_i, v̂_i)` of the leader,
+/// its two shunting filter states, and the last message it heard from each
+/// neighbour and (if it hears the leader) from the leader. Every control period
+/// `P` it is handed its own sensed pose and computes, from what it heard:
+///
+/// 1. **Staleness.** A source (neighbour or leader) last heard more than
+///    `timeout` ago, or never, is stale and drops out of every sum below until it
+///    is heard again.
+/// 2. **Extrapolation.** A fresh source's message of age `τ = now − stamp_j` is
+///    brought to now along the arc of constant speed and turn rate its rate
+///    describes: its pose moved by its rate turned half-way (`θ̇_j·τ/2`), its rate
+///    turned by `θ̇_j·τ` (headings stay unwrapped; speeds are kept as sent).
+/// 3. **Hops** to the leader: 0 if the leader is fresh, else `1 + min` over the
+///    fresh neighbours' hops; `≥ n` (or none) means no path.
+/// 4. **Estimator** (SPEC §6), over the fresh sources `F_i` only:
+///    `e_i = Σ_{j∈F_i} a_ij (ξ_i − ξ_j) + a_i0 (ξ_i − ξ_0)` (eq. 15),
+///    `ξ̇_i = (−Ξ_i e_i + Σ_{j∈F_i} a_ij ξ̇_j + a_i0 ξ̇_0) / (Σ_{j∈F_i} a_ij + a_i0)`
+///    (eq. 16) with the rates the sources last sent — one Jacobi sweep of the
+///    exact solve `(H ⊗ I₃)·ξ̇ = …` — and `v̂_i' = −α e_iv − β sgn_ε(e_iv)`
+///    (eqs. 17–18). Without a path it predicts: `ξ̇_i = (v̂_i cos θ̂_i,
+///    v̂_i sin θ̂_i, ω̂_i)` with the last `ω̂_i`, and `v̂_i' = 0`.
+/// 5. **Control** (SPEC §7–§8): its formation point from the estimate, its
+///    tracking errors, and the command `(v, ω)` of its controller — all for the
+///    middle of the period the command is held over (own pose, estimate and
+///    filters predicted half a period ahead), with the turn rate limited to
+///    `±MAX_TURN_PER_PERIOD / P`.
+/// 6. **Integration** over the period: `ξ_i` along the arc of `ξ̇_i`,
+///    `v̂_i += P·v̂_i'`, and each shunting filter stepped exactly for its input
+///    held over the period: `s(P) = s∞ + (s − s∞)·exp(−(A + |u|)·P)`,
+///    `s∞ = (B·max(u, 0) − D·max(−u, 0)) / (A + |u|)` (SPEC §3, eq. 26).
+/// 7. **Publication** of `{id, seq, stamp, ξ_i, v̂_i, ξ̇_i, hops}` (the estimate
+///    used at this tick, before the step).
+///
+/// No agent reads another's memory: everything it knows of the others arrives as
+/// bytes through [`FollowerAgent::receive`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct FollowerAgent {
+    config: FollowerConfig,
+    /// The `id` of its messages (`config.id + 1`; 0, which no agent accepts, if
+    /// that does not fit a `u16`).
+    wire_id: u16,
+    /// `a_i0` if it hears the leader.
+    leader_weight: Option<f64>,
+    /// `(ξ_i, v̂_i)` for the next tick.
+    estimate: LeaderEstimate,
+    /// `(s_x, s_θ)` for the next tick.
+    filter: FilterState,
+    /// `(ξ_i, v̂_i)` and `(s_x, s_θ)` at the last tick (the ones it used).
+    at_tick: (LeaderEstimate, FilterState),
+    /// `ξ̇_i` of the last tick; its heading part is `ω̂_i`.
+    rate: PoseRate,
+    /// The command of the last tick, held since.
+    command: Twist,
+    seq: u32,
+    neighbours: Vec<Neighbour>,
+    leader: Source<LeaderMessage>,
+    /// Its distance to the leader at the last tick.
+    hops: u8,
+    /// The flag of [`has_path`](Self::has_path).
+    has_path: bool,
+    /// Whether it has had a path since it started.
+    acquired: bool,
+    /// The time of its first tick.
+    started_at: Option<f64>,
+    stats: AgentStats,
+}
+
+impl FollowerAgent {
+    /// An agent with its initial estimate `(ξ_i(0), v̂_i(0))` (SPEC §6); its
+    /// filter states start at 0 (SPEC §3).
+    pub fn new(config: FollowerConfig, estimate: LeaderEstimate) -> Self {
+        let mut neighbours: Vec<Neighbour> = Vec::with_capacity(config.neighbours.len());
+        for &(index, weight) in &config.neighbours {
+            let link = weight.is_finite() && weight > 0.0 && index != config.id;
+            if link && neighbours.iter().all(|n| n.index != index) {
+                neighbours.push(Neighbour {
+                    index,
+                    weight,
+                    source: Source::unheard(),
+                });
+            }
+        }
+        let a0 = config.leader_weight;
+        Self {
+            wire_id: config
+                .id
+                .checked_add(1)
+                .and_then(|id| u16::try_from(id).ok())
+                .unwrap_or(0),
+            leader_weight: (a0.is_finite() && a0 > 0.0).then_some(a0),
+            config,
+            estimate,
+            filter: FilterState::default(),
+            at_tick: (estimate, FilterState::default()),
+            rate: PoseRate::default(),
+            command: Twist::default(),
+            seq: 0,
+            neighbours,
+            leader: Source::unheard(),
+            hops: NO_PATH,
+            has_path: true,
+            acquired: false,
+            started_at: None,
+            stats: AgentStats::default(),
+        }
+    }
+
+    /// A received message: decoded, checked (a follower message must come from
+    /// one of its neighbours, a leader message counts only if it hears the
+    /// leader; others are ignored but still counted as received), kept if newer
+    /// (seq) than the last one from that source; undecodable bytes are counted
+    /// (`undecodable`) and dropped.
+    ///
+    /// `now` is the local time of arrival, which staleness is measured from.
+    pub fn receive(&mut self, bytes: &[u8], now: f64) {
+        let Ok(message) = Message::decode(bytes) else {
+            self.stats.undecodable += 1;
+            return;
+        };
+        self.stats.received += 1;
+        match message {
+            Message::Leader(m) => {
+                if self.leader_weight.is_some() {
+                    self.leader.offer(m, now);
+                }
+            }
+            Message::Follower(m) => {
+                let from = usize::from(m.id).checked_sub(1);
+                if let Some(n) = self.neighbours.iter_mut().find(|n| Some(n.index) == from) {
+                    n.source.offer(m, now);
+                }
+            }
+        }
+    }
+
+    /// One control tick at `now` with its sensed pose; returns the command to
+    /// hold until the next tick and writes its message into `out`.
+    ///
+    /// The steps, in order, are those listed on [`FollowerAgent`].
+    /// Allocation-free in the steady state (only a path loss or regain records
+    /// its time).
+    ///
+    /// At start-up, before anything has been heard, a follower predicts like one
+    /// without a path, but it flags a loss only once it has had a path, or once
+    /// `timeout` has passed since its first tick without one.
+    pub fn tick(&mut self, now: f64, pose: Pose, out: &mut Vec<u8>) -> Twist {
+        let started_at = *self.started_at.get_or_insert(now);
+        let timeout = self.config.timeout;
+
+        // 1–2. Staleness and extrapolation.
+        let mut stale_events = 0;
+        for n in &mut self.neighbours {
+            stale_events += u64::from(n.source.refresh(now, timeout));
+        }
+        if self.leader_weight.is_some() {
+            stale_events += u64::from(self.leader.refresh(now, timeout));
+        }
+        self.stats.stale_events += stale_events;
+        let leader = self.leader_weight.and_then(|a0| {
+            self.leader
+                .fresh_message()
+                .map(|m| (a0, self.leader.pose, *m))
+        });
+
+        // 3. Hops and the path flag.
+        let hops = self.hops_to_leader(leader.is_some());
+        let path = hops != NO_PATH;
+        self.acquired |= path;
+        let has_path = path || (!self.acquired && now - started_at <= timeout);
+        if has_path != self.has_path {
+            let at = if has_path {
+                &mut self.stats.path_regained_at
+            } else {
+                &mut self.stats.path_lost_at
+            };
+            at.push(now);
+        }
+        self.has_path = has_path;
+
+        // 4. The estimator.
+        let own = self.estimate;
+        let rate = if path {
+            self.consensus_rate(&own, leader)
+        } else {
+            LeaderEstimateRate {
+                pose: kinematics(
+                    &own.pose,
+                    Twist {
+                        v: own.speed,
+                        omega: self.rate.theta,
+                    },
+                ),
+                speed: 0.0,
+            }
+        };
+
+        // 5. Reference (SPEC §7), errors (§2) and command (§8), for the middle of
+        //    the period the command is held over: its own pose ahead by its last
+        //    command, its estimate by its rate, half a period. This compensates
+        //    the half-period lag of the zero-order hold, which otherwise
+        //    destabilises the lightly damped heading loop at periods of 10 ms.
+        let c = &self.config;
+        let half = 0.5 * c.period;
+        let pose_mid = along_arc(pose, kinematics(&pose, self.command), half);
+        let estimate_mid = LeaderEstimate {
+            pose: along_arc(own.pose, rate.pose, half),
+            speed: own.speed + half * rate.speed,
+        };
+        let reference = follower_reference(
+            &estimate_mid.pose,
+            estimate_mid.speed,
+            rate.pose.theta,
+            c.offset,
+            c.heading,
+        );
+        let error = TrackingError::in_frame(
+            &pose_mid,
+            Heading::of(pose_mid.theta),
+            &reference.pose,
+            reference.heading,
+        );
+        let filter_mid = advance_filter(&c.controller, &c.shunting, self.filter, &error, half);
+        let command = held(
+            c.controller
+                .control(&error, reference.twist, filter_mid, &c.shunting)
+                .twist,
+            c.period,
+        );
+
+        // 6. Its own states over one period.
+        self.at_tick = (own, self.filter);
+        let p = c.period;
+        self.filter = advance_filter(&c.controller, &c.shunting, self.filter, &error, p);
+        self.estimate = LeaderEstimate {
+            pose: along_arc(own.pose, rate.pose, p),
+            speed: own.speed + p * rate.speed,
+        };
+        self.command = command;
+        self.rate = rate.pose;
+        self.hops = hops;
+
+        // 7. Its message.
+        self.seq = self.seq.wrapping_add(1);
+        Message::Follower(FollowerMessage {
+            id: self.wire_id,
+            seq: self.seq,
+            stamp: now,
+            estimate: own,
+            rate: rate.pose,
+            hops,
+        })
+        .encode(out);
+        command
+    }
+
+    /// Tick step 3: 0 if it hears the leader freshly, else one more than the
+    /// nearest fresh neighbour; [`NO_PATH`] if none has a path or the distance
+    /// reaches the team size (a path in a team of `n` has at most `n − 1` links
+    /// between a follower and the one that hears the leader, so a larger count
+    /// is a stale loop).
+    fn hops_to_leader(&self, hears_leader: bool) -> u8 {
+        let hops = if hears_leader {
+            0
+        } else {
+            self.neighbours
+                .iter()
+                .filter_map(|n| n.source.fresh_message())
+                .map(|m| m.hops)
+                .min()
+                .map_or(NO_PATH, |h| h.saturating_add(1))
+        };
+        if usize::from(hops) >= self.config.followers.max(1) {
+            NO_PATH
+        } else {
+            hops
+        }
+    }
+
+    /// Tick step 4 with a path: eqs. 15–18 over the fresh sources, using the
+    /// rates they last sent. `leader` is `(a_i0, ξ_0(now), message)` when the
+    /// leader is fresh. With a path at least one source is fresh, so the total
+    /// weight is positive.
+    fn consensus_rate(
+        &self,
+        own: &LeaderEstimate,
+        leader: Option<(f64, Pose, LeaderMessage)>,
+    ) -> LeaderEstimateRate {
+        let fresh = || {
+            self.neighbours.iter().filter_map(|n| {
+                n.source
+                    .fresh_message()
+                    .map(|m| (n.weight, n.source.pose, n.source.rate, m))
+            })
+        };
+        let e = pose_disagreement(
+            &own.pose,
+            fresh().map(|(w, p, _, _)| (w, p)),
+            leader.map(|(w, p, _)| (w, p)),
+        );
+        let mut heard = PoseRate::default();
+        let mut total = 0.0;
+        let rates = fresh()
+            .map(|(w, _, r, _)| (w, r))
+            .chain(leader.map(|(w, _, _)| (w, self.leader.rate)));
+        for (w, r) in rates {
+            heard.x += w * r.x;
+            heard.y += w * r.y;
+            heard.theta += w * r.theta;
+            total += w;
+        }
+        let ev = speed_disagreement(
+            own.speed,
+            fresh().map(|(w, _, _, m)| (w, m.estimate.speed)),
+            leader.map(|(w, _, m)| (w, m.state.speed)),
+        );
+        LeaderEstimateRate {
+            pose: pose_rate(self.config.xi, e, heard, total),
+            speed: speed_rate(ev, &self.config.speed),
+        }
+    }
+
+    /// `(ξ_i, v̂_i)` at the last tick: the estimate it used and published then
+    /// (the initial estimate before the first tick). The state it has advanced
+    /// to the next tick stays internal.
+    pub fn estimate(&self) -> LeaderEstimate {
+        self.at_tick.0
+    }
+
+    /// `(s_x, s_θ)` at the last tick: the filter states its command used (0
+    /// before the first tick).
+    pub fn filter(&self) -> FilterState {
+        self.at_tick.1
+    }
+
+    /// What happened to its inputs so far.
+    pub fn stats(&self) -> &AgentStats {
+        &self.stats
+    }
+
+    /// False while it has lost every path to the leader (and predicts from its
+    /// last estimate); true from the start until then.
+    pub fn has_path(&self) -> bool {
+        self.has_path
+    }
+}
+
+/// The shunting filter (SPEC §3, eq. 26) stepped exactly over `dt` with its
+/// input `u` held constant.
+///
+/// With `u` fixed the equation is linear,
+/// `s' = −(A + |u|)·s + (B·max(u, 0) − D·max(−u, 0))`, so
+/// `s(dt) = s∞ + (s − s∞)·exp(−(A + |u|)·dt)` with
+/// `s∞ = (B·max(u, 0) − D·max(−u, 0)) / (A + |u|)`; the state is constant when
+/// `A + |u| = 0`. `s∞ ∈ [−D, B]` and the step is a convex combination of `s`
+/// and `s∞`, so a state in `[−D, B]` stays there for any input and period
+/// (infinite ones included).
+pub(super) fn shunting_step(shunting: &Shunting, s: f64, u: f64, dt: f64) -> f64 {
+    let rate = shunting.a() + u.abs();
+    if !(rate > 0.0 && dt > 0.0) {
+        return s;
+    }
+    // |u| / (A + |u|) ∈ [0, 1], written so that no product overflows.
+    let share = if rate.is_finite() {
+        u.abs() / rate
+    } else {
+        1.0
+    };
+    let target = if u > 0.0 {
+        shunting.b() * share
+    } else if u < 0.0 {
+        -shunting.d() * share
+    } else {
+        0.0
+    };
+    target + (s - target) * (-rate * dt).exp()
+}
+
+/// Both filter states of a robot (SPEC §4, eqs. 27–31) over one period: the
+/// bioinspired controller's `s_x` driven by `k1 x̃` and `s_θ` by `k2 θ̃`, each by
+/// [`shunting_step`]; the other controllers have none (their states stay as
+/// they are, 0).
+pub(super) fn advance_filter(
+    controller: &Controller,
+    shunting: &Shunting,
+    filter: FilterState,
+    error: &TrackingError,
+    dt: f64,
+) -> FilterState {
+    match controller {
+        Controller::Bioinspired(g) => FilterState {
+            x: shunting_step(shunting, filter.x, g.k1 * error.x, dt),
+            theta: shunting_step(shunting, filter.theta, g.k2 * error.theta, dt),
+        },
+        Controller::Backstepping(_) | Controller::OpenLoop => filter,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::message::tests::bad_inputs;
+    use super::*;
+    use crate::estimator::LeaderState;
+    use crate::tracking::Gains;
+
+    const P: f64 = 0.01;
+    const XI: [f64; 3] = [1.0, 2.0, 0.5];
+
+    fn config(id: usize, neighbours: Vec<(usize, f64)>, leader_weight: f64) -> FollowerConfig {
+        FollowerConfig {
+            id,
+            followers: 3,
+            offset: [-2.0, 2.0],
+            controller: Controller::Bioinspired(Gains {
+                k1: 2.0,
+                k2: 3.0,
+                k3: 5.0,
+            }),
+            shunting: Shunting::default(),
+            xi: XI,
+            speed: SpeedGains {
+                alpha: 2.0,
+                beta: 1.0,
+                sign_width: 0.5,
+            },
+            heading: HeadingRule::Leader,
+            neighbours,
+            leader_weight,
+            period: P,
+            timeout: 0.05,
+        }
+    }
+
+    fn estimate(x: f64, y: f64, theta: f64, speed: f64) -> LeaderEstimate {
+        LeaderEstimate {
+            pose: Pose::new(x, y, theta),
+            speed,
+        }
+    }
+
+    fn bytes(m: Message) -> Vec<u8> {
+        let mut out = Vec::new();
+        m.encode(&mut out);
+        out
+    }
+
+    fn leader_bytes(seq: u32, stamp: f64, state: LeaderState) -> Vec<u8> {
+        bytes(Message::Leader(LeaderMessage { seq, stamp, state }))
+    }
+
+    /// A message of neighbour `index` (0-based) with a static estimate.
+    fn neighbour_bytes(index: u16, seq: u32, stamp: f64, est: LeaderEstimate, hops: u8) -> Vec<u8> {
+        bytes(Message::Follower(FollowerMessage {
+            id: index + 1,
+            seq,
+            stamp,
+            estimate: est,
+            rate: PoseRate::default(),
+            hops,
+        }))
+    }
+
+    fn decode_follower(out: &[u8]) -> FollowerMessage {
+        match Message::decode(out) {
+            Ok(Message::Follower(m)) => m,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol
+    }
+
+    /// `r` with its velocity `(ẋ, ẏ)` rotated by `angle` (its turn rate kept).
+    fn rotated(r: PoseRate, angle: f64) -> PoseRate {
+        let (s, c) = angle.sin_cos();
+        PoseRate::new(c * r.x - s * r.y, s * r.x + c * r.y, r.theta)
+    }
+
+    /// The arc step, written out: the position advanced by `dt` times the
+    /// velocity rotated by half the turn over `dt`, `dt·θ̇/2`, the heading by
+    /// `dt·θ̇`. The same operations in the same order as the agent's, so equal
+    /// bit for bit when it is right.
+    fn arc_step(p: Pose, r: PoseRate, dt: f64) -> Pose {
+        let chord = rotated(r, r.theta * (0.5 * dt));
+        Pose::new(
+            p.x + dt * chord.x,
+            p.y + dt * chord.y,
+            p.theta + dt * r.theta,
+        )
+    }
+
+    /// `held`, written out: the turn rate clamped to `±0.5 / period`.
+    fn held_by_hand(t: Twist, period: f64) -> Twist {
+        let limit = 0.5 / period;
+        Twist {
+            v: t.v,
+            omega: t.omega.clamp(-limit, limit),
+        }
+    }
+
+    /// An agent that has heard a leader and a neighbour and ticked a few times.
+    fn busy_agent() -> FollowerAgent {
+        let mut a =
+            FollowerAgent::new(config(1, vec![(0, 1.0)], 1.0), estimate(1.0, 2.0, 0.3, 0.5));
+        let state = LeaderState::new(Pose::new(0.0, 0.0, 0.1), Twist { v: 1.0, omega: 0.2 });
+        let mut out = Vec::new();
+        for k in 0..5u32 {
+            let t = f64::from(k) * P;
+            a.receive(&leader_bytes(k + 1, t, state), t);
+            a.receive(
+                &neighbour_bytes(0, k + 1, t, estimate(3.0, 1.0, 0.0, 1.0), 0),
+                t,
+            );
+            a.tick(t, Pose::new(-1.0, 1.0, 0.0), &mut out);
+        }
+        a
+    }
+
+    #[test]
+    fn undecodable_bytes_are_counted_and_change_nothing() {
+        let mut agent = busy_agent();
+        let reference = agent.clone();
+        let cases = bad_inputs();
+        for (k, (b, _)) in cases.iter().enumerate() {
+            let mut expected = agent.clone();
+            expected.stats.undecodable += 1;
+            agent.receive(b, 0.05 + 1e-3 * k as f64);
+            assert_eq!(agent, expected, "case {k}: {b:?}");
+        }
+        assert_eq!(agent.stats().undecodable, cases.len() as u64);
+        assert_eq!(agent.stats().received, reference.stats().received);
+        // Its next tick is the one it would have had without the garbage.
+        let mut clean = reference;
+        let (mut out_a, mut out_b) = (Vec::new(), Vec::new());
+        let pose = Pose::new(-1.0, 1.0, 0.0);
+        assert_eq!(
+            agent.tick(0.05, pose, &mut out_a),
+            clean.tick(0.05, pose, &mut out_b)
+        );
+        assert_eq!(out_a, out_b);
+    }
+
+    #[test]
+    fn messages_from_strangers_and_old_messages_are_ignored() {
+        // Follower 2 (index 1) with neighbour index 0; it does not hear the leader.
+        let mut agent =
+            FollowerAgent::new(config(1, vec![(0, 1.0)], 0.0), estimate(0.0, 0.0, 0.0, 0.0));
+        let est = estimate(1.0, 1.0, 0.0, 0.0);
+        agent.receive(&neighbour_bytes(0, 10, 0.0, est, 0), 0.0);
+        let kept = agent.neighbours[0].source.last;
+        assert!(kept.is_some());
+        let ignored = [
+            neighbour_bytes(2, 11, 0.0, est, 0), // follower 3: not a neighbour
+            neighbour_bytes(1, 11, 0.0, est, 0), // itself
+            neighbour_bytes(0, 10, 0.0, est, 1), // same seq
+            neighbour_bytes(0, 9, 0.0, est, 1),  // older
+            leader_bytes(1, 0.0, LeaderState::default()), // it does not hear the leader
+        ];
+        for (k, b) in ignored.iter().enumerate() {
+            let mut expected = agent.clone();
+            expected.stats.received += 1;
+            agent.receive(b, 0.01);
+            assert_eq!(agent, expected, "message {k}");
+        }
+        // A newer one is kept, and so is one past a wrap of the counter.
+        agent.receive(&neighbour_bytes(0, 11, 0.0, est, 2), 0.02);
+        assert_eq!(
+            agent.neighbours[0].source.last.map(|(m, at)| (m.seq, at)),
+            Some((11, 0.02))
+        );
+        assert!(is_newer(3, u32::MAX - 2) && !is_newer(u32::MAX - 2, 3));
+    }
+
+    /// `ds/dt = rate(s, u)` by RK4 with `steps` steps.
+    fn rk4(sh: &Shunting, mut s: f64, u: f64, dt: f64, steps: usize) -> f64 {
+        let h = dt / steps as f64;
+        for _ in 0..steps {
+            let k1 = sh.rate(s, u);
+            let k2 = sh.rate(s + 0.5 * h * k1, u);
+            let k3 = sh.rate(s + 0.5 * h * k2, u);
+            let k4 = sh.rate(s + h * k3, u);
+            s += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        s
+    }
+
+    #[test]
+    fn exact_shunting_step_matches_fine_rk4() {
+        let filters = [
+            Shunting::default(),
+            Shunting::new(0.0, 2.0, 0.5).unwrap(),
+            Shunting::new(3.0, 0.5, 4.0).unwrap(),
+        ];
+        let mut checked = 0;
+        for sh in &filters {
+            for s in [-0.4, 0.0, 0.3] {
+                for u in [-7.0, -0.3, 0.0, 1e-3, 0.8, 5.0] {
+                    for dt in [1e-3, 0.01, 0.1, 1.5] {
+                        let exact = shunting_step(sh, s, u, dt);
+                        let fine = rk4(sh, s, u, dt, 20_000);
+                        assert!(
+                            close(exact, fine, 1e-9),
+                            "{sh:?} s={s} u={u} dt={dt}: {exact} vs {fine}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 3 * 3 * 6 * 4);
+        // No decay, no input: constant.
+        let still = Shunting::new(0.0, 1.0, 1.0).unwrap();
+        assert_eq!(shunting_step(&still, 0.25, 0.0, 10.0), 0.25);
+    }
+
+    #[test]
+    fn exact_shunting_step_stays_in_bounds_for_any_input_and_period() {
+        let sh = Shunting::new(0.5, 2.0, 3.0).unwrap();
+        let inputs = [
+            1e3,
+            -1e3,
+            1e12,
+            -1e12,
+            1e300,
+            -1e300,
+            f64::MAX,
+            -f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for s in [-3.0, -1.0, 0.0, 2.0] {
+            for u in inputs {
+                for dt in [1e-6, 0.01, 1.0, 1e9, f64::MAX] {
+                    let next = shunting_step(&sh, s, u, dt);
+                    assert!((-3.0..=2.0).contains(&next), "s={s} u={u} dt={dt}: {next}");
+                }
+            }
+        }
+        // A huge input over a long period saturates at the bound.
+        assert!(close(shunting_step(&sh, 0.0, 1e300, 1.0), 2.0, 1e-15));
+        assert!(close(shunting_step(&sh, 0.0, -1e300, 1.0), -3.0, 1e-15));
+    }
+
+    /// With only a static leader: `e = a_i0 (ξ − ξ_0)`, `ξ̇ = −Ξ (ξ − ξ_0)`. The
+    /// heading takes Euler steps, `θ_k − θ_0 = (1 − ξ_θ P)^k (θ(0) − θ_0)`. The
+    /// position steps along the arc of that turn rate:
+    /// `d_{k+1} = d_k + P·R(θ̇_k P/2)·(−ξ_x d_x, −ξ_y d_y)`, which is the Euler
+    /// law `(1 − ξ P)^k` exactly when the estimate starts with the leader's
+    /// heading (no turn), and a slow spiral otherwise.
+    #[test]
+    fn a_static_leader_is_approached_at_the_euler_rate() {
+        let leader = LeaderState::new(Pose::new(1.0, -2.0, 0.5), Twist::default());
+        assert_eq!(leader.rate, PoseRate::default());
+        for start in [estimate(4.0, 3.0, 0.5, 1.0), estimate(4.0, 3.0, 2.0, 1.0)] {
+            let mut cfg = config(0, vec![], 0.7);
+            cfg.followers = 1;
+            let mut agent = FollowerAgent::new(cfg, start);
+            let d0 = start.pose.difference(&leader.pose);
+            let turning = d0.theta != 0.0;
+            // `d_k` by the recurrence, from `d_0`.
+            let mut want = Pose::new(d0.x, d0.y, d0.theta);
+            let mut off_euler = 0;
+            let mut out = Vec::new();
+            for k in 0..2000u32 {
+                let t = f64::from(k) * P;
+                agent.receive(&leader_bytes(k + 1, t, leader), t);
+                agent.tick(t, Pose::new(0.0, 0.0, 0.0), &mut out);
+                let m = decode_follower(&out);
+                assert_eq!((m.hops, m.estimate), (0, agent.estimate()));
+                let d = agent.estimate().pose.difference(&leader.pose);
+                let n = f64::from(k);
+                let euler = [d0.x, d0.y, d0.theta]
+                    .into_iter()
+                    .zip(XI)
+                    .map(|(d0, xi)| (1.0 - xi * P).powf(n) * d0)
+                    .collect::<Vec<_>>();
+                assert!(
+                    close(d.theta, euler[2], 1e-12),
+                    "tick {k}: {d:?} vs {euler:?}"
+                );
+                assert!(
+                    close(d.x, want.x, 1e-12)
+                        && close(d.y, want.y, 1e-12)
+                        && close(d.theta, want.theta, 1e-12),
+                    "tick {k}: {d:?} vs {want:?}"
+                );
+                // The rate it published is the law's at the estimate it used.
+                let r = PoseRate::new(-XI[0] * d.x, -XI[1] * d.y, -XI[2] * d.theta);
+                assert!(
+                    close(m.rate.x, r.x, 1e-12)
+                        && close(m.rate.y, r.y, 1e-12)
+                        && close(m.rate.theta, r.theta, 1e-12),
+                    "tick {k}: {:?} vs {r:?}",
+                    m.rate
+                );
+                if turning {
+                    off_euler +=
+                        usize::from((d.x - euler[0]).abs() > 1e-6 || (d.y - euler[1]).abs() > 1e-6);
+                } else {
+                    assert_eq!((d.theta, m.rate.theta), (0.0, 0.0), "tick {k}");
+                    assert!(
+                        close(d.x, euler[0], 1e-12) && close(d.y, euler[1], 1e-12),
+                        "tick {k}: {d:?} vs {euler:?}"
+                    );
+                }
+                let rate = PoseRate::new(-XI[0] * want.x, -XI[1] * want.y, -XI[2] * want.theta);
+                want = arc_step(want, rate, P);
+            }
+            // Turning, the position is visibly off the Euler law.
+            assert!(!turning || off_euler > 100, "{off_euler}");
+            let d = agent.estimate().pose.difference(&leader.pose);
+            assert!(
+                d.x.abs() < 1e-8 && d.y.abs() < 1e-12 && d.theta.abs() < 1e-4,
+                "{d:?}"
+            );
+            assert!(agent.has_path() && agent.stats().path_lost_at.is_empty());
+        }
+    }
+
+    /// A leader on a straight line at constant speed.
+    fn straight_leader(t: f64) -> LeaderState {
+        let (v, th): (f64, f64) = (1.5, 0.4);
+        let pose = Pose::new(2.0 + v * t * th.cos(), -1.0 + v * t * th.sin(), th);
+        LeaderState::new(pose, Twist { v, omega: 0.0 })
+    }
+
+    #[test]
+    fn the_second_follower_of_a_path_learns_the_leader_from_the_first() {
+        let mut f1 = FollowerAgent::new(
+            config(0, vec![(1, 1.0)], 1.0),
+            estimate(1.0, -0.99, 1.0, 0.0),
+        );
+        let mut f2 = FollowerAgent::new(
+            config(1, vec![(0, 1.0)], 0.0),
+            estimate(-4.0, 3.0, -1.0, 3.0),
+        );
+        let (mut out1, mut out2) = (Vec::new(), Vec::new());
+        let pose = Pose::new(0.0, 0.0, 0.0);
+        let ticks = 4000u32;
+        for k in 0..ticks {
+            let t = f64::from(k) * P;
+            // What each heard since the last tick: the leader's broadcast (f1
+            // only) and the other's message of the previous tick.
+            f1.receive(&leader_bytes(k + 1, t, straight_leader(t)), t);
+            if k > 0 {
+                f1.receive(&out2, t);
+                f2.receive(&out1, t);
+            }
+            f1.tick(t, pose, &mut out1);
+            f2.tick(t, pose, &mut out2);
+            if k > 2 {
+                assert_eq!(
+                    (decode_follower(&out1).hops, decode_follower(&out2).hops),
+                    (0, 1)
+                );
+            }
+        }
+        let truth = straight_leader(f64::from(ticks - 1) * P);
+        for f in [&f1, &f2] {
+            let e = f.estimate();
+            let d = e.pose.difference(&truth.pose);
+            assert!(
+                d.x.abs() < 1e-6 && d.y.abs() < 1e-6 && d.theta.abs() < 1e-6,
+                "{d:?}"
+            );
+            assert!(close(e.speed, truth.speed, 1e-6), "{}", e.speed);
+            assert!(f.has_path() && f.stats().stale_events == 0);
+        }
+        // Follower 2 started far off: it did learn.
+        assert!(f2.stats().received == u64::from(ticks - 1));
+    }
+
+    /// Follower index 1 hears a static leader and a neighbour with a static
+    /// estimate elsewhere; while the neighbour is fresh the step is the two-source
+    /// law, while it is stale the leader-only law.
+    #[test]
+    fn a_silent_neighbour_goes_stale_once_and_drops_out_until_heard_again() {
+        let start = estimate(5.0, -3.0, 1.0, 0.0);
+        let mut agent = FollowerAgent::new(config(1, vec![(0, 1.0)], 1.0), start);
+        let leader = LeaderState::new(Pose::new(0.0, 0.0, 0.0), Twist::default());
+        let far = estimate(10.0, 10.0, 0.5, 0.0);
+        let mut out = Vec::new();
+        // Neighbour heard in [0, 1) and [2, 3), silent in [1, 2) and from 3 on.
+        let speaks = |t: f64| t < 1.0 - 1e-9 || (t > 2.0 - 1e-9 && t < 3.0 - 1e-9);
+        let (mut two_source_steps, mut leader_only_steps) = (0, 0);
+        let mut previous: Option<FollowerMessage> = None;
+        let mut off_euler = 0;
+        for k in 0..400u32 {
+            let t = f64::from(k) * P;
+            agent.receive(&leader_bytes(k + 1, t, leader), t);
+            if speaks(t) {
+                agent.receive(&neighbour_bytes(0, k + 1, t, far, 0), t);
+            }
+            agent.tick(t, Pose::new(0.0, 0.0, 0.0), &mut out);
+            let m = decode_follower(&out);
+            let fresh = agent.neighbours[0].source.fresh;
+            // The rate each law gives at the estimate it used.
+            let own = m.estimate.pose;
+            let (dl, dn) = (own.difference(&leader.pose), own.difference(&far.pose));
+            let two = [dl.x + dn.x, dl.y + dn.y, dl.theta + dn.theta];
+            let one = [dl.x, dl.y, dl.theta];
+            let rate = [m.rate.x, m.rate.y, m.rate.theta];
+            let law =
+                |e: [f64; 3], w: f64| (0..3).all(|c| close(rate[c], -XI[c] * e[c] / w, 1e-12));
+            // And the estimate moved by one arc step of the last rate, which
+            // turns, so that it is not the Euler step.
+            if let Some(p) = previous.replace(m) {
+                let moved = arc_step(p.estimate.pose, p.rate, P);
+                assert!(close(own.x, moved.x, 1e-12) && close(own.y, moved.y, 1e-12));
+                assert!(close(own.theta, moved.theta, 1e-12));
+                let euler = advanced(p.estimate.pose, p.rate, P);
+                off_euler += usize::from(own.distance(&euler) > 1e-9);
+            }
+            if fresh {
+                assert!(
+                    law(two, 2.0) && !law(one, 1.0),
+                    "t = {t}: not the two-source law"
+                );
+                two_source_steps += 1;
+            } else {
+                assert!(
+                    law(one, 1.0) && !law(two, 2.0),
+                    "t = {t}: not the leader-only law"
+                );
+                leader_only_steps += 1;
+            }
+            // Stale after `timeout` (0.05) of silence, fresh as soon as heard.
+            let silent_for = |since: f64| t - since;
+            let expect_stale = (t > 1.0 && silent_for(0.99) > 0.05 + 1e-9 && t < 2.0 - 1e-9)
+                || (t > 3.0 && silent_for(2.99) > 0.05 + 1e-9);
+            let expect_fresh = speaks(t)
+                || (t > 1.0 - 1e-9 && silent_for(0.99) < 0.05 - 1e-9 && t < 2.0)
+                || (t > 3.0 - 1e-9 && silent_for(2.99) < 0.05 - 1e-9);
+            if expect_stale || expect_fresh {
+                assert_eq!(fresh, expect_fresh, "t = {t}");
+            }
+            let events = agent.stats().stale_events;
+            let expect_events = if t < 1.03 {
+                0
+            } else if t < 1.07 {
+                events
+            } else if t < 3.03 {
+                1
+            } else if t < 3.07 {
+                events
+            } else {
+                2
+            };
+            assert_eq!(events, expect_events, "t = {t}");
+            assert!(agent.has_path());
+        }
+        assert_eq!(agent.stats().stale_events, 2);
+        assert!(two_source_steps > 190 && leader_only_steps > 190);
+        assert!(off_euler > 390, "{off_euler}");
+    }
+
+    /// A leader turning on a circle, as a neighbour's converged estimate.
+    fn circling(t: f64) -> (LeaderEstimate, PoseRate) {
+        let (v, w, th0): (f64, f64, f64) = (2.0, 0.2, 0.3);
+        let th = th0 + w * t;
+        let pose = Pose::new(
+            v / w * (th.sin() - th0.sin()),
+            -v / w * (th.cos() - th0.cos()),
+            th,
+        );
+        (
+            LeaderEstimate { pose, speed: v },
+            kinematics(&pose, Twist { v, omega: w }),
+        )
+    }
+
+    /// Cut off at 10 s for 2 s: while the silent neighbour is still fresh its
+    /// pose is extrapolated along its arc and its velocity turned by its turn
+    /// rate times the age; once it is stale the follower flags itself and dead
+    /// reckons at the last `v̂`, `ω̂`. Each arc step of constant `v̂`, `ω̂` is a
+    /// chord of length `v̂P` and central angle `ω̂P`, so the dead-reckoned
+    /// estimates lie exactly on the circle of radius `v̂P / (2 sin(ω̂P/2))`
+    /// (the true `v̂/ω̂` to a relative `(ω̂P)²/24`).
+    #[test]
+    fn cut_off_it_flags_itself_dead_reckons_and_recovers() {
+        let mut cfg = config(1, vec![(0, 1.0)], 0.0);
+        cfg.followers = 2;
+        let mut agent = FollowerAgent::new(cfg, estimate(1.0, 1.0, 0.3, 0.0));
+        let mut out = Vec::new();
+        let pose = Pose::new(0.0, 0.0, 0.0);
+        let send = |agent: &mut FollowerAgent, k: u32, t: f64| {
+            let (estimate, rate) = circling(t);
+            let m = FollowerMessage {
+                id: 1,
+                seq: k + 1,
+                stamp: t,
+                estimate,
+                rate,
+                hops: 0,
+            };
+            agent.receive(&bytes(Message::Follower(m)), t);
+        };
+        let mut lost_ticks = 0;
+        let mut extrapolated_ticks = 0;
+        let mut previous: Option<FollowerMessage> = None;
+        // The first dead-reckoned message and the number of ticks since.
+        let mut reckoning: Option<(FollowerMessage, u32)> = None;
+        for k in 0..1400u32 {
+            let t = f64::from(k) * P;
+            let heard = !(10.0 - 1e-9..=12.0 - 1e-9).contains(&t);
+            if heard {
+                send(&mut agent, k, t);
+            }
+            agent.tick(t, pose, &mut out);
+            let m = decode_follower(&out);
+            assert_eq!(m.estimate, agent.estimate());
+            // Every tick moves the estimate by one arc step of the last rate.
+            if let Some(p) = &previous {
+                let moved = arc_step(p.estimate.pose, p.rate, P);
+                let e = m.estimate.pose;
+                assert!(close(e.x, moved.x, 1e-12) && close(e.y, moved.y, 1e-12));
+                assert!(close(e.theta, moved.theta, 1e-12));
+            }
+            // What it makes of the silent neighbour while it is fresh: its last
+            // message moved along the arc and its velocity turned, for the age
+            // of the message; on the circle the rate is exact and the pose within
+            // `v·age·(ω·age)²/24` (< 5e-7 for an age up to 0.05 s).
+            let source = &agent.neighbours[0].source;
+            if !heard && source.fresh {
+                let (sent, _) = source.last.unwrap();
+                let age = t - sent.stamp;
+                assert!(age > 0.0 && age < 0.05 + 1e-9, "t = {t}: age {age}");
+                let want = arc_step(sent.estimate.pose, sent.rate, age);
+                let (p, r) = (source.pose, source.rate);
+                assert!(
+                    close(p.x, want.x, 1e-12)
+                        && close(p.y, want.y, 1e-12)
+                        && close(p.theta, want.theta, 1e-12),
+                    "t = {t}: {p:?} vs {want:?}"
+                );
+                let turned = rotated(sent.rate, sent.rate.theta * age);
+                assert!(
+                    close(r.x, turned.x, 1e-12)
+                        && close(r.y, turned.y, 1e-12)
+                        && r.theta == sent.rate.theta,
+                    "t = {t}: {r:?} vs {turned:?}"
+                );
+                let (truth, truth_rate) = circling(t);
+                assert!(p.distance(&truth.pose) < 5e-7 && close(p.theta, truth.pose.theta, 1e-12));
+                assert!(
+                    close(r.x, truth_rate.x, 1e-12) && close(r.y, truth_rate.y, 1e-12),
+                    "t = {t}: {r:?} vs {truth_rate:?}"
+                );
+                extrapolated_ticks += 1;
+            }
+            if t < 10.0 - 1e-9 {
+                assert!(agent.has_path() && m.hops == 1, "t = {t}");
+            } else if t > 10.0 + 0.05 + 1e-9 && t < 12.0 - 1e-9 {
+                assert!(!agent.has_path() && m.hops == NO_PATH, "t = {t}");
+                // Dead reckoning: v̂ along θ̂, turning at the last ω̂, v̂ fixed.
+                let p = previous.unwrap_or(m);
+                let want = kinematics(
+                    &m.estimate.pose,
+                    Twist {
+                        v: m.estimate.speed,
+                        omega: p.rate.theta,
+                    },
+                );
+                assert_eq!(m.rate, want);
+                if p.hops == NO_PATH {
+                    assert_eq!(m.estimate.speed, p.estimate.speed);
+                }
+                lost_ticks += 1;
+            }
+            if t > 12.0 - 1e-9 {
+                assert!(agent.has_path() && m.hops == 1, "t = {t}");
+            }
+            // From its first dead-reckoned tick on, the estimate is on the circle
+            // of the chords.
+            if m.hops == NO_PATH {
+                let (a, j) = reckoning.get_or_insert((m, 0));
+                let (v, w) = (a.estimate.speed, a.rate.theta);
+                let theta = a.estimate.pose.theta + f64::from(*j) * (w * P);
+                let radius = v * P / (2.0 * (0.5 * w * P).sin());
+                let start = a.estimate.pose;
+                let on_chords = Pose::new(
+                    start.x + radius * (theta.sin() - start.theta.sin()),
+                    start.y - radius * (theta.cos() - start.theta.cos()),
+                    theta,
+                );
+                let e = m.estimate.pose;
+                assert!(
+                    close(e.x, on_chords.x, 1e-10)
+                        && close(e.y, on_chords.y, 1e-10)
+                        && close(e.theta, theta, 1e-10),
+                    "t = {t}: {e:?} vs {on_chords:?}"
+                );
+                assert_eq!(m.estimate.speed, v);
+                // Within `j·vP·(ωP)²/24` of the exact circle of radius v/ω.
+                let exact = Pose::new(
+                    start.x + v / w * (theta.sin() - start.theta.sin()),
+                    start.y - v / w * (theta.cos() - start.theta.cos()),
+                    theta,
+                );
+                let bound = f64::from(*j) * v * P * (w * P).powi(2) / 24.0;
+                assert!(e.distance(&exact) <= 1.001 * bound + 1e-10, "t = {t}");
+                *j += 1;
+            } else {
+                assert!(reckoning.is_none() || t > 12.0 - 1e-9, "t = {t}");
+            }
+            previous = Some(m);
+        }
+        assert!(lost_ticks > 190);
+        assert!(
+            (4..=5).contains(&extrapolated_ticks),
+            "{extrapolated_ticks}"
+        );
+        let (a, j) = reckoning.unwrap();
+        assert!(j > 190 && close(a.estimate.speed, 2.0, 1e-3) && close(a.rate.theta, 0.2, 1e-3));
+        let s = agent.stats();
+        assert_eq!(s.path_lost_at.len(), 1, "{s:?}");
+        let lost = s.path_lost_at[0];
+        assert!(lost > 10.04 - 1e-9 && lost < 10.05 + 1e-9, "lost at {lost}");
+        assert_eq!(s.path_regained_at.len(), 1);
+        assert!(close(s.path_regained_at[0], 12.0, 1e-9));
+        assert_eq!(s.stale_events, 1);
+        // Before the loss it had learnt the circling leader: the prediction moves
+        // at v = 2 turning at ω = 0.2.
+        assert!(close(agent.rate.theta, 0.2, 1e-3) && close(agent.estimate().speed, 2.0, 1e-3));
+    }
+
+    #[test]
+    fn it_does_not_flag_a_loss_while_starting_up() {
+        let mut agent =
+            FollowerAgent::new(config(2, vec![(1, 1.0)], 0.0), estimate(0.0, 0.0, 0.0, 1.0));
+        let mut out = Vec::new();
+        let pose = Pose::new(0.0, 0.0, 0.0);
+        // Nothing heard for the first 0.05 s (= timeout): predicting, not flagged.
+        for k in 0..=5u32 {
+            agent.tick(f64::from(k) * P, pose, &mut out);
+            assert!(agent.has_path());
+            assert_eq!(decode_follower(&out).hops, NO_PATH);
+        }
+        // Still nothing: flagged.
+        agent.tick(0.06, pose, &mut out);
+        assert!(!agent.has_path());
+        assert_eq!(agent.stats().path_lost_at, vec![0.06]);
+        assert_eq!(agent.stats().stale_events, 0);
+    }
+
+    /// The command is the controller's for the errors in the middle of the
+    /// period it is held over (its own pose ahead by the command held since the
+    /// last tick, the estimate by its rate, half a period), with the filters
+    /// advanced half a period by those errors, its turn rate limited by `held`;
+    /// the filters then advance a whole period with the same errors.
+    #[test]
+    fn the_command_is_the_controllers_for_the_same_errors() {
+        for (controller, heading) in [
+            (
+                Controller::Bioinspired(Gains {
+                    k1: 2.0,
+                    k2: 3.0,
+                    k3: 5.0,
+                }),
+                HeadingRule::Path,
+            ),
+            (
+                Controller::Backstepping(Gains {
+                    k1: 0.5,
+                    k2: 1.6,
+                    k3: 2.0,
+                }),
+                HeadingRule::Leader,
+            ),
+        ] {
+            let mut cfg = config(0, vec![(1, 1.0)], 1.0);
+            cfg.controller = controller;
+            cfg.heading = heading;
+            let shunting = cfg.shunting;
+            let offset = cfg.offset;
+            let gains = cfg.speed;
+            let mut agent = FollowerAgent::new(cfg, estimate(1.0, -0.99, 1.0, 0.5));
+            let mut out = Vec::new();
+            let mut previous: Option<(FilterState, TrackingError)> = None;
+            // The command held since the last tick (none before the first).
+            let mut last = Twist::default();
+            let half = 0.5 * P;
+            // The filters a half or whole period on, by hand.
+            let step = |f: FilterState, e: &TrackingError, dt: f64| match controller {
+                Controller::Bioinspired(g) => FilterState {
+                    x: shunting_step(&shunting, f.x, g.k1 * e.x, dt),
+                    theta: shunting_step(&shunting, f.theta, g.k2 * e.theta, dt),
+                },
+                _ => f,
+            };
+            for k in 0..300u32 {
+                let t = f64::from(k) * P;
+                let state = LeaderState::new(
+                    Pose::new(2.0 + t, 2.5, 0.6 + 0.3 * t),
+                    Twist { v: 2.9, omega: 0.3 },
+                );
+                agent.receive(&leader_bytes(k + 1, t, state), t);
+                agent.receive(
+                    &neighbour_bytes(1, k + 1, t, estimate(3.0, 2.0, 0.5, 2.0), 1),
+                    t,
+                );
+                let pose = Pose::new(0.5 * t, -0.2 * t, 0.1 + 0.2 * t);
+                let twist = agent.tick(t, pose, &mut out);
+                let filter = agent.filter();
+                // The direct computation, from what it published. Its speed rate
+                // (eqs. 17–18) against the neighbour's 2.0 and the leader's 2.9,
+                // both of weight 1.
+                let m = decode_follower(&out);
+                let ev = (m.estimate.speed - 2.0) + (m.estimate.speed - 2.9);
+                let speed_rate =
+                    -gains.alpha * ev - gains.beta * (ev / gains.sign_width).clamp(-1.0, 1.0);
+                let pose_mid = arc_step(pose, kinematics(&pose, last), half);
+                let estimate_mid = arc_step(m.estimate.pose, m.rate, half);
+                let speed_mid = m.estimate.speed + half * speed_rate;
+                let r = follower_reference(&estimate_mid, speed_mid, m.rate.theta, offset, heading);
+                let error = TrackingError::between(&pose_mid, &r.pose);
+                let direct = held_by_hand(
+                    controller
+                        .control(&error, r.twist, step(filter, &error, half), &shunting)
+                        .twist,
+                    P,
+                );
+                assert!(
+                    close(twist.v, direct.v, 1e-12) && close(twist.omega, direct.omega, 1e-12),
+                    "t = {t}: {twist:?} vs {direct:?}"
+                );
+                // Bit for bit with the heading vector the reference carries, as
+                // the continuous-time closed loop computes it.
+                let same = TrackingError::in_frame(
+                    &pose_mid,
+                    Heading::of(pose_mid.theta),
+                    &r.pose,
+                    r.heading,
+                );
+                let mid = step(filter, &same, half);
+                assert_eq!(
+                    twist,
+                    held_by_hand(controller.control(&same, r.twist, mid, &shunting).twist, P),
+                    "t = {t}"
+                );
+                // The filters advanced exactly over the last period for the
+                // mid-period errors of the last tick.
+                match (controller, previous) {
+                    (Controller::Bioinspired(_), Some((f, e))) => {
+                        assert_eq!(filter, step(f, &e, P), "t = {t}");
+                    }
+                    _ => assert_eq!(filter, FilterState::default()),
+                }
+                previous = Some((filter, same));
+                last = twist;
+            }
+            if let (Controller::Bioinspired(_), Some((f, _))) = (controller, previous) {
+                assert!(f.x != 0.0 && f.theta != 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn held_limits_the_turn_rate_to_half_a_radian_per_period() {
+        assert_eq!(MAX_TURN_PER_PERIOD, 0.5);
+        let next_up = |x: f64| f64::from_bits(x.to_bits() + 1);
+        let next_down = |x: f64| f64::from_bits(x.to_bits() - 1);
+        for period in [1e-3, 0.01, 0.02, 0.1, 1.0, 3.0] {
+            let limit = 0.5 / period;
+            for v in [-1.5, 0.0, 2.0] {
+                // Past the limit: exactly ±0.5/P, the speed untouched.
+                for omega in [
+                    next_up(limit),
+                    1.5 * limit,
+                    1e9 * limit,
+                    f64::MAX,
+                    f64::INFINITY,
+                ] {
+                    for (omega, want) in [(omega, limit), (-omega, -limit)] {
+                        let got = held(Twist { v, omega }, period);
+                        assert_eq!(
+                            (got.v.to_bits(), got.omega.to_bits()),
+                            (v.to_bits(), want.to_bits()),
+                            "P = {period}, ω = {omega}"
+                        );
+                    }
+                }
+                // Up to the limit: bit for bit.
+                for omega in [
+                    0.0,
+                    1e-300,
+                    0.3 * limit,
+                    0.5 * limit,
+                    next_down(limit),
+                    limit,
+                ] {
+                    for omega in [omega, -omega] {
+                        let got = held(Twist { v, omega }, period);
+                        assert_eq!(
+                            (got.v.to_bits(), got.omega.to_bits()),
+                            (v.to_bits(), omega.to_bits()),
+                            "P = {period}, ω = {omega}"
+                        );
+                    }
+                }
+            }
+        }
+        // An agent's tick holds its command so: a heading error of ±1 rad with
+        // `k2 = 10⁴` asks for about ∓10⁴ rad/s and gets exactly ∓50 (P = 0.01);
+        // one of 1 mrad asks for about −10 rad/s and gets it.
+        let mut cfg = config(0, vec![], 1.0);
+        cfg.followers = 1;
+        cfg.controller = Controller::Backstepping(Gains {
+            k1: 1.0,
+            k2: 1e4,
+            k3: 1.0,
+        });
+        let leader = LeaderState::new(Pose::new(0.0, 0.0, 0.0), Twist { v: 1.0, omega: 0.0 });
+        for (theta, want, tol) in [(1.0, -50.0, 0.0), (-1.0, 50.0, 0.0), (1e-3, -10.0, 1e-4)] {
+            let mut agent = FollowerAgent::new(cfg.clone(), estimate(0.0, 0.0, 0.0, 1.0));
+            let mut out = Vec::new();
+            agent.receive(&leader_bytes(1, 0.0, leader), 0.0);
+            let twist = agent.tick(0.0, Pose::new(-2.0, 2.0, theta), &mut out);
+            assert!(close(twist.omega, want, tol), "θ = {theta}: {twist:?}");
+        }
+    }
+
+    /// `turned` and `along_arc` on a unicycle at constant `v`, `ω`, whose pose
+    /// is on the circle of radius `v/ω`: the rate turned by `ω·dt` is the
+    /// circle's, and the arc step has the circle's heading and chord direction
+    /// but the arc's length `v·dt` for the chord's `2(v/ω) sin(ω dt/2)`, so that
+    /// it is within `v·dt·(ω dt)²/24` of the circle: to 1e-12 for a short step.
+    #[test]
+    fn turned_and_along_arc_follow_a_circle() {
+        let (v, w, th0, x0, y0): (f64, f64, f64, f64, f64) = (1.5, -0.8, 2.0, 0.3, -1.2);
+        let at = |t: f64| {
+            let th = th0 + w * t;
+            let pose = Pose::new(
+                x0 + v / w * (th.sin() - th0.sin()),
+                y0 - v / w * (th.cos() - th0.cos()),
+                th,
+            );
+            (pose, PoseRate::new(v * th.cos(), v * th.sin(), w))
+        };
+        let (p0, r0) = at(0.0);
+        let mut exact_steps = 0;
+        for dt in [1e-5, 1e-4, 1e-3, 0.01, 0.1, 0.5, 2.0] {
+            let (p, r) = at(dt);
+            let t = turned(r0, dt);
+            assert!(
+                close(t.x, r.x, 1e-12) && close(t.y, r.y, 1e-12) && t.theta == w,
+                "dt = {dt}: {t:?} vs {r:?}"
+            );
+            let q = along_arc(p0, r0, dt);
+            assert!(close(q.theta, p.theta, 1e-12), "dt = {dt}");
+            // Along the chord, stretched to the arc's length.
+            let h = 0.5 * w * dt;
+            let stretch = h / h.sin();
+            let (cx, cy) = (p.x - p0.x, p.y - p0.y);
+            assert!(
+                close(q.x - p0.x, stretch * cx, 1e-12) && close(q.y - p0.y, stretch * cy, 1e-12),
+                "dt = {dt}: {q:?} vs {p:?}"
+            );
+            let gap = q.distance(&p);
+            assert!(close(gap, v * dt * (1.0 - h.sin() / h), 1e-12), "dt = {dt}");
+            let bound = v * dt * (w * dt).powi(2) / 24.0;
+            assert!(gap <= bound + 1e-15, "dt = {dt}: {gap} > {bound}");
+            if bound < 1e-13 {
+                assert!(
+                    close(q.x, p.x, 1e-12) && close(q.y, p.y, 1e-12),
+                    "dt = {dt}: {q:?} vs {p:?}"
+                );
+                exact_steps += 1;
+            }
+        }
+        assert_eq!(exact_steps, 2);
+        // Without a turn both are exactly Euler.
+        let straight = PoseRate::new(0.7, -1.1, 0.0);
+        let p = Pose::new(0.3, -1.2, 2.0);
+        assert_eq!(turned(straight, 0.25), straight);
+        assert_eq!(
+            along_arc(p, straight, 0.25),
+            Pose::new(p.x + 0.25 * 0.7, p.y + 0.25 * -1.1, 2.0)
+        );
+        assert_eq!(along_arc(p, straight, 0.25), advanced(p, straight, 0.25));
+    }
+
+    #[test]
+    fn ignores_links_that_are_not_links() {
+        let agent = FollowerAgent::new(
+            config(
+                1,
+                vec![
+                    (0, 1.0),
+                    (1, 1.0),
+                    (2, 0.0),
+                    (0, 2.0),
+                    (2, f64::NAN),
+                    (2, 0.5),
+                ],
+                0.0,
+            ),
+            LeaderEstimate::default(),
+        );
+        let links: Vec<(usize, f64)> = agent
+            .neighbours
+            .iter()
+            .map(|n| (n.index, n.weight))
+            .collect();
+        assert_eq!(links, vec![(0, 1.0), (2, 0.5)]);
+        assert_eq!(agent.wire_id, 2);
+        assert!(agent.leader_weight.is_none());
+    }
+}

@@ -1,0 +1,206 @@
+//! The leader's sampled-data agent (SPEC §4, §6; paper eqs. 13, 27–31).
+//!
+//! Every control period `P` the leader is handed its own sensed pose `ξ_0` and
+//! the reference robot's pose and velocities `(v_r, ω_r)`; it computes its
+//! tracking errors against the reference (SPEC §2), its command `(v_0, ω_0)` by
+//! its controller (SPEC §4), steps its shunting filters exactly over the period
+//! for the inputs held over it, and broadcasts `(ξ_0, ξ̇_0, v_0)` with
+//! `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` (SPEC §6). It receives nothing.
+
+use super::follower::{advance_filter, held};
+use super::message::{LeaderMessage, Message};
+use crate::estimator::LeaderState;
+use crate::shunting::Shunting;
+use crate::tracking::{Controller, FilterState, TrackingError};
+use crate::unicycle::{Pose, Twist, kinematics};
+
+/// The leader's agent: its controller, its filter states and its message
+/// counter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeaderAgent {
+    controller: Controller,
+    shunting: Shunting,
+    /// Control period `P`, s.
+    period: f64,
+    /// `(s_x, s_θ)` at the last tick (the ones its command used).
+    filter: FilterState,
+    /// `(s_x, s_θ)` for the next tick, starting at 0 (SPEC §3).
+    next_filter: FilterState,
+    /// The command of the last tick, held since.
+    command: Twist,
+    seq: u32,
+}
+
+impl LeaderAgent {
+    /// A leader with its controller (SPEC §4), the shunting parameters (SPEC §3)
+    /// and its control period `P` (s, > 0).
+    pub fn new(controller: Controller, shunting: Shunting, period: f64) -> Self {
+        Self {
+            controller,
+            shunting,
+            period,
+            filter: FilterState::default(),
+            next_filter: FilterState::default(),
+            command: Twist::default(),
+            seq: 0,
+        }
+    }
+
+    /// One control tick at `now` with its sensed pose and the reference robot's
+    /// pose and `(v_r, ω_r)`: returns the command `(v_0, ω_0)` to hold until the
+    /// next tick, steps the filters over the period, and writes its broadcast
+    /// `LeaderState::new(pose, command)` into `out`.
+    pub fn tick(
+        &mut self,
+        now: f64,
+        pose: Pose,
+        reference: Pose,
+        reference_twist: Twist,
+        out: &mut Vec<u8>,
+    ) -> Twist {
+        // Errors and command for the middle of the period the command is held
+        // over (see the follower's tick): its pose ahead by its last command, the
+        // reference's by its velocities, half a period.
+        let half = 0.5 * self.period;
+        let ahead = |p: Pose, twist: Twist| {
+            let r = kinematics(&p, twist);
+            Pose::new(p.x + half * r.x, p.y + half * r.y, p.theta + half * r.theta)
+        };
+        let error = TrackingError::between(
+            &ahead(pose, self.command),
+            &ahead(reference, reference_twist),
+        );
+        let filter_mid = advance_filter(
+            &self.controller,
+            &self.shunting,
+            self.next_filter,
+            &error,
+            half,
+        );
+        let command = held(
+            self.controller
+                .control(&error, reference_twist, filter_mid, &self.shunting)
+                .twist,
+            self.period,
+        );
+        self.command = command;
+        self.filter = self.next_filter;
+        self.next_filter = advance_filter(
+            &self.controller,
+            &self.shunting,
+            self.filter,
+            &error,
+            self.period,
+        );
+        self.seq = self.seq.wrapping_add(1);
+        Message::Leader(LeaderMessage {
+            seq: self.seq,
+            stamp: now,
+            state: LeaderState::new(pose, command),
+        })
+        .encode(out);
+        command
+    }
+
+    /// `(s_x, s_θ)` at the last tick: the filter states its command used (0
+    /// before the first tick). The states advanced to the next tick stay
+    /// internal.
+    pub fn filter(&self) -> FilterState {
+        self.filter
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::follower::shunting_step;
+    use super::*;
+    use crate::tracking::Gains;
+
+    const G: Gains = Gains {
+        k1: 0.5,
+        k2: 1.6,
+        k3: 2.0,
+    };
+
+    /// The command is the controller's for the errors in the middle of the
+    /// period it is held over (its pose ahead by the command held since the last
+    /// tick, the reference by its velocities, half a period, by Euler), with the
+    /// filters advanced half a period by those errors and its turn rate limited
+    /// to `±0.5 / P`; the filters then advance a whole period with the same
+    /// errors; the broadcast carries the sensed pose and the command.
+    #[test]
+    fn command_filters_and_broadcast_are_the_controllers() {
+        // The last asks for more than the ±25 rad/s a command may turn at.
+        let fast = Controller::Backstepping(Gains { k2: 100.0, ..G });
+        for controller in [
+            Controller::Bioinspired(G),
+            Controller::Backstepping(G),
+            Controller::OpenLoop,
+            fast,
+        ] {
+            let shunting = Shunting::new(1.0, 2.0, 0.5).unwrap_or_default();
+            let period = 0.02;
+            let half = 0.5 * period;
+            let ahead = |p: Pose, twist: Twist| {
+                let r = kinematics(&p, twist);
+                Pose::new(p.x + half * r.x, p.y + half * r.y, p.theta + half * r.theta)
+            };
+            let step = |f: FilterState, e: &TrackingError, dt: f64| match controller {
+                Controller::Bioinspired(g) => FilterState {
+                    x: shunting_step(&shunting, f.x, g.k1 * e.x, dt),
+                    theta: shunting_step(&shunting, f.theta, g.k2 * e.theta, dt),
+                },
+                _ => f,
+            };
+            let limit = 0.5 / period;
+            let mut leader = LeaderAgent::new(controller, shunting, period);
+            let mut out = Vec::new();
+            let mut previous: Option<(FilterState, TrackingError)> = None;
+            // The command held since the last tick (none before the first).
+            let mut last = Twist::default();
+            let mut clamped = 0;
+            for k in 0..50u32 {
+                let t = f64::from(k) * period;
+                let pose = Pose::new(2.0 - t, 2.5 + 0.5 * t, 0.6 - t);
+                let reference = Pose::new(0.5 + 3.0 * t, 1.0, 0.8);
+                let twist = Twist {
+                    v: 3.0,
+                    omega: 0.1 * t,
+                };
+                let command = leader.tick(t, pose, reference, twist, &mut out);
+                let filter = leader.filter();
+                let error = TrackingError::between(&ahead(pose, last), &ahead(reference, twist));
+                let direct = controller
+                    .control(&error, twist, step(filter, &error, half), &shunting)
+                    .twist;
+                let want = Twist {
+                    v: direct.v,
+                    omega: direct.omega.clamp(-limit, limit),
+                };
+                assert_eq!(command, want, "t = {t}");
+                clamped += usize::from(direct.omega.abs() > limit);
+                // The filters advanced exactly over the last period for the
+                // mid-period errors of the last tick.
+                match (controller, previous) {
+                    (Controller::Bioinspired(_), Some((f, e))) => {
+                        assert_eq!(filter, step(f, &e, period));
+                        assert!(filter.x != 0.0 && filter.theta != 0.0);
+                    }
+                    _ => assert_eq!(filter, FilterState::default()),
+                }
+                previous = Some((filter, error));
+                last = command;
+                if controller == Controller::OpenLoop {
+                    assert_eq!(command, twist);
+                }
+                let expected = Message::Leader(LeaderMessage {
+                    seq: k + 1,
+                    stamp: t,
+                    state: LeaderState::new(pose, command),
+                });
+                assert_eq!(Message::decode(&out), Ok(expected));
+            }
+            assert_eq!(clamped > 0, controller == fast, "{controller:?}: {clamped}");
+        }
+    }
+}

@@ -1,0 +1,496 @@
+//! The agents' wire format: one versioned binary codec (little endian).
+//!
+//! Every message starts with a 4-byte header — the magic `b"FM"`, the
+//! [`VERSION`] byte and a kind byte (0 leader, 1 follower) — followed by the
+//! fields of its kind, in this order:
+//!
+//! | kind | fields | bytes |
+//! |---|---|---|
+//! | leader (0) | `seq: u32`, `stamp: f64`, `ξ_0: 3×f64`, `ξ̇_0: 3×f64`, `v_0: f64` | [`LEADER_LEN`] = 72 |
+//! | follower (1) | `id: u16`, `seq: u32`, `stamp: f64`, `ξ_i: 3×f64`, `v̂_i: f64`, `ξ̇_i: 3×f64`, `hops: u8` | [`FOLLOWER_LEN`] = 75 |
+//!
+//! (the leader's broadcast `(ξ_0, ξ̇_0, v_0)` and a follower's estimate
+//! `(ξ_i, v̂_i)` with its rate `ξ̇_i` of SPEC §6, eqs. 15–18). Poses are in the
+//! world frame (m, rad, headings unwrapped), rates in m/s and rad/s, stamps in s.
+//!
+//! Decoding is strict: a message has exactly the length of its kind (trailing
+//! bytes are an error), and every `f64` must be finite. Anything else is a
+//! [`DecodeError`], never a panic; an agent drops and counts such bytes.
+
+use crate::estimator::{LeaderEstimate, LeaderState};
+use crate::unicycle::{Pose, PoseRate};
+
+/// The first two bytes of every message.
+pub const MAGIC: [u8; 2] = *b"FM";
+/// The codec version this module writes and reads.
+pub const VERSION: u8 = 1;
+/// Length of the header: magic, version, kind.
+pub const HEADER_LEN: usize = 4;
+/// Length of a whole leader message, header included.
+pub const LEADER_LEN: usize = HEADER_LEN + 4 + 8 + 3 * 8 + 3 * 8 + 8;
+/// Length of a whole follower message, header included.
+pub const FOLLOWER_LEN: usize = HEADER_LEN + 2 + 4 + 8 + 3 * 8 + 8 + 3 * 8 + 1;
+/// The `hops` of a follower that has no path to the leader.
+pub const NO_PATH: u8 = u8::MAX;
+
+/// Kind byte of a [`LeaderMessage`].
+const KIND_LEADER: u8 = 0;
+/// Kind byte of a [`FollowerMessage`].
+const KIND_FOLLOWER: u8 = 1;
+
+/// One decoded message.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Message {
+    /// The leader's broadcast.
+    Leader(LeaderMessage),
+    /// A follower's estimate and rate.
+    Follower(FollowerMessage),
+}
+
+/// The leader's broadcast at `stamp`: its pose `ξ_0`, rate
+/// `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` and speed `v_0` (SPEC §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeaderMessage {
+    /// Sequence number, incremented by the sender at every message (wrapping).
+    pub seq: u32,
+    /// Sender's time when the state was valid, s.
+    pub stamp: f64,
+    /// `(ξ_0, ξ̇_0, v_0)`.
+    pub state: LeaderState,
+}
+
+/// A follower's message at `stamp`: its estimate `(ξ_i, v̂_i)` of the leader, the
+/// rate `ξ̇_i` it computed from it (SPEC §6, eq. 16), and its distance to the
+/// leader.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FollowerMessage {
+    /// Follower number, from 1 (follower index + 1).
+    pub id: u16,
+    /// Sequence number, incremented by the sender at every message (wrapping).
+    pub seq: u32,
+    /// Sender's time when the estimate was valid, s.
+    pub stamp: f64,
+    /// `(ξ_i, v̂_i)` at `stamp`.
+    pub estimate: LeaderEstimate,
+    /// `ξ̇_i` at `stamp`.
+    pub rate: PoseRate,
+    /// Links between the sender and the leader: 0 = it hears the leader directly
+    /// and freshly; [`NO_PATH`] (`u8::MAX`) = it has no path.
+    pub hops: u8,
+}
+
+/// Why bytes are not a message.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum DecodeError {
+    /// Fewer bytes than the header.
+    #[error("{found} bytes: shorter than the {HEADER_LEN}-byte header")]
+    TooShort {
+        /// Bytes received.
+        found: usize,
+    },
+    /// Not exactly the length of a message of its kind (truncated, or trailing
+    /// bytes).
+    #[error("a message of kind {kind} has {expected} bytes, got {found}")]
+    WrongLength {
+        /// The kind byte.
+        kind: u8,
+        /// The length of that kind.
+        expected: usize,
+        /// Bytes received.
+        found: usize,
+    },
+    /// The first two bytes are not `b"FM"`.
+    #[error("bad magic: not a formation message")]
+    BadMagic,
+    /// A version this codec does not read.
+    #[error("unsupported codec version {0} (this codec reads version {VERSION})")]
+    UnsupportedVersion(u8),
+    /// A kind byte that names no message.
+    #[error("unknown message kind {0}")]
+    UnknownKind(u8),
+    /// A NaN or infinite number in a field.
+    #[error("a field is not a finite number")]
+    NonFinite,
+}
+
+impl Message {
+    /// Writes this message into `out`, which is cleared first (its capacity is
+    /// reused: no allocation once it has held a message).
+    ///
+    /// ```
+    /// use formation::agent::message::{LeaderMessage, Message, LEADER_LEN};
+    /// use formation::estimator::LeaderState;
+    /// let m = Message::Leader(LeaderMessage { seq: 7, stamp: 0.5, state: LeaderState::default() });
+    /// let mut out = vec![0xAA; 3];
+    /// m.encode(&mut out);
+    /// assert_eq!(out.len(), LEADER_LEN);
+    /// assert_eq!(Message::decode(&out), Ok(m));
+    /// ```
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.clear();
+        out.extend_from_slice(&MAGIC);
+        out.push(VERSION);
+        match self {
+            Message::Leader(m) => {
+                out.push(KIND_LEADER);
+                out.extend_from_slice(&m.seq.to_le_bytes());
+                put_f64(out, m.stamp);
+                put_pose(out, &m.state.pose);
+                put_rate(out, &m.state.rate);
+                put_f64(out, m.state.speed);
+            }
+            Message::Follower(m) => {
+                out.push(KIND_FOLLOWER);
+                out.extend_from_slice(&m.id.to_le_bytes());
+                out.extend_from_slice(&m.seq.to_le_bytes());
+                put_f64(out, m.stamp);
+                put_pose(out, &m.estimate.pose);
+                put_f64(out, m.estimate.speed);
+                put_rate(out, &m.rate);
+                out.push(m.hops);
+            }
+        }
+    }
+
+    /// Reads one message. Checked in this order: the header is complete
+    /// ([`DecodeError::TooShort`]), the magic, the version, the kind, the exact
+    /// length of that kind, then that every number is finite.
+    pub fn decode(bytes: &[u8]) -> Result<Message, DecodeError> {
+        let Some((header, body)) = bytes.split_first_chunk::<HEADER_LEN>() else {
+            return Err(DecodeError::TooShort { found: bytes.len() });
+        };
+        let [m0, m1, version, kind] = *header;
+        if [m0, m1] != MAGIC {
+            return Err(DecodeError::BadMagic);
+        }
+        if version != VERSION {
+            return Err(DecodeError::UnsupportedVersion(version));
+        }
+        let expected = match kind {
+            KIND_LEADER => LEADER_LEN,
+            KIND_FOLLOWER => FOLLOWER_LEN,
+            other => return Err(DecodeError::UnknownKind(other)),
+        };
+        let wrong_length = DecodeError::WrongLength {
+            kind,
+            expected,
+            found: bytes.len(),
+        };
+        if bytes.len() != expected {
+            return Err(wrong_length);
+        }
+        let mut r = Reader { rest: body };
+        let message = if kind == KIND_LEADER {
+            r.leader()
+        } else {
+            r.follower()
+        };
+        // The length was checked, so the reader cannot run out; `None` would
+        // still be a length error, never a panic.
+        let message = message.ok_or(wrong_length)?;
+        if message.is_finite() {
+            Ok(message)
+        } else {
+            Err(DecodeError::NonFinite)
+        }
+    }
+
+    /// Whether every number of the message is finite.
+    fn is_finite(&self) -> bool {
+        let pose = |p: &Pose| p.x.is_finite() && p.y.is_finite() && p.theta.is_finite();
+        let rate = |r: &PoseRate| r.x.is_finite() && r.y.is_finite() && r.theta.is_finite();
+        match self {
+            Message::Leader(m) => {
+                m.stamp.is_finite()
+                    && pose(&m.state.pose)
+                    && rate(&m.state.rate)
+                    && m.state.speed.is_finite()
+            }
+            Message::Follower(m) => {
+                m.stamp.is_finite()
+                    && pose(&m.estimate.pose)
+                    && m.estimate.speed.is_finite()
+                    && rate(&m.rate)
+            }
+        }
+    }
+}
+
+#[inline]
+fn put_f64(out: &mut Vec<u8>, x: f64) {
+    out.extend_from_slice(&x.to_le_bytes());
+}
+
+#[inline]
+fn put_pose(out: &mut Vec<u8>, p: &Pose) {
+    put_f64(out, p.x);
+    put_f64(out, p.y);
+    put_f64(out, p.theta);
+}
+
+#[inline]
+fn put_rate(out: &mut Vec<u8>, r: &PoseRate) {
+    put_f64(out, r.x);
+    put_f64(out, r.y);
+    put_f64(out, r.theta);
+}
+
+/// Reads little-endian fields off the front of a byte slice.
+struct Reader<'a> {
+    rest: &'a [u8],
+}
+
+impl Reader<'_> {
+    fn bytes<const N: usize>(&mut self) -> Option<[u8; N]> {
+        let (head, rest) = self.rest.split_first_chunk::<N>()?;
+        self.rest = rest;
+        Some(*head)
+    }
+
+    fn u8(&mut self) -> Option<u8> {
+        self.bytes::<1>().map(|[b]| b)
+    }
+
+    fn u16(&mut self) -> Option<u16> {
+        self.bytes().map(u16::from_le_bytes)
+    }
+
+    fn u32(&mut self) -> Option<u32> {
+        self.bytes().map(u32::from_le_bytes)
+    }
+
+    fn f64(&mut self) -> Option<f64> {
+        self.bytes().map(f64::from_le_bytes)
+    }
+
+    fn pose(&mut self) -> Option<Pose> {
+        Some(Pose::new(self.f64()?, self.f64()?, self.f64()?))
+    }
+
+    fn rate(&mut self) -> Option<PoseRate> {
+        Some(PoseRate::new(self.f64()?, self.f64()?, self.f64()?))
+    }
+
+    fn leader(&mut self) -> Option<Message> {
+        let seq = self.u32()?;
+        let stamp = self.f64()?;
+        let state = LeaderState {
+            pose: self.pose()?,
+            rate: self.rate()?,
+            speed: self.f64()?,
+        };
+        Some(Message::Leader(LeaderMessage { seq, stamp, state }))
+    }
+
+    fn follower(&mut self) -> Option<Message> {
+        let id = self.u16()?;
+        let seq = self.u32()?;
+        let stamp = self.f64()?;
+        let estimate = LeaderEstimate {
+            pose: self.pose()?,
+            speed: self.f64()?,
+        };
+        let rate = self.rate()?;
+        let hops = self.u8()?;
+        Some(Message::Follower(FollowerMessage {
+            id,
+            seq,
+            stamp,
+            estimate,
+            rate,
+            hops,
+        }))
+    }
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    use super::*;
+
+    /// Values whose bits a lossy codec would change (subnormal, negative zero,
+    /// extremes, a non-terminating binary fraction).
+    pub(crate) fn leader_message() -> LeaderMessage {
+        LeaderMessage {
+            seq: 0xDEAD_BEEF,
+            stamp: 12.345_678_901_234_567,
+            state: LeaderState {
+                pose: Pose::new(-0.0, f64::MIN_POSITIVE / 3.0, 1.0 / 3.0),
+                rate: PoseRate::new(f64::MAX, -f64::MAX, std::f64::consts::PI),
+                speed: -2.5e-300,
+            },
+        }
+    }
+
+    pub(crate) fn follower_message() -> FollowerMessage {
+        FollowerMessage {
+            id: 0xBEEF,
+            seq: u32::MAX,
+            stamp: 1e300,
+            estimate: LeaderEstimate {
+                pose: Pose::new(0.1, -0.2, 7.0 * std::f64::consts::PI),
+                speed: 3.25,
+            },
+            rate: PoseRate::new(-1.0 / 7.0, 2e-310, -0.0),
+            hops: 3,
+        }
+    }
+
+    fn encoded(m: Message) -> Vec<u8> {
+        let mut out = Vec::new();
+        m.encode(&mut out);
+        out
+    }
+
+    fn bits_leader(m: &LeaderMessage) -> Vec<u64> {
+        let s = &m.state;
+        [
+            m.stamp,
+            s.pose.x,
+            s.pose.y,
+            s.pose.theta,
+            s.rate.x,
+            s.rate.y,
+            s.rate.theta,
+            s.speed,
+        ]
+        .map(f64::to_bits)
+        .to_vec()
+    }
+
+    fn bits_follower(m: &FollowerMessage) -> Vec<u64> {
+        let e = &m.estimate;
+        [
+            m.stamp,
+            e.pose.x,
+            e.pose.y,
+            e.pose.theta,
+            e.speed,
+            m.rate.x,
+            m.rate.y,
+            m.rate.theta,
+        ]
+        .map(f64::to_bits)
+        .to_vec()
+    }
+
+    #[test]
+    fn round_trip_is_bit_exact_for_both_kinds() {
+        let l = leader_message();
+        let bytes = encoded(Message::Leader(l));
+        assert_eq!(bytes.len(), LEADER_LEN);
+        assert_eq!(LEADER_LEN, 72);
+        assert_eq!(&bytes[..4], &[b'F', b'M', VERSION, 0]);
+        // seq is little endian right after the header.
+        assert_eq!(&bytes[4..8], &[0xEF, 0xBE, 0xAD, 0xDE]);
+        match Message::decode(&bytes) {
+            Ok(Message::Leader(d)) => {
+                assert_eq!(d.seq, l.seq);
+                assert_eq!(bits_leader(&d), bits_leader(&l));
+            }
+            other => panic!("{other:?}"),
+        }
+
+        let f = follower_message();
+        let bytes = encoded(Message::Follower(f));
+        assert_eq!(bytes.len(), FOLLOWER_LEN);
+        assert_eq!(FOLLOWER_LEN, 75);
+        assert_eq!(&bytes[..6], &[b'F', b'M', VERSION, 1, 0xEF, 0xBE]);
+        assert_eq!(bytes[FOLLOWER_LEN - 1], 3);
+        match Message::decode(&bytes) {
+            Ok(Message::Follower(d)) => {
+                assert_eq!((d.id, d.seq, d.hops), (f.id, f.seq, f.hops));
+                assert_eq!(bits_follower(&d), bits_follower(&f));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn encode_clears_and_reuses_the_buffer() {
+        let mut out = vec![1, 2, 3];
+        Message::Follower(follower_message()).encode(&mut out);
+        let capacity = out.capacity();
+        Message::Leader(leader_message()).encode(&mut out);
+        assert_eq!(out.len(), LEADER_LEN);
+        assert_eq!(out.capacity(), capacity);
+        assert!(Message::decode(&out).is_ok());
+    }
+
+    /// Bad inputs paired with the error they must give.
+    pub(crate) fn bad_inputs() -> Vec<(Vec<u8>, DecodeError)> {
+        let mut cases = Vec::new();
+        cases.push((b"hello, world".to_vec(), DecodeError::BadMagic));
+        for (m, kind, len) in [
+            (Message::Leader(leader_message()), 0u8, LEADER_LEN),
+            (Message::Follower(follower_message()), 1, FOLLOWER_LEN),
+        ] {
+            let good = encoded(m);
+            for cut in 0..len {
+                let e = if cut < HEADER_LEN {
+                    DecodeError::TooShort { found: cut }
+                } else {
+                    DecodeError::WrongLength {
+                        kind,
+                        expected: len,
+                        found: cut,
+                    }
+                };
+                cases.push((good[..cut].to_vec(), e));
+            }
+            let mut trailing = good.clone();
+            trailing.push(0);
+            cases.push((
+                trailing,
+                DecodeError::WrongLength {
+                    kind,
+                    expected: len,
+                    found: len + 1,
+                },
+            ));
+            let mut v2 = good.clone();
+            v2[2] = 2;
+            cases.push((v2, DecodeError::UnsupportedVersion(2)));
+            let mut magic = good.clone();
+            magic[1] = b'X';
+            cases.push((magic, DecodeError::BadMagic));
+            let mut unknown = good.clone();
+            unknown[3] = 7;
+            cases.push((unknown, DecodeError::UnknownKind(7)));
+            // A NaN or an infinity in each f64 field in turn.
+            let first = if kind == 0 { 8 } else { 10 };
+            for field in 0..8 {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut b = good.clone();
+                    let at = first + 8 * field;
+                    b[at..at + 8].copy_from_slice(&bad.to_le_bytes());
+                    cases.push((b, DecodeError::NonFinite));
+                }
+            }
+        }
+        cases
+    }
+
+    #[test]
+    fn bad_bytes_give_the_right_error() {
+        let cases = bad_inputs();
+        assert!(cases.len() > 2 * 72);
+        for (bytes, error) in cases {
+            assert_eq!(Message::decode(&bytes), Err(error), "{bytes:?}");
+        }
+    }
+
+    #[test]
+    fn every_hops_value_and_id_decodes() {
+        for hops in [0, 1, 254, NO_PATH] {
+            let f = FollowerMessage {
+                hops,
+                id: 1,
+                ..follower_message()
+            };
+            assert_eq!(
+                Message::decode(&encoded(Message::Follower(f))),
+                Ok(Message::Follower(f))
+            );
+        }
+    }
+}

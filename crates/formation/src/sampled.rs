@@ -1,0 +1,273 @@
+//! Sampled-data agents: every robot runs its own agent at the network's control
+//! period, and the agents talk only through a simulated network.
+//!
+//! At each control tick (`t_k` with `k` a multiple of `period/dt`), every robot
+//! first collects the messages that have arrived for it, then every agent ticks —
+//! the leader, then the followers — with its own sensed pose, and publishes its
+//! message. A message published at a tick reaches its receivers at a later tick at
+//! the earliest, so no agent ever sees a message sent in the same instant (the
+//! Jacobi sweep of SPEC §6 is one period behind). Between ticks the commands are
+//! held (zero-order hold) and the plant — every robot's unicycle kinematics and
+//! the virtual reference robot — is integrated at `dt` by the scenario's
+//! integrator. A failed robot sends nothing and stops (its command is held at
+//! zero).
+//!
+//! The agents' internal states (filters, estimates) are mirrored into the state
+//! vector at each tick, so the metrics and outputs are those of the continuous
+//! mode.
+
+use crate::agent::{
+    FollowerAgent, FollowerConfig, LeaderAgent, Transport, follower_tick, leader_tick,
+};
+use crate::closed_loop::{Commands, VelocityProfile, layout};
+use crate::estimator::LeaderState;
+use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
+use crate::network::{NetworkSpec, SimNetwork};
+use crate::scenario::{ReferenceSpec, Scenario};
+use crate::simulation::{RunError, System};
+use crate::unicycle::{Pose, Twist, kinematics};
+
+/// A robot's messages gathered at the start of a tick, handed to its agent as
+/// its transport; what it publishes goes onto the network.
+struct Prefetched<'a> {
+    inbox: &'a mut Vec<Vec<u8>>,
+    network: &'a mut SimNetwork,
+    id: usize,
+    now: f64,
+}
+
+impl Transport for Prefetched<'_> {
+    fn publish(&mut self, message: &[u8]) {
+        self.network.send(self.id, self.now, message);
+    }
+
+    fn drain(&mut self, inbox: &mut Vec<Vec<u8>>) {
+        inbox.append(self.inbox);
+    }
+}
+
+fn pose_at(state: &[f64], at: usize) -> Pose {
+    Pose::new(state[at], state[at + 1], state[at + 2])
+}
+
+/// Every robot's agent, the network between them, and the plant they drive.
+pub struct SampledLoop {
+    reference: ReferenceSpec,
+    period_steps: usize,
+    leader: LeaderAgent,
+    followers: Vec<FollowerAgent>,
+    network: SimNetwork,
+    spec: NetworkSpec,
+    commands: Commands,
+    /// Per robot (0 the leader), the messages collected at this tick.
+    arrived: Vec<Vec<Vec<u8>>>,
+    inbox: Vec<Vec<u8>>,
+    out: Vec<u8>,
+}
+
+impl SampledLoop {
+    /// The agents of `scenario` over the network `spec`.
+    pub fn new(scenario: &Scenario, spec: &NetworkSpec) -> Result<Self, RunError> {
+        let n = scenario.followers.len();
+        let period_steps = (spec.period / scenario.dt).round() as usize;
+        if period_steps == 0 {
+            return Err(RunError::TimeGrid);
+        }
+        let graph = match (&scenario.graph, n) {
+            (_, 0) => None,
+            (Some(g), _) if g.followers() == n => Some(g),
+            _ => return Err(RunError::MissingGraph),
+        };
+        let xi = scenario.xi();
+        let followers = scenario
+            .followers
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                let config = FollowerConfig {
+                    id: i,
+                    followers: n,
+                    offset: f.offset,
+                    controller: f.controller,
+                    shunting: scenario.shunting,
+                    xi: xi[i],
+                    speed: scenario.estimator.speed,
+                    heading: scenario.heading,
+                    neighbours: graph.map_or_else(Vec::new, |g| g.neighbours(i).to_vec()),
+                    leader_weight: graph.map_or(0.0, |g| g.leader_weight(i)),
+                    period: spec.period,
+                    timeout: spec.timeout,
+                };
+                FollowerAgent::new(config, f.estimate)
+            })
+            .collect();
+        // Who hears whom: the leader reaches the followers that hear it; each
+        // follower reaches its neighbours.
+        let mut audience = vec![Vec::new(); n + 1];
+        if let Some(g) = graph {
+            audience[0] = g.hears_leader().iter().map(|i| i + 1).collect();
+            for (i, heard_by) in audience.iter_mut().skip(1).enumerate() {
+                *heard_by = g.neighbours(i).iter().map(|&(j, _)| j + 1).collect();
+            }
+        }
+        Ok(Self {
+            reference: scenario.reference.clone(),
+            period_steps,
+            leader: LeaderAgent::new(scenario.leader.controller, scenario.shunting, spec.period),
+            followers,
+            network: SimNetwork::new(spec, audience),
+            spec: spec.clone(),
+            commands: Commands {
+                followers: vec![Twist::default(); n],
+                ..Commands::default()
+            },
+            arrived: vec![Vec::new(); n + 1],
+            inbox: Vec::new(),
+            out: Vec::new(),
+        })
+    }
+
+    /// One control tick at `now`: collect, tick every agent, mirror its states.
+    fn tick(&mut self, now: f64, state: &mut [f64]) {
+        for (robot, arrived) in self.arrived.iter_mut().enumerate() {
+            arrived.clear();
+            self.network.deliver(robot, now, arrived);
+        }
+        let leader_pose = pose_at(state, layout::LEADER);
+        self.commands.leader = if self.network.failed(0, now) {
+            Twist::default()
+        } else {
+            let sensed = self.network.sense(leader_pose);
+            let reference = pose_at(state, layout::REFERENCE);
+            let reference_twist = self.reference.at(now);
+            let mut transport = Prefetched {
+                inbox: &mut self.arrived[0],
+                network: &mut self.network,
+                id: 0,
+                now,
+            };
+            leader_tick(
+                &mut self.leader,
+                &mut transport,
+                now,
+                sensed,
+                reference,
+                reference_twist,
+                &mut self.out,
+            )
+        };
+        let filter = self.leader.filter();
+        state[layout::LEADER + 3] = filter.x;
+        state[layout::LEADER + 4] = filter.theta;
+        self.commands.leader_state = LeaderState::new(leader_pose, self.commands.leader);
+        for (i, agent) in self.followers.iter_mut().enumerate() {
+            let at = layout::follower(i);
+            self.commands.followers[i] = if self.network.failed(i + 1, now) {
+                Twist::default()
+            } else {
+                let sensed = self.network.sense(pose_at(state, at));
+                let mut transport = Prefetched {
+                    inbox: &mut self.arrived[i + 1],
+                    network: &mut self.network,
+                    id: i + 1,
+                    now,
+                };
+                follower_tick(
+                    agent,
+                    &mut transport,
+                    now,
+                    sensed,
+                    &mut self.inbox,
+                    &mut self.out,
+                )
+            };
+            let filter = agent.filter();
+            let estimate = agent.estimate();
+            let e = estimate.pose;
+            state[at + 3..at + layout::FOLLOWER_LEN].copy_from_slice(&[
+                filter.x,
+                filter.theta,
+                e.x,
+                e.y,
+                e.theta,
+                estimate.speed,
+            ]);
+        }
+    }
+}
+
+impl System for SampledLoop {
+    fn begin_step(&mut self, step: usize, t: f64, state: &mut [f64]) {
+        if step.is_multiple_of(self.period_steps) {
+            self.tick(t, state);
+        }
+    }
+
+    /// The plant: unicycle kinematics under the held commands; the agents'
+    /// internal states do not change between ticks.
+    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        dy.fill(0.0);
+        self.commands.reference = self.reference.at(t);
+        let robots = [
+            (layout::REFERENCE, self.commands.reference),
+            (layout::LEADER, self.commands.leader),
+        ]
+        .into_iter()
+        .chain(
+            self.commands
+                .followers
+                .iter()
+                .enumerate()
+                .map(|(i, &tw)| (layout::follower(i), tw)),
+        );
+        for (at, twist) in robots {
+            let rate = kinematics(&pose_at(y, at), twist);
+            dy[at..at + 3].copy_from_slice(&[rate.x, rate.y, rate.theta]);
+        }
+    }
+
+    fn commands(&self) -> &Commands {
+        &self.commands
+    }
+
+    fn is_global(&self) -> bool {
+        false
+    }
+
+    fn annotate(&self, summary: &mut Summary) {
+        let (mut sent, mut delivered, mut lost) = (0, 0, 0);
+        for robot in 0..=self.followers.len() {
+            let s = self.network.received_stats(robot);
+            sent += s.sent;
+            delivered += s.delivered;
+            lost += s.lost;
+        }
+        summary.network = Some(NetworkSummary {
+            period: self.spec.period,
+            messages_sent: sent,
+            messages_delivered: delivered,
+            messages_lost: lost,
+            failures: self
+                .spec
+                .failures
+                .iter()
+                .map(|&(robot, at)| FailureSummary { robot, at })
+                .collect(),
+        });
+        if let Some(per) = &mut summary.per_follower {
+            for (f, (i, agent)) in per.iter_mut().zip(self.followers.iter().enumerate()) {
+                let received = self.network.received_stats(i + 1);
+                let stats = agent.stats();
+                f.network = Some(FollowerNetworkSummary {
+                    messages_received: received.delivered,
+                    messages_lost: received.lost,
+                    undecodable: stats.undecodable,
+                    stale_events: stats.stale_events,
+                    path_lost_at: stats.path_lost_at.clone(),
+                    path_regained_at: stats.path_regained_at.clone(),
+                    failed_at: self.spec.failure_time(i + 1),
+                });
+            }
+        }
+    }
+}
