@@ -106,7 +106,7 @@ fn is_newer(seq: u32, last: u32) -> bool {
 
 /// `p + dt·r` component-wise (the heading stays unwrapped).
 #[inline]
-fn advanced(p: Pose, r: PoseRate, dt: f64) -> Pose {
+pub(super) fn advanced(p: Pose, r: PoseRate, dt: f64) -> Pose {
     Pose::new(p.x + dt * r.x, p.y + dt * r.y, p.theta + dt * r.theta)
 }
 

@@ -7,7 +7,7 @@
 //! for the inputs held over it, and broadcasts `(ξ_0, ξ̇_0, v_0)` with
 //! `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` (SPEC §6). It receives nothing.
 
-use super::follower::{advance_filter, held};
+use super::follower::{advance_filter, advanced, held};
 use super::message::{LeaderMessage, Message};
 use crate::estimator::LeaderState;
 use crate::shunting::Shunting;
@@ -62,10 +62,7 @@ impl LeaderAgent {
         // over (see the follower's tick): its pose ahead by its last command, the
         // reference's by its velocities, half a period.
         let half = 0.5 * self.period;
-        let ahead = |p: Pose, twist: Twist| {
-            let r = kinematics(&p, twist);
-            Pose::new(p.x + half * r.x, p.y + half * r.y, p.theta + half * r.theta)
-        };
+        let ahead = |p: Pose, twist: Twist| advanced(p, kinematics(&p, twist), half);
         let error = TrackingError::between(
             &ahead(pose, self.command),
             &ahead(reference, reference_twist),
