@@ -17,6 +17,7 @@
 //! | [`tracking`] | tracking errors, backstepping and bioinspired laws | §2, §4, §8 |
 //! | [`shunting`] | the shunting neural filter | §3 |
 //! | [`graph`] | the communication graph and `H` | §5 |
+//! | [`cholesky`] | the sparse Cholesky factor of `H` and its parallel solve | §6 |
 //! | [`estimator`] | the distributed estimator of the leader's state | §6 |
 //! | [`formation_reference`] | each follower's formation point | §7 |
 //! | [`closed_loop`], [`integrator`] | the whole system and RK4/Euler | §9 |
@@ -43,6 +44,7 @@
 
 pub mod agent;
 pub mod angle;
+pub mod cholesky;
 pub mod closed_loop;
 pub mod estimator;
 pub mod formation_reference;

@@ -1,0 +1,718 @@
+//! The sparse Cholesky factor `H = P·L·Lᵀ·Pᵀ` of the estimator's matrix
+//! (SPEC §5–§6), for teams of any size.
+//!
+//! The symbolic analysis (an approximate-minimum-degree ordering `P` that keeps
+//! the fill of `L` small, the elimination tree and the supernodes) and the numeric
+//! factorization are faer's, done once per run. The solve is ours: each
+//! evaluation solves `H·X = B` for three right-hand sides stored row by row, and
+//! the substitutions below stream the factor once per direction for all three,
+//! which is what bounds their speed.
+//!
+//! # Storage
+//! Columns of `L` that share their sparsity pattern below the diagonal form a
+//! *supernode*: columns `b…e` (`m = e − b`) with the off-diagonal rows `P_s`
+//! (`p = |P_s|`), all ancestors in the elimination tree. Its values are one dense
+//! column-major `(m + p) × m` block: the lower-triangular diagonal block on top,
+//! the rows `P_s` below.
+//!
+//! # Parallel substitution without races
+//! Supernodes come in postorder, so every subtree of the elimination tree is a
+//! contiguous range. The factor is cut once, at construction, into disjoint
+//! subtrees (*tasks*) and the *top* supernodes above them. Forward substitution
+//! runs the tasks independently: updates to the task's own rows go in place,
+//! updates to top rows go to a per-task buffer, which is then subtracted task by
+//! task, in task order, before the top supernodes are solved. Backward
+//! substitution solves the top first, then the tasks, which only read top rows.
+//! The cut depends on the factor alone, so the arithmetic, and every bit of the
+//! result, is the same on any number of threads.
+
+use faer::Side;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::SymbolicSupernodalParams;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMat, Triplet};
+use std::collections::BinaryHeap;
+
+/// Right-hand sides per solve: the estimator's three pose components.
+pub const RHS: usize = 3;
+
+/// A row of the three right-hand sides.
+pub type Row = [f64; RHS];
+
+/// Marks a factor row that is not a top row.
+const NOT_TOP: u32 = u32::MAX;
+
+/// A task's subtree is split further while it holds more than this fraction of
+/// the factor.
+const TASK_SHARE: usize = 32;
+
+/// Why a matrix could not be factored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FactorError {
+    /// The matrix is not numerically positive definite.
+    NotPositiveDefinite,
+    /// Too large for 32-bit indices, or out of memory.
+    TooLarge,
+}
+
+/// One independent subtree of the elimination tree.
+#[derive(Debug, Clone, Copy)]
+struct Task {
+    /// Supernodes `first…=last` (`last` is the subtree's root).
+    first: usize,
+    last: usize,
+}
+
+/// The factor of a symmetric positive definite matrix and its solve.
+#[derive(Debug, Clone)]
+pub struct SparseCholesky {
+    /// `perm[k]`: the original unknown at factor position `k`.
+    perm: Vec<u32>,
+    /// `position[i]`: the factor position of original unknown `i`.
+    position: Vec<u32>,
+    /// Supernode `s` has columns `begin[s]…begin[s+1]`.
+    begin: Vec<u32>,
+    /// Its off-diagonal rows are `rows[pattern[s]…pattern[s+1]]`.
+    pattern: Vec<u32>,
+    rows: Vec<u32>,
+    /// Its block starts at `values[block[s]]`; diagonal entries hold `1/L_jj`.
+    block: Vec<usize>,
+    values: Vec<f64>,
+    /// Disjoint subtrees, ordered by their first column.
+    tasks: Vec<Task>,
+    /// The top supernodes, in increasing order.
+    top: Vec<u32>,
+    /// `top_slot[r]`: the slot of factor row `r` among the top rows, or `NOT_TOP`.
+    top_slot: Vec<u32>,
+    /// The factor rows of the top supernodes' columns, by slot.
+    top_rows: Vec<u32>,
+}
+
+/// Scratch space of a solve: the right-hand sides in factor order and the
+/// per-task updates of top rows. Allocated once, reused by every solve.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    /// The solution in factor order.
+    x: Vec<Row>,
+    /// `updates[task · |top| + slot]`.
+    updates: Vec<Row>,
+    /// The solved top rows, by slot, for the backward substitution.
+    top_x: Vec<Row>,
+}
+
+impl SparseCholesky {
+    /// Factors the `n × n` symmetric matrix whose lower triangle (`row ≥ col`)
+    /// is given as `(row, col, value)` triplets; repeated entries add up.
+    pub fn new(
+        n: usize,
+        lower: impl IntoIterator<Item = (usize, usize, f64)>,
+    ) -> Result<Self, FactorError> {
+        if n >= NOT_TOP as usize {
+            return Err(FactorError::TooLarge);
+        }
+        let triplets: Vec<Triplet<u32, u32, f64>> = lower
+            .into_iter()
+            .map(|(r, c, v)| Triplet::new(r as u32, c as u32, v))
+            .collect();
+        let a = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, &triplets)
+            .map_err(|_| FactorError::TooLarge)?;
+        drop(triplets);
+        // Faer picks a simplicial or supernodal factor by its flop count; its
+        // supernodes are not relaxed, since explicit zeros cost the solve,
+        // which streams the factor, as much as real entries.
+        let params = CholeskySymbolicParams {
+            supernodal_params: SymbolicSupernodalParams {
+                relax: Some(&[(usize::MAX, 0.0)]),
+            },
+            ..Default::default()
+        };
+        let symbolic =
+            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
+                .map_err(|_| FactorError::TooLarge)?;
+        let mut values = Vec::new();
+        values
+            .try_reserve_exact(symbolic.len_val())
+            .map_err(|_| FactorError::TooLarge)?;
+        values.resize(symbolic.len_val(), 0.0);
+        let mut buffer = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(faer::Par::Seq, Default::default()),
+        )
+        .map_err(|_| FactorError::TooLarge)?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                Default::default(),
+                faer::Par::Seq,
+                MemStack::new(&mut buffer),
+                Default::default(),
+            )
+            .map_err(|_| FactorError::NotPositiveDefinite)?;
+        drop(buffer);
+        let (perm, position) = match symbolic.perm() {
+            Some(p) => {
+                let (fwd, inv) = p.arrays();
+                (fwd.to_vec(), inv.to_vec())
+            }
+            None => ((0..n as u32).collect(), (0..n as u32).collect()),
+        };
+        let (begin, pattern, rows, block) = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let supernodes = s.n_supernodes();
+                let mut begin = s.supernode_begin().to_vec();
+                begin.push(n as u32);
+                let pattern: Vec<u32> = s.col_ptr_for_row_idx()[..=supernodes].to_vec();
+                let rows = s.row_idx()[..pattern[supernodes] as usize].to_vec();
+                let block: Vec<usize> = s.col_ptr_for_val()[..=supernodes]
+                    .iter()
+                    .map(|&v| v as usize)
+                    .collect();
+                (begin, pattern, rows, block)
+            }
+            // Faer keeps very sparse factors simplicial: one column per
+            // supernode, its diagonal entry first.
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let ptr = s.col_ptr();
+                let rows = (0..n)
+                    .flat_map(|j| s.row_idx()[ptr[j] as usize + 1..ptr[j + 1] as usize].iter().copied())
+                    .collect();
+                (
+                    (0..=n as u32).collect(),
+                    (0..=n).map(|j| ptr[j] - j as u32).collect(),
+                    rows,
+                    ptr.iter().map(|&v| v as usize).collect(),
+                )
+            }
+        };
+        drop(symbolic);
+        // Keep 1/L_jj in place of each diagonal entry: substitutions multiply.
+        for s in 0..begin.len() - 1 {
+            let m = (begin[s + 1] - begin[s]) as usize;
+            let ld = m + (pattern[s + 1] - pattern[s]) as usize;
+            for j in 0..m {
+                let d = &mut values[block[s] + j * ld + j];
+                *d = d.recip();
+            }
+        }
+        let mut factor = Self {
+            perm,
+            position,
+            begin,
+            pattern,
+            rows,
+            block,
+            values,
+            tasks: Vec::new(),
+            top: Vec::new(),
+            top_slot: Vec::new(),
+            top_rows: Vec::new(),
+        };
+        factor.schedule();
+        Ok(factor)
+    }
+
+    /// Order of the matrix.
+    pub fn order(&self) -> usize {
+        self.perm.len()
+    }
+
+    /// Stored entries of `L` (including the zeros inside supernodal blocks).
+    pub fn stored_entries(&self) -> usize {
+        self.values.len()
+    }
+
+    /// The factor position of original unknown `i`.
+    #[inline]
+    pub fn position(&self, i: usize) -> usize {
+        self.position[i] as usize
+    }
+
+    /// The original unknown at factor position `k`.
+    #[inline]
+    pub fn unknown(&self, k: usize) -> usize {
+        self.perm[k] as usize
+    }
+
+    /// Bytes held by the factor, its ordering and its schedule.
+    pub fn heap_bytes(&self) -> usize {
+        4 * (self.perm.len()
+            + self.position.len()
+            + self.begin.len()
+            + self.pattern.len()
+            + self.rows.len()
+            + self.top.len()
+            + self.top_slot.len()
+            + self.top_rows.len())
+            + 8 * (self.block.len() + self.values.len())
+            + std::mem::size_of::<Task>() * self.tasks.len()
+    }
+
+    /// Scratch space for [`solve`](Self::solve).
+    pub fn workspace(&self) -> Workspace {
+        let top = self.top_rows.len();
+        Workspace {
+            x: vec![[0.0; RHS]; self.order()],
+            updates: vec![[0.0; RHS]; top * self.tasks.len()],
+            top_x: vec![[0.0; RHS]; top],
+        }
+    }
+
+    fn supernodes(&self) -> usize {
+        self.begin.len() - 1
+    }
+
+    fn columns(&self, s: usize) -> std::ops::Range<usize> {
+        self.begin[s] as usize..self.begin[s + 1] as usize
+    }
+
+    fn pattern_of(&self, s: usize) -> &[u32] {
+        &self.rows[self.pattern[s] as usize..self.pattern[s + 1] as usize]
+    }
+
+    /// Cuts the elimination tree into tasks and top supernodes (see the module
+    /// documentation). Falls back to one task when the supernodes are not in
+    /// postorder.
+    fn schedule(&mut self) {
+        let ns = self.supernodes();
+        let n = self.order();
+        let mut parent = vec![usize::MAX; ns];
+        let mut column_owner = vec![0u32; n];
+        for s in 0..ns {
+            for c in self.columns(s) {
+                column_owner[c] = s as u32;
+            }
+        }
+        for (s, p) in parent.iter_mut().enumerate() {
+            if let Some(&r) = self.pattern_of(s).iter().min() {
+                *p = column_owner[r as usize] as usize;
+            }
+        }
+        drop(column_owner);
+        // Postorder check: every subtree is the range first[s]…=s.
+        let mut first: Vec<usize> = (0..ns).collect();
+        let mut size = vec![1usize; ns];
+        let mut work: Vec<usize> = (0..ns).map(|s| self.block[s + 1] - self.block[s]).collect();
+        for s in 0..ns {
+            let p = parent[s];
+            if p != usize::MAX {
+                if p <= s {
+                    return self.single_task();
+                }
+                first[p] = first[p].min(first[s]);
+                size[p] += size[s];
+                work[p] += work[s];
+            }
+        }
+        if (0..ns).any(|s| s + 1 - first[s] != size[s]) {
+            return self.single_task();
+        }
+        // Children lists, as a compressed array.
+        let mut child_start = vec![0usize; ns + 1];
+        for &p in &parent {
+            if p != usize::MAX {
+                child_start[p + 1] += 1;
+            }
+        }
+        for s in 0..ns {
+            child_start[s + 1] += child_start[s];
+        }
+        let mut fill = child_start.clone();
+        let mut children = vec![0usize; child_start[ns]];
+        for (s, &p) in parent.iter().enumerate() {
+            if p != usize::MAX {
+                children[fill[p]] = s;
+                fill[p] += 1;
+            }
+        }
+        let total: usize = (0..ns)
+            .filter(|&s| parent[s] == usize::MAX)
+            .map(|s| work[s])
+            .sum();
+        let mut heap: BinaryHeap<(usize, usize)> = (0..ns)
+            .filter(|&s| parent[s] == usize::MAX)
+            .map(|s| (work[s], s))
+            .collect();
+        let top_budget = (n / 16).max(1);
+        let mut top_columns = 0;
+        let mut top = Vec::new();
+        while let Some(&(w, s)) = heap.peek() {
+            let kids = &children[child_start[s]..child_start[s + 1]];
+            let columns = self.columns(s).len();
+            if w * TASK_SHARE <= total || kids.is_empty() || top_columns + columns > top_budget {
+                break;
+            }
+            heap.pop();
+            top.push(s as u32);
+            top_columns += columns;
+            heap.extend(kids.iter().map(|&c| (work[c], c)));
+        }
+        let mut tasks: Vec<Task> = heap
+            .into_iter()
+            .map(|(_, s)| Task {
+                first: first[s],
+                last: s,
+            })
+            .collect();
+        tasks.sort_by_key(|t| t.first);
+        top.sort_unstable();
+        let mut top_slot = vec![NOT_TOP; n];
+        let mut top_rows = Vec::with_capacity(top_columns);
+        for &s in &top {
+            for c in self.columns(s as usize) {
+                top_slot[c] = top_rows.len() as u32;
+                top_rows.push(c as u32);
+            }
+        }
+        self.tasks = tasks;
+        self.top = top;
+        self.top_slot = top_slot;
+        self.top_rows = top_rows;
+    }
+
+    fn single_task(&mut self) {
+        self.tasks = vec![Task {
+            first: 0,
+            last: self.supernodes().saturating_sub(1),
+        }];
+        self.top.clear();
+        self.top_rows.clear();
+        self.top_slot = vec![NOT_TOP; self.order()];
+    }
+
+    /// Solves `H·X = B` for the right-hand sides already written in factor order
+    /// into the workspace (see [`Workspace::rhs_mut`]); the solution replaces them
+    /// (read it with [`Workspace::solution`]). Runs the independent subtrees in
+    /// parallel when `parallel`; the result does not depend on it. Allocation-free.
+    pub fn solve(&self, w: &mut Workspace, parallel: bool) {
+        if self.order() == 0 {
+            return;
+        }
+        let top = self.top_rows.len();
+        // Forward: L·Z = B, tasks first, their top updates into per-task buffers.
+        self.forward_tasks(&self.tasks, 0, &mut w.x, &mut w.updates, top, parallel);
+        for (slot, &r) in self.top_rows.iter().enumerate() {
+            let x = &mut w.x[r as usize];
+            for t in 0..self.tasks.len() {
+                let u = w.updates[t * top + slot];
+                for k in 0..RHS {
+                    x[k] -= u[k];
+                }
+            }
+        }
+        for &s in &self.top {
+            self.forward_supernode(s as usize, &mut w.x, 0, None);
+        }
+        // Backward: Lᵀ·X = Z, the top first, then the tasks reading the top.
+        for &s in self.top.iter().rev() {
+            self.backward_supernode(s as usize, &mut w.x, 0, None);
+        }
+        for (slot, &r) in self.top_rows.iter().enumerate() {
+            w.top_x[slot] = w.x[r as usize];
+        }
+        self.backward_tasks(&self.tasks, 0, &mut w.x, &w.top_x, parallel);
+    }
+
+    fn task_columns(&self, t: &Task) -> std::ops::Range<usize> {
+        self.begin[t.first] as usize..self.begin[t.last + 1] as usize
+    }
+
+    /// Forward substitution of `tasks`, whose columns lie in `x` (which starts at
+    /// column `offset`); `updates` holds their top-row buffers.
+    fn forward_tasks(
+        &self,
+        tasks: &[Task],
+        offset: usize,
+        x: &mut [Row],
+        updates: &mut [Row],
+        top: usize,
+        parallel: bool,
+    ) {
+        match tasks {
+            [] => {}
+            [task] => {
+                let cols = self.task_columns(task);
+                let x = &mut x[cols.start - offset..cols.end - offset];
+                updates.fill([0.0; RHS]);
+                for s in task.first..=task.last {
+                    self.forward_supernode(s, x, cols.start, Some(updates));
+                }
+            }
+            _ => {
+                let half = tasks.len() / 2;
+                let split = self.task_columns(&tasks[half]).start;
+                let (xa, xb) = x.split_at_mut(split - offset);
+                let (ua, ub) = updates.split_at_mut(half * top);
+                let (ta, tb) = tasks.split_at(half);
+                let a = || self.forward_tasks(ta, offset, xa, ua, top, parallel);
+                let b = || self.forward_tasks(tb, split, xb, ub, top, parallel);
+                both(parallel, a, b);
+            }
+        }
+    }
+
+    fn backward_tasks(
+        &self,
+        tasks: &[Task],
+        offset: usize,
+        x: &mut [Row],
+        top_x: &[Row],
+        parallel: bool,
+    ) {
+        match tasks {
+            [] => {}
+            [task] => {
+                let cols = self.task_columns(task);
+                let x = &mut x[cols.start - offset..cols.end - offset];
+                for s in (task.first..=task.last).rev() {
+                    self.backward_supernode(s, x, cols.start, Some(top_x));
+                }
+            }
+            _ => {
+                let half = tasks.len() / 2;
+                let split = self.task_columns(&tasks[half]).start;
+                let (xa, xb) = x.split_at_mut(split - offset);
+                let (ta, tb) = tasks.split_at(half);
+                let a = || self.backward_tasks(ta, offset, xa, top_x, parallel);
+                let b = || self.backward_tasks(tb, split, xb, top_x, parallel);
+                both(parallel, a, b);
+            }
+        }
+    }
+
+    /// `x_b…e ← L_diag⁻¹ x_b…e`, then `x_P −= L_below · x_b…e`. `x` starts at
+    /// column `offset`; with `updates`, top rows accumulate into it instead.
+    #[inline]
+    fn forward_supernode(
+        &self,
+        s: usize,
+        x: &mut [Row],
+        offset: usize,
+        mut updates: Option<&mut [Row]>,
+    ) {
+        let cols = self.columns(s);
+        let m = cols.len();
+        let pattern = self.pattern_of(s);
+        let ld = m + pattern.len();
+        let block = &self.values[self.block[s]..self.block[s] + ld * m];
+        let b = cols.start - offset;
+        for j in 0..m {
+            let column = &block[j * ld..(j + 1) * ld];
+            let xj = x[b + j].map(|v| v * column[j]);
+            x[b + j] = xj;
+            for (i, &l) in column[j + 1..m].iter().enumerate() {
+                let xi = &mut x[b + j + 1 + i];
+                for k in 0..RHS {
+                    xi[k] -= l * xj[k];
+                }
+            }
+            for (&r, &l) in pattern.iter().zip(&column[m..]) {
+                let r = r as usize;
+                let target = match updates.as_deref_mut() {
+                    Some(u) if self.top_slot[r] != NOT_TOP => {
+                        let slot = self.top_slot[r] as usize;
+                        for k in 0..RHS {
+                            u[slot][k] += l * xj[k];
+                        }
+                        continue;
+                    }
+                    _ => &mut x[r - offset],
+                };
+                for k in 0..RHS {
+                    target[k] -= l * xj[k];
+                }
+            }
+        }
+    }
+
+    /// `x_b…e ← L_diagᵀ⁻¹ (x_b…e − L_belowᵀ x_P)`; with `top_x`, top rows are
+    /// read from it.
+    #[inline]
+    fn backward_supernode(&self, s: usize, x: &mut [Row], offset: usize, top_x: Option<&[Row]>) {
+        let cols = self.columns(s);
+        let m = cols.len();
+        let pattern = self.pattern_of(s);
+        let ld = m + pattern.len();
+        let block = &self.values[self.block[s]..self.block[s] + ld * m];
+        let b = cols.start - offset;
+        for j in (0..m).rev() {
+            let column = &block[j * ld..(j + 1) * ld];
+            let mut acc = x[b + j];
+            for (i, &l) in column[j + 1..m].iter().enumerate() {
+                let xi = x[b + j + 1 + i];
+                for k in 0..RHS {
+                    acc[k] -= l * xi[k];
+                }
+            }
+            for (&r, &l) in pattern.iter().zip(&column[m..]) {
+                let r = r as usize;
+                let xr = match top_x {
+                    Some(t) if self.top_slot[r] != NOT_TOP => t[self.top_slot[r] as usize],
+                    _ => x[r - offset],
+                };
+                for k in 0..RHS {
+                    acc[k] -= l * xr[k];
+                }
+            }
+            x[b + j] = acc.map(|v| v * column[j]);
+        }
+    }
+}
+
+/// Runs `a` and `b`, in parallel when asked.
+fn both(parallel: bool, a: impl FnOnce() + Send, b: impl FnOnce() + Send) {
+    if parallel {
+        rayon::join(a, b);
+    } else {
+        a();
+        b();
+    }
+}
+
+impl Workspace {
+    /// The right-hand sides, row `k` for the unknown at factor position `k`.
+    pub fn rhs_mut(&mut self) -> &mut [Row] {
+        &mut self.x
+    }
+
+    /// The solution, row `k` for the unknown at factor position `k`.
+    pub fn solution(&self) -> &[Row] {
+        &self.x
+    }
+
+    /// Bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of::<Row>() * (self.x.len() + self.updates.len() + self.top_x.len())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+    use proptest::prelude::*;
+
+    /// The 5-point Laplacian of a `k × k` grid plus `shift` on node 0.
+    fn grid(k: usize, shift: f64) -> (usize, Vec<(usize, usize, f64)>) {
+        let n = k * k;
+        let mut t = Vec::new();
+        for r in 0..k {
+            for c in 0..k {
+                let i = r * k + c;
+                let mut degree = if i == 0 { shift } else { 0.0 };
+                for (dr, dc) in [(0i64, 1i64), (1, 0), (0, -1), (-1, 0)] {
+                    let (rr, cc) = (r as i64 + dr, c as i64 + dc);
+                    if (0..k as i64).contains(&rr) && (0..k as i64).contains(&cc) {
+                        degree += 1.0;
+                        let j = rr as usize * k + cc as usize;
+                        if j > i {
+                            t.push((j, i, -1.0));
+                        }
+                    }
+                }
+                t.push((i, i, degree));
+            }
+        }
+        (n, t)
+    }
+
+    fn solve(f: &SparseCholesky, b: &[Row], parallel: bool) -> Vec<Row> {
+        let mut w = f.workspace();
+        for (k, row) in w.rhs_mut().iter_mut().enumerate() {
+            *row = b[f.unknown(k)];
+        }
+        f.solve(&mut w, parallel);
+        (0..f.order())
+            .map(|i| w.solution()[f.position(i)])
+            .collect()
+    }
+
+    fn dense(n: usize, lower: &[(usize, usize, f64)]) -> DMatrix<f64> {
+        let mut h = DMatrix::zeros(n, n);
+        for &(r, c, v) in lower {
+            h[(r, c)] += v;
+            if r != c {
+                h[(c, r)] += v;
+            }
+        }
+        h
+    }
+
+    #[test]
+    fn a_hand_solved_two_by_two() {
+        // [[2, −1], [−1, 2]] · x = [1, 1] → x = [1, 1].
+        let f = SparseCholesky::new(2, [(0, 0, 2.0), (1, 0, -1.0), (1, 1, 2.0)]).unwrap();
+        let x = solve(&f, &[[1.0, 0.0, 3.0], [1.0, 3.0, 0.0]], false);
+        let expected = [[1.0, 1.0, 2.0], [1.0, 2.0, 1.0]];
+        for (a, b) in x.iter().zip(&expected) {
+            for k in 0..RHS {
+                assert!((a[k] - b[k]).abs() < 1e-15, "{x:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_grid_is_cut_into_tasks_and_its_solve_matches_a_dense_one() {
+        let (n, t) = grid(40, 1.0);
+        let f = SparseCholesky::new(n, t.iter().copied()).unwrap();
+        assert!(f.tasks.len() > 2, "{} tasks", f.tasks.len());
+        assert!(!f.top.is_empty());
+        let b: Vec<Row> = (0..n)
+            .map(|i| [i as f64, (i % 7) as f64 - 3.0, 1.0])
+            .collect();
+        let x = solve(&f, &b, true);
+        assert_eq!(x, solve(&f, &b, false), "parallel and serial differ");
+        let h = dense(n, &t);
+        for k in 0..RHS {
+            let col = DVector::from_iterator(n, b.iter().map(|r| r[k]));
+            let expected = h.clone().cholesky().unwrap().solve(&col);
+            for i in 0..n {
+                assert!(
+                    (x[i][k] - expected[i]).abs() < 1e-9 * (1.0 + expected[i].abs()),
+                    "row {i} component {k}: {} vs {}",
+                    x[i][k],
+                    expected[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn an_indefinite_matrix_is_rejected() {
+        let r = SparseCholesky::new(2, [(0, 0, 1.0), (1, 0, 2.0), (1, 1, 1.0)]);
+        assert_eq!(r.unwrap_err(), FactorError::NotPositiveDefinite);
+    }
+
+    proptest! {
+        #[test]
+        fn residual_of_random_sparse_spd_systems(
+            n in 1usize..60,
+            links in proptest::collection::vec((0usize..60, 0usize..60, 0.1f64..3.0), 0..150),
+            b in proptest::collection::vec(-5.0f64..5.0, 180),
+        ) {
+            // A weighted Laplacian plus a positive diagonal: SPD.
+            let mut t: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, i, 0.5 + i as f64 * 0.01)).collect();
+            for &(i, j, w) in &links {
+                let (i, j) = (i % n, j % n);
+                if i != j {
+                    t.push((i.max(j), i.min(j), -w));
+                    t.push((i, i, w));
+                    t.push((j, j, w));
+                }
+            }
+            let f = SparseCholesky::new(n, t.iter().copied()).unwrap();
+            let rhs: Vec<Row> = (0..n).map(|i| [b[3 * i], b[3 * i + 1], b[3 * i + 2]]).collect();
+            let x = solve(&f, &rhs, true);
+            let h = dense(n, &t);
+            for k in 0..RHS {
+                let xk = DVector::from_iterator(n, x.iter().map(|r| r[k]));
+                let back = &h * xk;
+                for i in 0..n {
+                    prop_assert!((back[i] - rhs[i][k]).abs() < 1e-9, "residual {}", back[i] - rhs[i][k]);
+                }
+            }
+        }
+    }
+}
