@@ -654,8 +654,8 @@ mod tests {
     }
 
     #[test]
-    fn a_grid_is_cut_into_tasks_and_its_solve_matches_a_dense_one() {
-        let (n, t) = grid(40, 1.0);
+    fn a_grid_is_cut_into_tasks_and_solved_to_a_small_residual() {
+        let (n, t) = grid(80, 1.0);
         let f = SparseCholesky::new(n, t.iter().copied()).unwrap();
         assert!(f.tasks.len() > 2, "{} tasks", f.tasks.len());
         assert!(!f.top.is_empty());
@@ -664,17 +664,18 @@ mod tests {
             .collect();
         let x = solve(&f, &b, true);
         assert_eq!(x, solve(&f, &b, false), "parallel and serial differ");
-        let h = dense(n, &t);
-        for k in 0..RHS {
-            let col = DVector::from_iterator(n, b.iter().map(|r| r[k]));
-            let expected = h.clone().cholesky().unwrap().solve(&col);
-            for i in 0..n {
-                assert!(
-                    (x[i][k] - expected[i]).abs() < 1e-9 * (1.0 + expected[i].abs()),
-                    "row {i} component {k}: {} vs {}",
-                    x[i][k],
-                    expected[i]
-                );
+        let mut back = vec![[0.0; RHS]; n];
+        for &(r, c, v) in &t {
+            for k in 0..RHS {
+                back[r][k] += v * x[c][k];
+                if r != c {
+                    back[c][k] += v * x[r][k];
+                }
+            }
+        }
+        for i in 0..n {
+            for k in 0..RHS {
+                assert!((back[i][k] - b[i][k]).abs() < 1e-8, "residual at row {i}");
             }
         }
     }
