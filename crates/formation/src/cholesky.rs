@@ -673,9 +673,12 @@ mod tests {
                 }
             }
         }
+        // ‖H‖∞ = 8: the residual of a backward-stable solve is a few ulps of 8·‖x‖∞.
+        let scale = 8.0 * x.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
         for i in 0..n {
             for k in 0..RHS {
-                assert!((back[i][k] - b[i][k]).abs() < 1e-8, "residual at row {i}");
+                let r = (back[i][k] - b[i][k]).abs();
+                assert!(r < 1e-12 * scale, "residual {r} at row {i} (scale {scale})");
             }
         }
     }
