@@ -2,18 +2,21 @@
 //! into one ODE (SPEC §9).
 //!
 //! # State layout
-//! One flat vector, so that integrators work on plain slices:
+//! One flat vector, so that integrators work on plain slices. The followers'
+//! part is a structure of arrays: one column of `n` values per component, so that
+//! a chunk of followers is a contiguous range of every column.
 //!
-//! | slot | components |
+//! | slots | components |
 //! |---|---|
-//! | reference | `x_r, y_r, θ_r` |
-//! | leader | `x_0, y_0, θ_0, s_x, s_θ` |
-//! | follower `i` | `x_i, y_i, θ_i, s_x, s_θ, x̂_i, ŷ_i, θ̂_i, v̂_i` |
+//! | `0…3` | the reference robot: `x_r, y_r, θ_r` |
+//! | `3…8` | the leader: `x_0, y_0, θ_0, s_x, s_θ` |
+//! | `8 + c·n + i` | component `c` of follower `i`: `x_i, y_i, θ_i, s_x, s_θ, x̂_i, ŷ_i, θ̂_i, v̂_i` |
 //!
 //! Filter states stay 0 for robots that are not bioinspired; estimator states stay
 //! constant in global-information mode.
 
-use crate::estimator::{LeaderEstimate, LeaderEstimateRate, LeaderState, TeamEstimator};
+use crate::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
+use crate::parallel::{self, for_each_chunk};
 use crate::formation_reference::{HeadingRule, follower_reference};
 use crate::shunting::Shunting;
 use crate::tracking::{Controller, FilterState, TrackingError};
@@ -55,27 +58,58 @@ pub mod layout {
     pub const REFERENCE: usize = 0;
     /// First component of the leader's slot.
     pub const LEADER: usize = 3;
-    /// Components per follower.
-    pub const FOLLOWER_LEN: usize = 9;
-    /// Offset of the pose estimate inside a follower's slot.
+    /// First slot of the followers' columns.
+    pub const FOLLOWERS: usize = 8;
+    /// Components (columns) per follower.
+    pub const COMPONENTS: usize = 9;
+    /// Column of `x_i`.
+    pub const X: usize = 0;
+    /// Column of `y_i`.
+    pub const Y: usize = 1;
+    /// Column of `θ_i`.
+    pub const THETA: usize = 2;
+    /// Column of the filter state `s_x`.
+    pub const SX: usize = 3;
+    /// Column of the filter state `s_θ`.
+    pub const STHETA: usize = 4;
+    /// Column of `x̂_i`; `ŷ_i`, `θ̂_i`, `v̂_i` follow.
     pub const ESTIMATE: usize = 5;
+    /// Column of `ŷ_i`.
+    pub const YHAT: usize = 6;
+    /// Column of `θ̂_i`.
+    pub const THETAHAT: usize = 7;
+    /// Column of `v̂_i`.
+    pub const VHAT: usize = 8;
 
-    /// First component of follower `i`'s slot (0-based `i`).
+    /// Slot of component `c` of follower `i` (0-based) in a team of `n`.
     #[inline]
-    pub const fn follower(i: usize) -> usize {
-        8 + FOLLOWER_LEN * i
+    pub const fn at(n: usize, c: usize, i: usize) -> usize {
+        FOLLOWERS + c * n + i
     }
 
     /// State length for `n` followers.
     pub const fn len(n: usize) -> usize {
-        follower(n)
+        FOLLOWERS + COMPONENTS * n
     }
 
-    /// `(robot, quantity)` of component `index`, for messages: robot `None` is the
-    /// reference robot, `Some(0)` the leader, `Some(i)` follower `i` (1-based).
-    pub fn describe(index: usize) -> (Option<usize>, &'static str) {
+    /// The followers' columns of a state (or rate) vector of a team of `n`.
+    pub fn columns(y: &[f64], n: usize) -> [&[f64]; COMPONENTS] {
+        let mut c = y[FOLLOWERS..len(n)].chunks_exact(n.max(1));
+        std::array::from_fn(|_| c.next().unwrap_or(&[]))
+    }
+
+    /// The followers' columns, mutable.
+    pub fn columns_mut(y: &mut [f64], n: usize) -> [&mut [f64]; COMPONENTS] {
+        let mut c = y[FOLLOWERS..len(n)].chunks_exact_mut(n.max(1));
+        std::array::from_fn(|_| c.next().unwrap_or_default())
+    }
+
+    /// `(robot, quantity)` of component `index` in a team of `n`, for messages:
+    /// robot `None` is the reference robot, `Some(0)` the leader, `Some(i)`
+    /// follower `i` (1-based).
+    pub fn describe(index: usize, n: usize) -> (Option<usize>, &'static str) {
         const ROBOT: [&str; 5] = ["x", "y", "theta", "filter s_x", "filter s_theta"];
-        const FOLLOWER: [&str; 9] = [
+        const FOLLOWER: [&str; COMPONENTS] = [
             "x",
             "y",
             "theta",
@@ -90,10 +124,16 @@ pub mod layout {
             0..=2 => (None, ROBOT[index]),
             3..=7 => (Some(0), ROBOT[index - LEADER]),
             _ => {
-                let k = index - follower(0);
-                (Some(k / FOLLOWER_LEN + 1), FOLLOWER[k % FOLLOWER_LEN])
+                let k = index - FOLLOWERS;
+                (Some(k % n + 1), FOLLOWER[k / n])
             }
         }
+    }
+
+    /// Follower `i`'s pose.
+    #[inline]
+    pub fn follower_pose(y: &[f64], n: usize, i: usize) -> crate::unicycle::Pose {
+        crate::unicycle::Pose::new(y[at(n, X, i)], y[at(n, Y, i)], y[at(n, THETA, i)])
     }
 }
 
@@ -133,7 +173,9 @@ pub struct Commands {
 }
 
 /// The closed-loop system with its scratch buffers (allocated once; an
-/// evaluation allocates nothing).
+/// evaluation allocates nothing). Teams of [`parallel::PARALLEL_FROM`] followers
+/// or more are evaluated over chunks of followers in parallel, with the same
+/// result on any number of threads.
 pub struct ClosedLoop {
     profile: Box<dyn VelocityProfile>,
     leader: Controller,
@@ -143,8 +185,6 @@ pub struct ClosedLoop {
     heading: HeadingRule,
     /// The last `(t, (v_r, ω_r))`.
     profile_cache: Option<(f64, Twist)>,
-    estimates: Vec<LeaderEstimate>,
-    estimate_rates: Vec<LeaderEstimateRate>,
     commands: Commands,
 }
 
@@ -168,8 +208,6 @@ impl ClosedLoop {
             information,
             heading,
             profile_cache: None,
-            estimates: vec![LeaderEstimate::default(); n],
-            estimate_rates: vec![LeaderEstimateRate::default(); n],
             commands: Commands {
                 followers: vec![Twist::default(); n],
                 ..Commands::default()
@@ -195,6 +233,17 @@ impl ClosedLoop {
     /// The follower parameters.
     pub fn follower_params(&self) -> &[FollowerParams] {
         &self.followers
+    }
+
+    /// Bytes held per follower by the parameters, the estimator and the commands.
+    pub fn heap_bytes(&self) -> usize {
+        let estimator = match &self.information {
+            Information::Distributed(e) => e.heap_bytes(),
+            Information::Global => 0,
+        };
+        estimator
+            + std::mem::size_of::<FollowerParams>() * self.followers.len()
+            + std::mem::size_of::<Twist>() * self.commands.followers.len()
     }
 
     /// The rate `dy = f(t, y)` of the closed loop (SPEC §9 steps 1–4); the commands
@@ -239,53 +288,97 @@ impl ClosedLoop {
             reference_rate.theta,
         ]);
         write_robot(dy, LEADER, leader_state.rate, leader_out.filter_rate);
-
-        // 2. The estimator.
-        if let Information::Distributed(estimator) = &mut self.information {
-            for (i, e) in self.estimates.iter_mut().enumerate() {
-                let at = follower(i) + ESTIMATE;
-                *e = LeaderEstimate {
-                    pose: pose_at(y, at),
-                    speed: y[at + 3],
-                };
-            }
-            estimator.rates(&leader_state, &self.estimates, &mut self.estimate_rates);
-        }
-
-        // 3–4. Each follower's reference, command, kinematics and filters.
-        let global = self.is_global();
-        for (i, params) in self.followers.iter().enumerate() {
-            let at = follower(i);
-            let (estimate, speed, turn_rate, rate) = if global {
-                (
-                    leader_state.pose,
-                    leader_state.speed,
-                    leader_state.rate.theta,
-                    LeaderEstimateRate::default(),
-                )
-            } else {
-                let (e, r) = (self.estimates[i], self.estimate_rates[i]);
-                (e.pose, e.speed, r.pose.theta, r)
-            };
-            let reference =
-                follower_reference(&estimate, speed, turn_rate, params.offset, self.heading);
-            let pose = pose_at(y, at);
-            let heading = Heading::of(pose.theta);
-            let error = TrackingError::in_frame(&pose, heading, &reference.pose, reference.heading);
-            let out = params.controller.control(
-                &error,
-                reference.twist,
-                filter_at(y, at),
-                &self.shunting,
-            );
-            write_robot(dy, at, heading.velocity(out.twist), out.filter_rate);
-            let e = at + ESTIMATE;
-            dy[e..e + 4].copy_from_slice(&[rate.pose.x, rate.pose.y, rate.pose.theta, rate.speed]);
-            self.commands.followers[i] = out.twist;
-        }
         self.commands.reference = reference_twist;
         self.commands.leader = leader_out.twist;
         self.commands.leader_state = leader_state;
+
+        // 2. The estimator.
+        let n = self.followers.len();
+        let parallel = parallel::worth_it(n);
+        let state = columns(y, n);
+        let estimates = Estimates {
+            x: state[ESTIMATE],
+            y: state[YHAT],
+            theta: state[THETAHAT],
+            speed: state[VHAT],
+        };
+        if let Information::Distributed(estimator) = &mut self.information {
+            estimator.solve(&leader_state, &estimates, parallel);
+        }
+
+        // 3–4. Each follower's reference, command, kinematics and filters.
+        let Self {
+            followers,
+            information,
+            heading,
+            shunting,
+            commands,
+            ..
+        } = self;
+        let (followers, information, heading, shunting) =
+            (&*followers, &*information, *heading, &*shunting);
+        let rates = columns_mut(dy, n);
+        for_each_chunk(
+            (rates, &mut commands.followers[..]),
+            n,
+            parallel,
+            &|robots, (rate, twists): ([&mut [f64]; COMPONENTS], &mut [Twist])| {
+                let first = robots.start;
+                for i in robots {
+                    let k = i - first;
+                    let (estimate, speed, estimate_rate, speed_rate) = match information {
+                        Information::Global => (
+                            leader_state.pose,
+                            leader_state.speed,
+                            PoseRate::default(),
+                            0.0,
+                        ),
+                        Information::Distributed(e) => (
+                            estimates.pose(i),
+                            estimates.speed[i],
+                            e.pose_rate(i),
+                            e.speed_rate(i, &leader_state, &estimates),
+                        ),
+                    };
+                    let turn_rate = match information {
+                        Information::Global => leader_state.rate.theta,
+                        Information::Distributed(_) => estimate_rate.theta,
+                    };
+                    let params = &followers[i];
+                    let reference =
+                        follower_reference(&estimate, speed, turn_rate, params.offset, heading);
+                    let pose = Pose::new(state[X][i], state[Y][i], state[THETA][i]);
+                    let own = Heading::of(pose.theta);
+                    let error =
+                        TrackingError::in_frame(&pose, own, &reference.pose, reference.heading);
+                    let filter = FilterState {
+                        x: state[SX][i],
+                        theta: state[STHETA][i],
+                    };
+                    let out = params
+                        .controller
+                        .control(&error, reference.twist, filter, shunting);
+                    let v = own.velocity(out.twist);
+                    for (c, value) in [
+                        v.x,
+                        v.y,
+                        v.theta,
+                        out.filter_rate.x,
+                        out.filter_rate.theta,
+                        estimate_rate.x,
+                        estimate_rate.y,
+                        estimate_rate.theta,
+                        speed_rate,
+                    ]
+                    .into_iter()
+                    .enumerate()
+                    {
+                        rate[c][k] = value;
+                    }
+                    twists[k] = out.twist;
+                }
+            },
+        );
     }
 }
 
@@ -322,8 +415,9 @@ impl Snapshot<'_> {
     }
 
     /// Follower `i`'s pose (0-based).
+    #[inline]
     pub fn follower_pose(&self, i: usize) -> Pose {
-        pose_at(self.state, layout::follower(i))
+        layout::follower_pose(self.state, self.followers(), i)
     }
 
     /// Follower `i`'s estimate of the leader; the leader's true pose and speed in
@@ -335,10 +429,11 @@ impl Snapshot<'_> {
                 speed: self.commands.leader_state.speed,
             }
         } else {
-            let at = layout::follower(i) + layout::ESTIMATE;
+            let n = self.followers();
+            let at = |c| self.state[layout::at(n, c, i)];
             LeaderEstimate {
-                pose: pose_at(self.state, at),
-                speed: self.state[at + 3],
+                pose: Pose::new(at(layout::ESTIMATE), at(layout::YHAT), at(layout::THETAHAT)),
+                speed: at(layout::VHAT),
             }
         }
     }

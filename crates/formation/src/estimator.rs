@@ -7,7 +7,9 @@
 //! solves the whole team's rates exactly, as the continuous-time system defines
 //! them.
 
+use crate::cholesky::{Row, Workspace};
 use crate::graph::CommunicationGraph;
+use crate::parallel::for_each_chunk;
 use crate::unicycle::{Pose, PoseRate, Twist, kinematics};
 
 /// What a follower that hears the leader measures: the leader's pose `ξ_0`, its
@@ -142,18 +144,40 @@ pub fn speed_rate(e: f64, gains: &SpeedGains) -> f64 {
     -gains.alpha * e - gains.beta * smooth_sign(e, gains.sign_width)
 }
 
+/// Every follower's estimate, one column per component (the closed loop's
+/// structure-of-arrays state): follower `i` is row `i` of each.
+#[derive(Debug, Clone, Copy)]
+pub struct Estimates<'a> {
+    /// `x̂_i`
+    pub x: &'a [f64],
+    /// `ŷ_i`
+    pub y: &'a [f64],
+    /// `θ̂_i`
+    pub theta: &'a [f64],
+    /// `v̂_i`
+    pub speed: &'a [f64],
+}
+
+impl Estimates<'_> {
+    /// `ξ_i`.
+    #[inline]
+    pub fn pose(&self, i: usize) -> Pose {
+        Pose::new(self.x[i], self.y[i], self.theta[i])
+    }
+}
+
 /// The whole team's estimator in continuous time: the rates of all followers solve
-/// `(H ⊗ I₃)·ξ̇ = −[Ξ_i e_i]_i + a ⊗ ξ̇_0`, one solve with the Cholesky factor of
-/// `H` (computed once with the graph) for each of the three pose components. Row by
-/// row this makes `e_i' = −Ξ_i e_i` (Theorem 1).
+/// `(H ⊗ I₃)·ξ̇ = −[Ξ_i e_i]_i + a ⊗ ξ̇_0`, one solve with the sparse Cholesky
+/// factor of `H` (computed once with the graph) for the three pose components
+/// together. Row by row this makes `e_i' = −Ξ_i e_i` (Theorem 1).
 #[derive(Debug, Clone)]
 pub struct TeamEstimator {
     graph: CommunicationGraph,
+    /// One `Ξ_i` per follower, or a single one shared by all.
     xi: Vec<[f64; 3]>,
     speed: SpeedGains,
-    /// Scratch right-hand sides, one row of three pose components per follower;
-    /// allocated once.
-    rhs: Vec<[f64; 3]>,
+    /// The right-hand sides and solution, in the factor's order; allocated once.
+    work: Workspace,
 }
 
 impl TeamEstimator {
@@ -162,14 +186,17 @@ impl TeamEstimator {
     ///
     /// # Panics
     /// If `xi` does not have one entry per follower.
-    pub fn new(graph: CommunicationGraph, xi: Vec<[f64; 3]>, speed: SpeedGains) -> Self {
+    pub fn new(graph: CommunicationGraph, mut xi: Vec<[f64; 3]>, speed: SpeedGains) -> Self {
         assert_eq!(xi.len(), graph.followers(), "one Ξ_i per follower");
-        let rhs = vec![[0.0; 3]; graph.followers()];
+        if xi.windows(2).all(|w| w[0] == w[1]) {
+            xi.truncate(1);
+        }
+        let work = graph.factor().workspace();
         Self {
             graph,
             xi,
             speed,
-            rhs,
+            work,
         }
     }
 
@@ -178,43 +205,70 @@ impl TeamEstimator {
         &self.graph
     }
 
-    /// The rates of every follower's estimate, written into `out` (one per
-    /// follower). Allocation-free.
-    pub fn rates(
-        &mut self,
-        leader: &LeaderState,
-        estimates: &[LeaderEstimate],
-        out: &mut [LeaderEstimateRate],
-    ) {
-        let g = &self.graph;
-        for i in 0..g.followers() {
-            let a0 = g.leader_weight(i);
-            let hears = (a0 > 0.0).then_some(a0);
-            let own = &estimates[i];
-            let e = pose_disagreement(
-                &own.pose,
-                g.neighbours(i).iter().map(|&(j, w)| (w, estimates[j].pose)),
-                hears.map(|w| (w, leader.pose)),
-            );
-            let xi = self.xi[i];
-            self.rhs[i] = [
-                -xi[0] * e.x + a0 * leader.rate.x,
-                -xi[1] * e.y + a0 * leader.rate.y,
-                -xi[2] * e.theta + a0 * leader.rate.theta,
-            ];
-            let ev = speed_disagreement(
-                own.speed,
-                g.neighbours(i)
-                    .iter()
-                    .map(|&(j, w)| (w, estimates[j].speed)),
-                hears.map(|w| (w, leader.speed)),
-            );
-            out[i].speed = speed_rate(ev, &self.speed);
-        }
-        g.solve_in_place(&mut self.rhs);
-        for (r, &[x, y, theta]) in out.iter_mut().zip(&self.rhs) {
-            r.pose = PoseRate::new(x, y, theta);
-        }
+    /// Follower `i`'s `Ξ_i` diagonal.
+    #[inline]
+    pub fn xi(&self, i: usize) -> [f64; 3] {
+        self.xi[if self.xi.len() == 1 { 0 } else { i }]
+    }
+
+    /// Solves for every follower's pose-estimate rate `ξ̇_i` (read them with
+    /// [`pose_rate`](Self::pose_rate)), over chunks of followers in parallel when
+    /// `parallel` (the result does not depend on it). Allocation-free.
+    pub fn solve(&mut self, leader: &LeaderState, estimates: &Estimates, parallel: bool) {
+        let Self {
+            graph, work, xi, ..
+        } = self;
+        let factor = graph.factor();
+        let n = graph.followers();
+        let xi: &[[f64; 3]] = xi;
+        for_each_chunk(work.rhs_mut(), n, parallel, &|rows, rhs: &mut [Row]| {
+            for (k, row) in rows.zip(rhs) {
+                let i = factor.unknown(k);
+                let a0 = graph.leader_weight(i);
+                let e = pose_disagreement(
+                    &estimates.pose(i),
+                    graph
+                        .neighbours(i)
+                        .iter()
+                        .map(|&(j, w)| (w, estimates.pose(j))),
+                    (a0 > 0.0).then_some((a0, leader.pose)),
+                );
+                let xi = xi[if xi.len() == 1 { 0 } else { i }];
+                *row = [
+                    -xi[0] * e.x + a0 * leader.rate.x,
+                    -xi[1] * e.y + a0 * leader.rate.y,
+                    -xi[2] * e.theta + a0 * leader.rate.theta,
+                ];
+            }
+        });
+        factor.solve(work, parallel);
+    }
+
+    /// `ξ̇_i` of the last [`solve`](Self::solve).
+    #[inline]
+    pub fn pose_rate(&self, i: usize) -> PoseRate {
+        let [x, y, theta] = self.work.solution()[self.graph.factor().position(i)];
+        PoseRate::new(x, y, theta)
+    }
+
+    /// Follower `i`'s speed-estimate rate `v̂_i'` (eqs. 17–18).
+    #[inline]
+    pub fn speed_rate(&self, i: usize, leader: &LeaderState, estimates: &Estimates) -> f64 {
+        let a0 = self.graph.leader_weight(i);
+        let e = speed_disagreement(
+            estimates.speed[i],
+            self.graph
+                .neighbours(i)
+                .iter()
+                .map(|&(j, w)| (w, estimates.speed[j])),
+            (a0 > 0.0).then_some((a0, leader.speed)),
+        );
+        speed_rate(e, &self.speed)
+    }
+
+    /// Bytes held by the graph, its factor and the solve's workspace.
+    pub fn heap_bytes(&self) -> usize {
+        self.graph.heap_bytes() + self.work.heap_bytes() + 24 * self.xi.len()
     }
 }
 
@@ -250,6 +304,30 @@ mod tests {
             speed: v,
         })
         .collect()
+    }
+
+    /// The exact rates of `estimates`, as `(ξ̇_i, v̂_i')`.
+    fn rates(est: &mut TeamEstimator, l: &LeaderState, x: &[LeaderEstimate]) -> Vec<LeaderEstimateRate> {
+        let column = |f: fn(&LeaderEstimate) -> f64| x.iter().map(f).collect::<Vec<f64>>();
+        let (cx, cy, ct, cv) = (
+            column(|e| e.pose.x),
+            column(|e| e.pose.y),
+            column(|e| e.pose.theta),
+            column(|e| e.speed),
+        );
+        let columns = Estimates {
+            x: &cx,
+            y: &cy,
+            theta: &ct,
+            speed: &cv,
+        };
+        est.solve(l, &columns, false);
+        (0..x.len())
+            .map(|i| LeaderEstimateRate {
+                pose: est.pose_rate(i),
+                speed: est.speed_rate(i, l, &columns),
+            })
+            .collect()
     }
 
     fn leader() -> LeaderState {
@@ -297,8 +375,7 @@ mod tests {
         ];
         let mut est = team(xi.clone());
         let (l, x) = (leader(), estimates());
-        let mut exact = vec![LeaderEstimateRate::default(); 4];
-        est.rates(&l, &x, &mut exact);
+        let exact = rates(&mut est, &l, &x);
 
         let g = est.graph();
         let mut rates = vec![PoseRate::default(); 4];
@@ -337,8 +414,7 @@ mod tests {
         let xi = [1.0, 2.0, 3.0];
         let mut est = team(vec![xi; 4]);
         let (l, x) = (leader(), estimates());
-        let mut out = vec![LeaderEstimateRate::default(); 4];
-        est.rates(&l, &x, &mut out);
+        let out = rates(&mut est, &l, &x);
         for i in 0..4 {
             let d = x[i].pose.difference(&l.pose);
             assert!((out[i].pose.x - (l.rate.x - xi[0] * d.x)).abs() < 1e-12);

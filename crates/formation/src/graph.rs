@@ -6,7 +6,7 @@
 //! `a_i0 > 0` when follower `i` hears the leader. The matrix of the estimator is
 //! `H = L + diag(a_10 … a_n0)`: `H_ii = deg_i + a_i0`, `H_ij = −a_ij`.
 
-use nalgebra::{Cholesky, DMatrix};
+use crate::cholesky::{FactorError, Row, SparseCholesky};
 use std::fmt;
 
 /// Which list of a topology an item came from (for error messages).
@@ -69,6 +69,8 @@ pub enum GraphError {
     /// `H` is not numerically positive definite although the graph meets
     /// Assumption 2: its weights overflow or span too many orders of magnitude.
     IllConditioned,
+    /// The factor of `H` does not fit in memory (or in 32-bit indices).
+    TooLarge,
 }
 
 impl GraphError {
@@ -83,14 +85,22 @@ impl GraphError {
             }
             GraphError::Disconnected { .. }
             | GraphError::NoLeaderLink
-            | GraphError::IllConditioned => None,
+            | GraphError::IllConditioned
+            | GraphError::TooLarge => None,
         }
     }
 }
 
-/// Formats follower indices `0…` as the 1-based numbers users see: `{1, 2}`.
+/// At most this many components, and members of each, are named in a message.
+const NAMED: usize = 8;
+
+/// Formats follower indices `0…` as the 1-based numbers users see: `{1, 2}`, or
+/// `{1, 2, 3, … (40 in all)}` for a large set.
 fn numbers(set: &[usize]) -> String {
-    let inner: Vec<String> = set.iter().map(|i| (i + 1).to_string()).collect();
+    let mut inner: Vec<String> = set.iter().take(NAMED).map(|i| (i + 1).to_string()).collect();
+    if set.len() > NAMED {
+        inner.push(format!("… ({} in all)", set.len()));
+    }
     format!("{{{}}}", inner.join(", "))
 }
 
@@ -125,7 +135,11 @@ impl fmt::Display for GraphError {
                 first + 1
             ),
             GraphError::Disconnected { components } => {
-                let parts: Vec<String> = components.iter().map(|c| numbers(c)).collect();
+                let mut parts: Vec<String> =
+                    components.iter().take(NAMED).map(|c| numbers(c)).collect();
+                if components.len() > NAMED {
+                    parts.push(format!("… ({} components in all)", components.len()));
+                }
                 write!(
                     f,
                     "the follower graph is not connected (Assumption 2): followers {} are cut off from each other",
@@ -141,6 +155,10 @@ impl fmt::Display for GraphError {
             GraphError::IllConditioned => write!(
                 f,
                 "H is not numerically positive definite: the weights overflow or span too many orders of magnitude"
+            ),
+            GraphError::TooLarge => write!(
+                f,
+                "the Cholesky factor of H does not fit in memory (or has more than 2^32 rows)"
             ),
         }
     }
@@ -169,23 +187,6 @@ impl Topology {
             by_root[r].push(i);
         }
         by_root.into_iter().filter(|c| !c.is_empty()).collect()
-    }
-
-    /// `H = L + diag(a_i0)` as a dense matrix (indices must be valid; repeated
-    /// links add up).
-    pub fn h_matrix(&self) -> DMatrix<f64> {
-        let n = self.followers;
-        let mut h = DMatrix::zeros(n, n);
-        for &(i, w) in &self.leader {
-            h[(i, i)] += w;
-        }
-        for &(i, j, w) in &self.edges {
-            h[(i, i)] += w;
-            h[(j, j)] += w;
-            h[(i, j)] -= w;
-            h[(j, i)] -= w;
-        }
-        h
     }
 
     /// Every reason this topology violates SPEC §5, in list order; empty when valid.
@@ -220,8 +221,9 @@ impl Topology {
                 seen_leader[i] = Some(position);
             }
         }
-        let mut seen_edge = std::collections::HashMap::new();
         let mut indices_ok = true;
+        // Duplicates by sorting the normalised pairs: O(E log E), no hashing.
+        let mut pairs: Vec<(usize, usize, usize)> = Vec::with_capacity(self.edges.len());
         for (position, &(i, j, w)) in self.edges.iter().enumerate() {
             weight_ok(List::Edges, position, w, &mut errors);
             for index in [i, j] {
@@ -239,17 +241,29 @@ impl Topology {
                     position,
                     follower: i,
                 });
-            } else if let Some(&first) = seen_edge.get(&(i.min(j), i.max(j))) {
-                errors.push(GraphError::DuplicateEdge {
-                    position,
-                    first,
-                    i,
-                    j,
-                });
             } else {
-                seen_edge.insert((i.min(j), i.max(j)), position);
+                pairs.push((i.min(j), i.max(j), position));
             }
         }
+        pairs.sort_unstable();
+        let mut duplicates = Vec::new();
+        let mut group_first = 0;
+        for k in 0..pairs.len() {
+            let (i, j, position) = pairs[k];
+            if k > 0 && (pairs[k - 1].0, pairs[k - 1].1) == (i, j) {
+                let (a, b, _) = self.edges[position];
+                duplicates.push(GraphError::DuplicateEdge {
+                    position,
+                    first: group_first,
+                    i: a,
+                    j: b,
+                });
+            } else {
+                group_first = position;
+            }
+        }
+        duplicates.sort_by_key(|e| e.item().map(|(_, p)| p));
+        errors.extend(duplicates);
         if indices_ok && n > 0 {
             let components = self.components();
             if components.len() > 1 {
@@ -263,22 +277,24 @@ impl Topology {
     }
 }
 
+/// Above this many followers, [`CommunicationGraph::eigenvalue_range`] (a dense
+/// eigen-decomposition) is not computed.
+pub const DENSE_ANALYSIS_UP_TO: usize = 2000;
+
 /// A communication graph that satisfies Assumption 2 (connected, and at least one
 /// follower hears the leader), so that `H` is symmetric positive definite
 /// (Lemma 1). It cannot be built otherwise.
+///
+/// Links are stored compressed (`O(n + links)`), and `H` only through its sparse
+/// Cholesky factor, computed once.
 #[derive(Debug, Clone)]
 pub struct CommunicationGraph {
-    /// `neighbours[i]`: `(j, a_ij)` for every link of follower `i`.
-    neighbours: Vec<Vec<(usize, f64)>>,
+    /// Follower `i`'s links are `adjacency[start[i]…start[i+1]]`, as `(j, a_ij)`.
+    start: Vec<usize>,
+    adjacency: Vec<(usize, f64)>,
     /// `a_i0`, zero for followers that do not hear the leader.
     leader_weight: Vec<f64>,
-    links: usize,
-    h: DMatrix<f64>,
-    /// The Cholesky factor `L` of `H = L·Lᵀ`, packed row by row: `L_ij` at
-    /// `i(i+1)/2 + j` for `j ≤ i`.
-    factor: Vec<f64>,
-    /// `1/L_ii`.
-    inverse_diagonal: Vec<f64>,
+    factor: SparseCholesky,
 }
 
 impl CommunicationGraph {
@@ -290,39 +306,45 @@ impl CommunicationGraph {
             return Err(problems);
         }
         let n = topology.followers;
-        let mut neighbours = vec![Vec::new(); n];
-        for &(i, j, w) in &topology.edges {
-            neighbours[i].push((j, w));
-            neighbours[j].push((i, w));
+        let mut start = vec![0usize; n + 1];
+        for &(i, j, _) in &topology.edges {
+            start[i + 1] += 1;
+            start[j + 1] += 1;
         }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut adjacency = vec![(0, 0.0); start[n]];
+        for &(i, j, w) in &topology.edges {
+            adjacency[fill[i]] = (j, w);
+            fill[i] += 1;
+            adjacency[fill[j]] = (i, w);
+            fill[j] += 1;
+        }
+        drop(fill);
         let mut leader_weight = vec![0.0; n];
         for &(i, w) in &topology.leader {
             leader_weight[i] = w;
         }
-        let h = topology.h_matrix();
+        let mut graph = Self {
+            start,
+            adjacency,
+            leader_weight,
+            factor: SparseCholesky::new(0, []).expect("the empty matrix"),
+        };
         // Lemma 1: Assumption 2 makes H positive definite, so this fails only
         // through a weight range that loses all precision.
-        let ill = || vec![GraphError::IllConditioned];
-        if h.iter().any(|x| !x.is_finite()) {
-            return Err(ill());
+        if graph.h_lower().any(|(_, _, h)| !h.is_finite()) {
+            return Err(vec![GraphError::IllConditioned]);
         }
-        let l = Cholesky::new(h.clone()).ok_or_else(ill)?.l();
-        if (0..n).any(|i| !(l[(i, i)] > 0.0 && l[(i, i)].is_finite())) {
-            return Err(ill());
-        }
-        let factor = (0..n)
-            .flat_map(|i| (0..=i).map(move |j| (i, j)))
-            .map(|(i, j)| l[(i, j)])
-            .collect();
-        let inverse_diagonal = (0..n).map(|i| 1.0 / l[(i, i)]).collect();
-        Ok(Self {
-            neighbours,
-            leader_weight,
-            links: topology.edges.len(),
-            h,
-            factor,
-            inverse_diagonal,
-        })
+        graph.factor = SparseCholesky::new(n, graph.h_lower()).map_err(|e| {
+            vec![match e {
+                FactorError::NotPositiveDefinite => GraphError::IllConditioned,
+                FactorError::TooLarge => GraphError::TooLarge,
+            }]
+        })?;
+        Ok(graph)
     }
 
     /// Number of followers `n`.
@@ -332,18 +354,19 @@ impl CommunicationGraph {
 
     /// Number of undirected follower–follower links.
     pub fn links(&self) -> usize {
-        self.links
+        self.adjacency.len() / 2
     }
 
     /// `(j, a_ij)` for each neighbour `j` of follower `i`.
+    #[inline]
     pub fn neighbours(&self, i: usize) -> &[(usize, f64)] {
-        &self.neighbours[i]
+        &self.adjacency[self.start[i]..self.start[i + 1]]
     }
 
     /// Every undirected link once, as `(i, j, a_ij)` with `i < j`, in order.
     pub fn edges(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-        self.neighbours.iter().enumerate().flat_map(|(i, links)| {
-            links
+        (0..self.followers()).flat_map(move |i| {
+            self.neighbours(i)
                 .iter()
                 .filter(move |&&(j, _)| j > i)
                 .map(move |&(j, w)| (i, j, w))
@@ -351,13 +374,14 @@ impl CommunicationGraph {
     }
 
     /// `a_i0`: the weight with which follower `i` hears the leader, 0 if it does not.
+    #[inline]
     pub fn leader_weight(&self, i: usize) -> f64 {
         self.leader_weight[i]
     }
 
     /// `deg_i = Σ_j a_ij`.
     pub fn degree(&self, i: usize) -> f64 {
-        self.neighbours[i].iter().map(|&(_, w)| w).sum()
+        self.neighbours(i).iter().map(|&(_, w)| w).sum()
     }
 
     /// The followers that hear the leader, in increasing order.
@@ -367,59 +391,88 @@ impl CommunicationGraph {
             .collect()
     }
 
-    /// `H = L + diag(a_i0)`.
-    pub fn h(&self) -> &DMatrix<f64> {
-        &self.h
+    /// The lower triangle of `H = L + diag(a_i0)` as `(row, column, value)`:
+    /// `H_ii = deg_i + a_i0`, and `H_ij = −a_ij` for each link with `i > j`.
+    pub fn h_lower(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        (0..self.followers()).flat_map(move |i| {
+            let diagonal = (i, i, self.degree(i) + self.leader_weight[i]);
+            std::iter::once(diagonal).chain(
+                self.neighbours(i)
+                    .iter()
+                    .filter(move |&&(j, _)| j < i)
+                    .map(move |&(j, w)| (i, j, -w)),
+            )
+        })
     }
 
-    /// Solves `H·X = B` in place for right-hand sides stored row by row (`b[i]`
-    /// holds follower `i`'s `K` components), by forward and back substitution with
-    /// the Cholesky factor computed once with the graph. The `K` systems are
-    /// solved together, which keeps the processor busy. Allocation-free.
-    ///
-    /// # Panics
-    /// If `b` does not have one row per follower.
-    pub fn solve_in_place<const K: usize>(&self, b: &mut [[f64; K]]) {
+    /// The Cholesky factor of `H`.
+    pub fn factor(&self) -> &SparseCholesky {
+        &self.factor
+    }
+
+    /// Solves `H·X = B` for three right-hand sides, row `i` for follower `i`. A
+    /// convenience that allocates its workspace; the estimator keeps one instead
+    /// (see [`SparseCholesky::solve`]).
+    pub fn solve(&self, b: &[Row]) -> Vec<Row> {
+        assert_eq!(b.len(), self.followers(), "one row per follower");
+        let f = &self.factor;
+        let mut w = f.workspace();
+        for (k, row) in w.rhs_mut().iter_mut().enumerate() {
+            *row = b[f.unknown(k)];
+        }
+        f.solve(&mut w, false);
+        (0..self.followers())
+            .map(|i| w.solution()[f.position(i)])
+            .collect()
+    }
+
+    /// `(λ_min, λ_max)` of `H`, by a dense eigen-decomposition: `None` above
+    /// [`DENSE_ANALYSIS_UP_TO`] followers.
+    pub fn eigenvalue_range(&self) -> Option<(f64, f64)> {
         let n = self.followers();
-        assert_eq!(b.len(), n, "one right-hand side row per follower");
-        let row = |i: usize| &self.factor[i * (i + 1) / 2..(i + 1) * (i + 2) / 2];
-        // L·Z = B
-        for i in 0..n {
-            let l = row(i);
-            let mut s = b[i];
-            for (lij, bj) in l[..i].iter().zip(&b[..i]) {
-                for k in 0..K {
-                    s[k] -= lij * bj[k];
-                }
-            }
-            b[i] = s.map(|x| x * self.inverse_diagonal[i]);
+        if n > DENSE_ANALYSIS_UP_TO {
+            return None;
         }
-        // Lᵀ·X = Z
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for (j, bj) in b.iter().enumerate().skip(i + 1) {
-                let lji = row(j)[i];
-                for k in 0..K {
-                    s[k] -= lji * bj[k];
-                }
-            }
-            b[i] = s.map(|x| x * self.inverse_diagonal[i]);
+        let mut h = nalgebra::DMatrix::zeros(n, n);
+        for (i, j, v) in self.h_lower() {
+            h[(i, j)] = v;
+            h[(j, i)] = v;
         }
-    }
-
-    /// `(λ_min, λ_max)` of `H`.
-    pub fn eigenvalue_range(&self) -> (f64, f64) {
-        let eig = self.h.clone().symmetric_eigenvalues();
+        let eig = h.symmetric_eigenvalues();
         let min = eig.iter().copied().fold(f64::INFINITY, f64::min);
         let max = eig.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        (min, max)
+        Some((min, max))
+    }
+
+    /// Bytes held by the links, leader weights and factor.
+    pub fn heap_bytes(&self) -> usize {
+        8 * (self.start.len() + self.leader_weight.len())
+            + std::mem::size_of::<(usize, f64)>() * self.adjacency.len()
+            + self.factor.heap_bytes()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{Cholesky, DMatrix};
     use proptest::prelude::*;
+
+    /// `H` as a dense matrix, straight from the topology (repeated links add up).
+    fn h_matrix(t: &Topology) -> DMatrix<f64> {
+        let n = t.followers;
+        let mut h = DMatrix::zeros(n, n);
+        for &(i, w) in &t.leader {
+            h[(i, i)] += w;
+        }
+        for &(i, j, w) in &t.edges {
+            h[(i, i)] += w;
+            h[(j, j)] += w;
+            h[(i, j)] -= w;
+            h[(j, i)] -= w;
+        }
+        h
+    }
 
     fn path3() -> Topology {
         Topology {
@@ -439,7 +492,7 @@ mod tests {
         };
         let expected =
             DMatrix::from_row_slice(3, 3, &[2.5, -0.5, 0.0, -0.5, 3.5, -3.0, 0.0, -3.0, 3.0]);
-        assert_eq!(t.h_matrix(), expected);
+        assert_eq!(h_matrix(&t), expected);
         let g = CommunicationGraph::new(&t).unwrap();
         assert_eq!(g.degree(1), 3.5);
         assert_eq!(g.leader_weight(0), 2.0);
@@ -453,7 +506,8 @@ mod tests {
         // characteristic polynomial is λ³ − 5λ² + 6λ − 1.
         let (lo, hi) = CommunicationGraph::new(&path3())
             .unwrap()
-            .eigenvalue_range();
+            .eigenvalue_range()
+            .unwrap();
         for l in [lo, hi] {
             assert!((l * l * l - 5.0 * l * l + 6.0 * l - 1.0).abs() < 1e-12);
         }
@@ -544,7 +598,7 @@ mod tests {
         fn h_is_positive_definite_exactly_when_every_component_hears_the_leader(t in random_topology()) {
             // Numerically, by its spectrum: a Cholesky factorisation can succeed on a
             // singular H through rounding.
-            let eig = t.h_matrix().symmetric_eigenvalues();
+            let eig = h_matrix(&t).symmetric_eigenvalues();
             let max = eig.iter().copied().fold(0.0, f64::max);
             let pd = eig.iter().all(|&l| l > 1e-9 * max);
             let lead: Vec<bool> = (0..t.followers).map(|i| t.leader.iter().any(|&(j, _)| j == i)).collect();
@@ -555,29 +609,29 @@ mod tests {
             prop_assert_eq!(assumption2, components.len() == 1 && !t.leader.is_empty());
             if assumption2 {
                 prop_assert!(pd);
-                let (lo, _) = CommunicationGraph::new(&t).unwrap().eigenvalue_range();
+                let (lo, _) = CommunicationGraph::new(&t).unwrap().eigenvalue_range().unwrap();
                 prop_assert!(lo > 0.0);
             }
         }
 
-        /// The packed substitution agrees with nalgebra's Cholesky solve.
+        /// The sparse factor's solve agrees with nalgebra's dense Cholesky solve.
         #[test]
-        fn solve_in_place_agrees_with_nalgebra(t in random_topology(), seed in proptest::collection::vec(-5.0f64..5.0, 8)) {
+        fn solve_agrees_with_nalgebra(t in random_topology(), seed in proptest::collection::vec(-5.0f64..5.0, 8)) {
             if let Ok(g) = CommunicationGraph::new(&t) {
+                let h = h_matrix(&t);
                 let b = nalgebra::DVector::from_iterator(t.followers, seed.iter().copied().take(t.followers));
-                let expected = Cholesky::new(g.h().clone()).unwrap().solve(&b);
-                // Two right-hand sides at once: b and 2b.
-                let mut x: Vec<[f64; 2]> = b.iter().map(|&v| [v, 2.0 * v]).collect();
-                g.solve_in_place(&mut x);
+                let expected = Cholesky::new(h.clone()).unwrap().solve(&b);
+                // Three right-hand sides at once: b, 2b and −b.
+                let rows: Vec<Row> = b.iter().map(|&v| [v, 2.0 * v, -v]).collect();
+                let x = g.solve(&rows);
                 for (a, e) in x.iter().zip(expected.iter()) {
                     prop_assert!((a[0] - e).abs() <= 1e-9 * (1.0 + e.abs()), "{} vs {}", a[0], e);
                     prop_assert!((a[1] - 2.0 * e).abs() <= 2e-9 * (1.0 + e.abs()));
+                    prop_assert!((a[2] + e).abs() <= 1e-9 * (1.0 + e.abs()));
                 }
-                // And it solves the system.
-                let first: Vec<f64> = x.iter().map(|a| a[0]).collect();
-                let back = g.h() * nalgebra::DVector::from_column_slice(&first);
-                for (a, e) in back.iter().zip(b.iter()) {
-                    prop_assert!((a - e).abs() <= 1e-9 * (1.0 + e.abs()));
+                // The lower triangle given to the factor is H's.
+                for (i, j, v) in g.h_lower() {
+                    prop_assert!((v - h[(i, j)]).abs() <= 1e-12 * h[(i, j)].abs());
                 }
             }
         }
@@ -585,7 +639,7 @@ mod tests {
         /// Laplacian rows sum to zero, so H·1 = a (the leader weights).
         #[test]
         fn h_times_ones_is_the_leader_weights(t in random_topology()) {
-            let h = t.h_matrix();
+            let h = h_matrix(&t);
             for i in 0..t.followers {
                 let row: f64 = h.row(i).iter().sum();
                 let a: f64 = t.leader.iter().filter(|&&(j, _)| j == i).map(|&(_, w)| w).sum();

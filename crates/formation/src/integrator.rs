@@ -4,6 +4,9 @@
 //! evaluates the first stage `k1 = f(t_k, y_k)` itself (its commands are the ones
 //! the metrics and outputs report) and the integrator completes the step.
 
+use crate::closed_loop::layout::COMPONENTS;
+use crate::parallel::{self, for_each_chunk};
+
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
@@ -19,67 +22,97 @@ pub enum Method {
 #[derive(Debug, Clone)]
 pub struct Integrator {
     method: Method,
-    k2: Vec<f64>,
-    k3: Vec<f64>,
-    k4: Vec<f64>,
+    /// The state of the stage being evaluated.
     stage: Vec<f64>,
+    /// The rate of the stage being evaluated.
+    k: Vec<f64>,
 }
 
 impl Integrator {
-    /// An integrator for states of `len` components.
+    /// An integrator for states of `len` components. RK4 keeps two vectors of
+    /// scratch; Euler none.
     pub fn new(method: Method, len: usize) -> Self {
         let scratch = if method == Method::Rk4 { len } else { 0 };
         Self {
             method,
-            k2: vec![0.0; scratch],
-            k3: vec![0.0; scratch],
-            k4: vec![0.0; scratch],
             stage: vec![0.0; scratch],
+            k: vec![0.0; scratch],
         }
     }
 
-    /// Advances `y` from `t` to `t + dt`, given `k1 = f(t, y)`. `f(t, y, dy)` writes
-    /// the rate at `(t, y)` into `dy`. Allocation-free.
+    /// Bytes of scratch held.
+    pub fn heap_bytes(&self) -> usize {
+        8 * (self.stage.len() + self.k.len())
+    }
+
+    /// Completes step `t → t + dt` of `y' = f(t, y)` given `k1 = f(t, y)`, which it
+    /// uses as the accumulator `k1 + 2k2 + 2k3` (so `k1` is spent). Vector
+    /// operations run over chunks in parallel for long states, elementwise, so
+    /// the result does not depend on it. Allocation-free.
     pub fn complete_step(
         &mut self,
         mut f: impl FnMut(f64, &[f64], &mut [f64]),
         t: f64,
         dt: f64,
         y: &mut [f64],
-        k1: &[f64],
+        k1: &mut [f64],
     ) {
+        let parallel = parallel::worth_it(y.len() / COMPONENTS);
+        let n = y.len();
         match self.method {
-            Method::Euler => {
-                for (yi, k) in y.iter_mut().zip(k1) {
-                    *yi += dt * k;
+            Method::Euler => for_each_chunk(y, n, parallel, &|r, y: &mut [f64]| {
+                for (yi, ki) in y.iter_mut().zip(&k1[r]) {
+                    *yi += dt * ki;
                 }
-            }
+            }),
             Method::Rk4 => {
                 let half = 0.5 * dt;
-                let Self {
-                    k2, k3, k4, stage, ..
-                } = self;
-                axpy(stage, y, half, k1);
-                f(t + half, stage, k2);
-                axpy(stage, y, half, k2);
-                f(t + half, stage, k3);
-                axpy(stage, y, dt, k3);
-                f(t + dt, stage, k4);
+                let Self { stage, k, .. } = self;
+                // stage = y + h·k1
+                for_each_chunk(&mut stage[..], n, parallel, &|r, out: &mut [f64]| {
+                    for ((o, yi), ki) in out.iter_mut().zip(&y[r.clone()]).zip(&k1[r]) {
+                        *o = yi + half * ki;
+                    }
+                });
+                f(t + half, stage, k);
+                stage_and_accumulate(parallel, stage, y, half, k, k1);
+                f(t + half, stage, k);
+                stage_and_accumulate(parallel, stage, y, dt, k, k1);
+                f(t + dt, stage, k);
                 let sixth = dt / 6.0;
-                for i in 0..y.len() {
-                    y[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-                }
+                let k: &[f64] = k;
+                // ((k1 + 2k2) + 2k3) + k4: the textbook formula's order.
+                for_each_chunk((y, k1), n, parallel, &|r, (y, acc): (&mut [f64], &mut [f64])| {
+                    for ((yi, a), k4) in y.iter_mut().zip(acc.iter()).zip(&k[r]) {
+                        *yi += sixth * (a + k4);
+                    }
+                });
             }
         }
     }
 }
 
-/// `out = y + h·k`
-#[inline]
-fn axpy(out: &mut [f64], y: &[f64], h: f64, k: &[f64]) {
-    for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
-        *o = yi + h * ki;
-    }
+/// `stage = y + h·k` and `acc += 2·k`.
+fn stage_and_accumulate(
+    parallel: bool,
+    stage: &mut [f64],
+    y: &[f64],
+    h: f64,
+    k: &[f64],
+    acc: &mut [f64],
+) {
+    let n = stage.len();
+    for_each_chunk(
+        (stage, acc),
+        n,
+        parallel,
+        &|r, (out, acc): (&mut [f64], &mut [f64])| {
+            for (((o, a), yi), ki) in out.iter_mut().zip(acc).zip(&y[r.clone()]).zip(&k[r]) {
+                *o = yi + h * ki;
+                *a += 2.0 * ki;
+            }
+        },
+    );
 }
 
 #[cfg(test)]
@@ -100,7 +133,7 @@ mod tests {
         for k in 0..steps {
             let t = k as f64 * dt;
             f(t, &y, &mut k1);
-            it.complete_step(f, t, dt, &mut y, &k1);
+            it.complete_step(f, t, dt, &mut y, &mut k1);
         }
         y[0]
     }

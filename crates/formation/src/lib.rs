@@ -21,7 +21,9 @@
 //! | [`estimator`] | the distributed estimator of the leader's state | §6 |
 //! | [`formation_reference`] | each follower's formation point | §7 |
 //! | [`closed_loop`], [`integrator`] | the whole system and RK4/Euler | §9 |
+//! | [`parallel`] | deterministic parallelism over robots | §9 |
 //! | [`metrics`] | errors, peaks, convergence, the summary | §10, §12 |
+//! | [`separation`] | the minimum separation between robots in `O(n)` | §10 |
 //! | [`scenario`], [`presets`] | scenario files and the paper's experiments | §11, §13 |
 //! | [`simulation`], [`output`] | the run loop, CSV and JSON outputs | §9, §12 |
 //! | [`network`] | the simulated network: latency, jitter, loss, failures, sensing noise | §6 (agents) |
@@ -53,9 +55,11 @@ pub mod integrator;
 pub mod metrics;
 pub mod network;
 pub mod output;
+pub mod parallel;
 pub mod presets;
 pub mod sampled;
 pub mod scenario;
+pub mod separation;
 pub mod shunting;
 pub mod simulation;
 pub mod tracking;

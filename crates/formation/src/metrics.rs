@@ -6,6 +6,8 @@
 
 use crate::angle::wrap;
 use crate::closed_loop::Snapshot;
+use crate::parallel::{self, PerChunk, for_each_chunk};
+use crate::separation::ClosestPair;
 use crate::unicycle::{Heading, Pose, Twist};
 use serde::{Deserialize, Serialize};
 
@@ -190,7 +192,7 @@ impl CommandStats {
     }
 }
 
-/// The latest errors of one follower.
+/// The errors of one follower at one step.
 #[derive(Debug, Clone, Copy, Default)]
 struct FollowerErrors {
     position: f64,
@@ -200,7 +202,36 @@ struct FollowerErrors {
     estimate_speed: f64,
 }
 
-/// Streaming accumulator of the SPEC §10 metrics.
+impl FollowerErrors {
+    /// Follower `i`'s errors at `s`, against the leader's pose `leader` with its
+    /// heading, for a follower with formation offset `offset`.
+    #[inline]
+    fn of(s: &Snapshot, i: usize, leader: &Pose, heading: Heading, offset: [f64; 2]) -> Self {
+        let pose = s.follower_pose(i);
+        let [fx, fy] = leader.body_to_world_with(heading, offset);
+        let estimate = s.estimate(i);
+        Self {
+            position: pose.distance(&Pose::new(fx, fy, 0.0)),
+            heading: wrap(pose.theta - leader.theta),
+            estimate_position: estimate.pose.distance(leader),
+            estimate_heading: wrap(estimate.pose.theta - leader.theta).abs(),
+            estimate_speed: (estimate.speed - s.commands.leader.v).abs(),
+        }
+    }
+}
+
+/// One chunk's part of a step's formation error: `Σ ρ_i² + wrap(θ_i − θ_0)²` and
+/// `max ρ_i`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Partial {
+    sum: f64,
+    worst: f64,
+}
+
+/// Streaming accumulator of the SPEC §10 metrics. Each step costs `O(n)`, over
+/// chunks of followers in parallel for large teams, with partial sums combined
+/// in chunk order (the same bits on any number of threads); each output row's
+/// minimum separation costs `O(n)` expected, through a uniform grid.
 #[derive(Debug, Clone)]
 pub struct Metrics {
     offsets: Vec<[f64; 2]>,
@@ -212,12 +243,13 @@ pub struct Metrics {
     leader_heading_error: f64,
     leader_max_position_error: f64,
     followers: Vec<CommandStats>,
-    errors: Vec<FollowerErrors>,
+    partials: Vec<Partial>,
     e: f64,
     max_e: f64,
     iae: f64,
     last_unsettled: Option<usize>,
     min_separation: Option<f64>,
+    separation: ClosestPair,
 }
 
 impl Metrics {
@@ -236,13 +268,22 @@ impl Metrics {
             leader_heading_error: 0.0,
             leader_max_position_error: 0.0,
             followers: vec![CommandStats::default(); followers],
-            errors: vec![FollowerErrors::default(); followers],
+            partials: vec![Partial::default(); parallel::chunks(followers)],
             e: 0.0,
             max_e: 0.0,
             iae: 0.0,
             last_unsettled: None,
             min_separation: None,
+            separation: ClosestPair::new(followers + 1),
         }
+    }
+
+    /// Bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of::<[f64; 2]>() * self.offsets.len()
+            + std::mem::size_of::<CommandStats>() * self.followers.len()
+            + std::mem::size_of::<Partial>() * self.partials.len()
+            + self.separation.heap_bytes()
     }
 
     /// The total formation error `E = √(Σ_i ρ_i² + wrap(θ_i − θ_0)²)` of the last
@@ -263,26 +304,28 @@ impl Metrics {
             .leader_max_position_error
             .max(self.leader_position_error);
 
-        let leader_heading = Heading::of(leader.theta);
-        let mut sum = 0.0;
-        let mut worst: f64 = 0.0;
-        for i in 0..self.followers.len() {
-            self.followers[i].record(k, s.commands.followers[i], self.dt);
-            let pose = s.follower_pose(i);
-            let [fx, fy] = leader.body_to_world_with(leader_heading, self.offsets[i]);
-            let rho = pose.distance(&Pose::new(fx, fy, 0.0));
-            let heading = wrap(pose.theta - leader.theta);
-            sum += rho * rho + heading * heading;
-            worst = worst.max(rho);
-            let estimate = s.estimate(i);
-            self.errors[i] = FollowerErrors {
-                position: rho,
-                heading: heading.abs(),
-                estimate_position: estimate.pose.distance(&leader),
-                estimate_heading: wrap(estimate.pose.theta - leader.theta).abs(),
-                estimate_speed: (estimate.speed - s.commands.leader.v).abs(),
-            };
-        }
+        let heading = Heading::of(leader.theta);
+        let n = self.followers.len();
+        let (dt, offsets) = (self.dt, &self.offsets);
+        for_each_chunk(
+            (&mut self.followers[..], PerChunk(&mut self.partials)),
+            n,
+            parallel::worth_it(n),
+            &|robots, (stats, partial): (&mut [CommandStats], PerChunk<Partial>)| {
+                let mut p = Partial::default();
+                for (i, stats) in robots.zip(stats) {
+                    stats.record(k, s.commands.followers[i], dt);
+                    let e = FollowerErrors::of(s, i, &leader, heading, offsets[i]);
+                    p.sum += e.position * e.position + e.heading * e.heading;
+                    p.worst = p.worst.max(e.position);
+                }
+                partial.0[0] = p;
+            },
+        );
+        let (sum, worst) = self
+            .partials
+            .iter()
+            .fold((0.0, 0.0f64), |(sum, worst), p| (sum + p.sum, worst.max(p.worst)));
         let e = sum.sqrt();
         if k == 0 {
             self.max_e = e;
@@ -301,24 +344,22 @@ impl Metrics {
     pub fn record_sample(&mut self, s: &Snapshot) {
         let n = s.followers();
         let position = |r: usize| {
-            if r == 0 {
+            let p = if r == 0 {
                 s.leader_pose()
             } else {
                 s.follower_pose(r - 1)
-            }
+            };
+            [p.x, p.y]
         };
-        for a in 0..=n {
-            let pa = position(a);
-            for b in a + 1..=n {
-                let d = pa.distance(&position(b));
-                self.min_separation = Some(self.min_separation.map_or(d, |m| m.min(d)));
-            }
+        if let Some(d) = self.separation.distance((0..=n).map(position)) {
+            self.min_separation = Some(self.min_separation.map_or(d, |m| m.min(d)));
         }
     }
 
-    /// The summary, once the last step has been recorded.
+    /// The summary, once the last step, `last`, has been recorded.
     pub fn summary(
         &self,
+        last: &Snapshot,
         scenario: &str,
         duration: f64,
         global: bool,
@@ -335,13 +376,17 @@ impl Metrics {
             initial_omega: self.leader.initial.omega,
         };
         let has_followers = n > 0;
-        let max_of = |f: fn(&FollowerErrors) -> f64| self.errors.iter().map(f).fold(0.0, f64::max);
+        let leader_pose = last.leader_pose();
+        let heading = Heading::of(leader_pose.theta);
+        let errors: Vec<FollowerErrors> = (0..n)
+            .map(|i| FollowerErrors::of(last, i, &leader_pose, heading, self.offsets[i]))
+            .collect();
+        let max_of = |f: fn(&FollowerErrors) -> f64| errors.iter().map(f).fold(0.0, f64::max);
         let formation = has_followers.then(|| FormationSummary {
             final_e: self.e,
             max_e: self.max_e,
             iae_e: self.iae,
-            final_position_rms: (self
-                .errors
+            final_position_rms: (errors
                 .iter()
                 .map(|e| e.position * e.position)
                 .sum::<f64>()
@@ -361,12 +406,12 @@ impl Metrics {
         let per_follower = has_followers.then(|| {
             self.followers
                 .iter()
-                .zip(&self.errors)
+                .zip(&errors)
                 .enumerate()
                 .map(|(i, (c, e))| FollowerSummary {
                     id: i + 1,
                     final_position_error: e.position,
-                    final_heading_error: e.heading,
+                    final_heading_error: e.heading.abs(),
                     final_estimation_error: if global { 0.0 } else { e.estimate_position },
                     peak_linear_accel: c.peak_linear,
                     peak_angular_accel: c.peak_angular,

@@ -160,12 +160,12 @@ impl SampledLoop {
         state[layout::LEADER + 3] = filter.x;
         state[layout::LEADER + 4] = filter.theta;
         self.commands.leader_state = LeaderState::new(leader_pose, self.commands.leader);
+        let n = self.followers.len();
         for (i, agent) in self.followers.iter_mut().enumerate() {
-            let at = layout::follower(i);
             self.commands.followers[i] = if self.network.failed(i + 1, now) {
                 Twist::default()
             } else {
-                let sensed = self.network.sense(pose_at(state, at));
+                let sensed = self.network.sense(layout::follower_pose(state, n, i));
                 let mut transport = Prefetched {
                     inbox: &mut self.arrived[i + 1],
                     network: &mut self.network,
@@ -184,14 +184,16 @@ impl SampledLoop {
             let filter = agent.filter();
             let estimate = agent.estimate();
             let e = estimate.pose;
-            state[at + 3..at + layout::FOLLOWER_LEN].copy_from_slice(&[
-                filter.x,
-                filter.theta,
-                e.x,
-                e.y,
-                e.theta,
-                estimate.speed,
-            ]);
+            for (c, value) in [
+                (layout::SX, filter.x),
+                (layout::STHETA, filter.theta),
+                (layout::ESTIMATE, e.x),
+                (layout::YHAT, e.y),
+                (layout::THETAHAT, e.theta),
+                (layout::VHAT, estimate.speed),
+            ] {
+                state[layout::at(n, c, i)] = value;
+            }
         }
     }
 }
@@ -208,21 +210,19 @@ impl System for SampledLoop {
     fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         dy.fill(0.0);
         self.commands.reference = self.reference.at(t);
-        let robots = [
+        for (at, twist) in [
             (layout::REFERENCE, self.commands.reference),
             (layout::LEADER, self.commands.leader),
-        ]
-        .into_iter()
-        .chain(
-            self.commands
-                .followers
-                .iter()
-                .enumerate()
-                .map(|(i, &tw)| (layout::follower(i), tw)),
-        );
-        for (at, twist) in robots {
+        ] {
             let rate = kinematics(&pose_at(y, at), twist);
             dy[at..at + 3].copy_from_slice(&[rate.x, rate.y, rate.theta]);
+        }
+        let n = self.commands.followers.len();
+        for (i, &twist) in self.commands.followers.iter().enumerate() {
+            let rate = kinematics(&layout::follower_pose(y, n, i), twist);
+            for (c, value) in [(layout::X, rate.x), (layout::Y, rate.y), (layout::THETA, rate.theta)] {
+                dy[layout::at(n, c, i)] = value;
+            }
         }
     }
 

@@ -254,14 +254,21 @@ impl Simulation {
                     t,
                     self.dt,
                     &mut self.state,
-                    &self.k1,
+                    &mut self.k1,
                 );
             }
         }
         let wall = started.elapsed().as_secs_f64();
+        let last = Snapshot {
+            step: self.steps,
+            t: self.steps as f64 * self.dt,
+            state: &self.state,
+            commands: self.system.commands(),
+            global,
+        };
         let mut summary = self
             .metrics
-            .summary(&self.name, self.duration, global, wall);
+            .summary(&last, &self.name, self.duration, global, wall);
         self.system.annotate(&mut summary);
         Ok(summary)
     }
@@ -291,7 +298,7 @@ impl Simulation {
             }
         }
         if let Some(index) = self.state.iter().position(|x| !x.is_finite()) {
-            let (robot, quantity) = layout::describe(index);
+            let (robot, quantity) = layout::describe(index, c.followers.len());
             return Err(fail(robot, quantity));
         }
         Ok(())
@@ -312,18 +319,26 @@ fn check_time_grid(scenario: &Scenario) -> Result<(), RunError> {
 /// The state at `t = 0` (layout of [`layout`]): initial poses and estimates,
 /// filter states 0.
 pub(crate) fn initial_state(scenario: &Scenario) -> Vec<f64> {
+    use layout::*;
     let n = scenario.followers.len();
-    let mut state = vec![0.0; layout::len(n)];
+    let mut state = vec![0.0; len(n)];
     let r = scenario.reference.pose;
     let l = scenario.leader.pose;
-    state[layout::REFERENCE..layout::REFERENCE + 3].copy_from_slice(&[r.x, r.y, r.theta]);
-    state[layout::LEADER..layout::LEADER + 3].copy_from_slice(&[l.x, l.y, l.theta]);
+    state[REFERENCE..REFERENCE + 3].copy_from_slice(&[r.x, r.y, r.theta]);
+    state[LEADER..LEADER + 3].copy_from_slice(&[l.x, l.y, l.theta]);
     for (i, f) in scenario.followers.iter().enumerate() {
-        let at = layout::follower(i);
         let e = f.estimate;
-        state[at..at + 3].copy_from_slice(&[f.pose.x, f.pose.y, f.pose.theta]);
-        let est = at + layout::ESTIMATE;
-        state[est..est + 4].copy_from_slice(&[e.pose.x, e.pose.y, e.pose.theta, e.speed]);
+        for (c, value) in [
+            (X, f.pose.x),
+            (Y, f.pose.y),
+            (THETA, f.pose.theta),
+            (ESTIMATE, e.pose.x),
+            (YHAT, e.pose.y),
+            (THETAHAT, e.pose.theta),
+            (VHAT, e.speed),
+        ] {
+            state[at(n, c, i)] = value;
+        }
     }
     state
 }

@@ -75,7 +75,11 @@ proptest! {
             weights[0], weights[1], weights[2], weights[3]
         );
         let scenario = Scenario::from_toml(&toml, "test", "test").unwrap();
-        let h = scenario.graph.as_ref().unwrap().h().clone();
+        let mut h = [[0.0; 4]; 4];
+        for (i, j, v) in scenario.graph.as_ref().unwrap().h_lower() {
+            h[i][j] = v;
+            h[j][i] = v;
+        }
         let slowest = xi.iter().flatten().copied().fold(f64::INFINITY, f64::min);
         let mut times = Vec::new();
         let norms = trace(&toml, |s| {
@@ -90,7 +94,7 @@ proptest! {
                 let mut e = [0.0; 3];
                 for (j, d) in delta.iter().enumerate() {
                     for (ec, dc) in e.iter_mut().zip(d) {
-                        *ec += h[(i, j)] * dc;
+                        *ec += h[i][j] * dc;
                     }
                 }
                 sum += e.iter().map(|x| x * x).sum::<f64>();
