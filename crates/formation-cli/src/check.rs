@@ -1,5 +1,6 @@
 //! `formation check`: the validation report.
 
+use formation::graph::DENSE_ANALYSIS_UP_TO;
 use formation::scenario::{Mode, Scenario};
 use std::fmt::Write as _;
 
@@ -31,25 +32,64 @@ pub fn check(s: &Scenario) -> String {
     };
     let links: Vec<String> = g
         .edges()
+        .take(LISTED)
         .map(|(i, j, w)| weighted(format!("{}-{}", i + 1, j + 1), w))
         .collect();
-    let _ = writeln!(o, "  links: {} ({})", g.links(), links.join(", "));
-    let hears: Vec<String> = g
-        .hears_leader()
-        .iter()
-        .map(|&i| weighted((i + 1).to_string(), g.leader_weight(i)))
-        .collect();
-    let _ = writeln!(o, "  hears the leader: {}", hears.join(", "));
-    let (lo, hi) = g.eigenvalue_range();
     let _ = writeln!(
         o,
-        "  H = L + diag(a_i0): lambda_min = {lo:.6}, lambda_max = {hi:.6}"
+        "  links: {} ({})",
+        g.links(),
+        listed(links, g.links())
+    );
+    let hearing = g.hears_leader();
+    let hears: Vec<String> = hearing
+        .iter()
+        .take(LISTED)
+        .map(|&i| weighted((i + 1).to_string(), g.leader_weight(i)))
+        .collect();
+    let _ = writeln!(
+        o,
+        "  hears the leader: {}",
+        listed(hears, hearing.len())
+    );
+    match g.eigenvalue_range() {
+        Some((lo, hi)) => {
+            let _ = writeln!(
+                o,
+                "  H = L + diag(a_i0): lambda_min = {lo:.6}, lambda_max = {hi:.6}"
+            );
+        }
+        None => {
+            let _ = writeln!(
+                o,
+                "  H = L + diag(a_i0): eigenvalues not computed above {DENSE_ANALYSIS_UP_TO} followers"
+            );
+        }
+    }
+    let f = g.factor();
+    let _ = writeln!(
+        o,
+        "  Cholesky factor of H: {} stored entries ({:.1} per follower)",
+        f.stored_entries(),
+        f.stored_entries() as f64 / n as f64
     );
     let _ = writeln!(
         o,
         "  Assumption 2: holds (the follower graph is connected and a follower hears the leader)"
     );
     o
+}
+
+/// Links and leader links listed in full up to this many.
+const LISTED: usize = 50;
+
+/// `items`, the first [`LISTED`] of `total`, joined, with the count of the rest.
+fn listed(items: Vec<String>, total: usize) -> String {
+    let mut text = items.join(", ");
+    if total > items.len() {
+        text.push_str(&format!(", … {} more", total - items.len()));
+    }
+    text
 }
 
 fn weighted(label: String, w: f64) -> String {
