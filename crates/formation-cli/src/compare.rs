@@ -25,6 +25,7 @@ fn obtain(arg: &str, dir: &Path, quiet: bool) -> Result<RunData, Failure> {
         formats: Vec::new(),
         quiet,
         continuous: false,
+        robots: None,
     };
     run::run(&scenario, &text, Some(folder.clone()), &options)?;
     RunData::load(&folder)

@@ -9,6 +9,7 @@ mod compare;
 mod run;
 
 use clap::{Parser, Subcommand};
+use formation::output::RobotSelection;
 use formation::presets::{self, PRESETS};
 use formation::scenario::Scenario;
 use formation_report::figures::Format;
@@ -34,6 +35,11 @@ fn formats(arg: &str) -> Result<Format, String> {
     Format::parse(arg).ok_or_else(|| format!("unknown format {arg:?} (png, svg)"))
 }
 
+/// `all` or `1,2,17`.
+fn robots(arg: &str) -> Result<RobotSelection, String> {
+    arg.parse()
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario file or a preset; writes timeseries.csv, summary.json,
@@ -55,6 +61,11 @@ enum Command {
         /// [network] section (which otherwise runs every robot as its own agent).
         #[arg(long)]
         continuous: bool,
+        /// The followers written in full in timeseries.csv: `all`, or numbers
+        /// such as `1,2,17` (with the team's statistics instead of the other
+        /// followers' columns) [default: all up to 50 followers, none above].
+        #[arg(long, value_name = "all|N,N,…", value_parser = robots)]
+        robots: Option<RobotSelection>,
     },
     /// Compare runs side by side: overlaid figures, a metrics table (Markdown and
     /// CSV) and report.html. Each RUN is a run folder, a scenario file or a preset
@@ -105,6 +116,7 @@ fn main() -> ExitCode {
         no_figures: false,
         formats: vec![Format::Png, Format::Svg],
         continuous: false,
+        robots: None,
     });
     match execute(command, cli.quiet) {
         Ok(()) => ExitCode::SUCCESS,
@@ -139,6 +151,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             no_figures,
             formats,
             continuous,
+            robots,
         } => {
             let (scenario, text) = load(&scenario)?;
             let options = run::Options {
@@ -146,6 +159,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
                 formats,
                 quiet,
                 continuous,
+                robots,
             };
             run::run(&scenario, &text, out, &options)?
         }

@@ -3,7 +3,8 @@
 use crate::Failure;
 use anyhow::{Context, Result};
 use formation::closed_loop::Snapshot;
-use formation::output::{RunOutput, write_file};
+use formation::distribution::{Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
+use formation::output::{Columns, RobotSelection, RunOutput, write_file};
 use formation::scenario::{Mode, Scenario};
 use formation::simulation::{Recorder, Simulation};
 use formation::{integrator::Method, metrics::Summary};
@@ -24,6 +25,9 @@ pub struct Options {
     pub quiet: bool,
     /// The continuous-time closed loop even with a `[network]` section.
     pub continuous: bool,
+    /// The followers written in full (`--robots`); `None`: all of them in
+    /// small teams, none in large ones.
+    pub robots: Option<RobotSelection>,
 }
 
 /// Runs below this many robot-steps finish too fast for a progress bar.
@@ -67,10 +71,13 @@ pub fn run(
     options: &Options,
 ) -> Result<String, Failure> {
     let dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.name));
+    let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
+    let columns = Columns::for_team(offsets.len(), options.robots.clone())
+        .map_err(|e| crate::invalid(anyhow::Error::new(e).context("invalid --robots")))?;
     let simulation = Simulation::of(scenario, options.continuous).map_err(crate::invalid)?;
     let existed = dir.exists();
     let bar = progress_bar(scenario, options.quiet);
-    let result = simulate(simulation, &dir, scenario, text, &bar);
+    let result = simulate(simulation, &dir, scenario, text, &bar, (&offsets, &columns));
     bar.finish_and_clear();
     if result.is_err() && !existed {
         // Only removes the folder if the failed run left it empty.
@@ -102,9 +109,10 @@ fn simulate(
     scenario: &Scenario,
     text: &str,
     bar: &ProgressBar,
+    (offsets, columns): (&[[f64; 2]], &Columns),
 ) -> Result<(Summary, [PathBuf; 2])> {
     let cannot_write = || format!("cannot write to {}", dir.display());
-    let mut output = RunOutput::create(dir, scenario.followers.len()).with_context(cannot_write)?;
+    let mut output = RunOutput::create(dir, offsets, columns).with_context(cannot_write)?;
     let mut recorder = WithProgress {
         inner: output.recorder(),
         bar: bar.clone(),
@@ -205,16 +213,63 @@ fn summary_report(s: &Scenario, r: &Summary) -> String {
             };
             let _ = writeln!(o, "  failure                 {robot} at t = {} s", f.at);
         }
-        for f in r.per_follower.iter().flatten() {
-            if let Some(lost) = f.network.as_ref().and_then(|n| n.path_lost_at.first()) {
+        let lost: Vec<(usize, f64)> = r
+            .per_follower
+            .iter()
+            .flatten()
+            .filter_map(|f| Some((f.id, *f.network.as_ref()?.path_lost_at.first()?)))
+            .collect();
+        if r.followers > PER_FOLLOWER_LIST_UP_TO && !lost.is_empty() {
+            let first = lost.iter().map(|&(_, t)| t).fold(f64::INFINITY, f64::min);
+            let _ = writeln!(
+                o,
+                "  paths to the leader     {} followers lost theirs, the first at t = {first} s",
+                lost.len()
+            );
+        } else {
+            for (id, t) in lost {
                 let _ = writeln!(
                     o,
-                    "  follower {}              lost its path to the leader at t = {lost} s",
-                    f.id
+                    "  follower {id}              lost its path to the leader at t = {t} s"
                 );
             }
         }
     }
+    if r.followers > PER_FOLLOWER_LIST_UP_TO
+        && let Some(d) = FollowerDistribution::of_summary(r)
+    {
+        distribution_table(&mut o, &d, s.estimator.mode == Mode::Distributed);
+    }
     let _ = writeln!(o, "  wall time               {:.3} s", r.wall_time_s);
     o
+}
+
+/// The main per-follower quantities of a large team: their minimum,
+/// percentiles and maximum, one line each.
+fn distribution_table(o: &mut String, d: &FollowerDistribution, distributed: bool) {
+    let _ = writeln!(
+        o,
+        "  per follower            {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "min", "p50", "p90", "p99", "max"
+    );
+    let mut rows: Vec<(&str, &Distribution)> = vec![
+        ("final position error m", &d.final_position_error),
+        ("final heading error rad", &d.final_heading_error),
+    ];
+    if distributed {
+        rows.push(("final estimation err m", &d.final_estimation_error));
+    }
+    rows.extend([
+        ("peak lin. accel. m/s²", &d.peak_linear_accel),
+        ("peak ang. accel. rad/s²", &d.peak_angular_accel),
+        ("max |v| m/s", &d.max_abs_v),
+        ("max |ω| rad/s", &d.max_abs_omega),
+    ]);
+    for (name, d) in rows {
+        let _ = write!(o, "    {name:<22}");
+        for x in [d.min, d.p50, d.p90, d.p99, d.max] {
+            let _ = write!(o, " {x:>10.3e}");
+        }
+        o.push('\n');
+    }
 }

@@ -21,6 +21,7 @@
 //! | [`formation_reference`] | each follower's formation point | §7 |
 //! | [`closed_loop`], [`integrator`] | the whole system and RK4/Euler | §9 |
 //! | [`metrics`] | errors, peaks, convergence, the summary | §10, §12 |
+//! | [`distribution`] | per-follower distributions for large teams | §12 |
 //! | [`scenario`], [`presets`] | scenario files and the paper's experiments | §11, §13 |
 //! | [`simulation`], [`output`] | the run loop, CSV and JSON outputs | §9, §12 |
 //! | [`network`] | the simulated network: latency, jitter, loss, failures, sensing noise | §6 (agents) |
@@ -44,6 +45,7 @@
 pub mod agent;
 pub mod angle;
 pub mod closed_loop;
+pub mod distribution;
 pub mod estimator;
 pub mod formation_reference;
 pub mod graph;

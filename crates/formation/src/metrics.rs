@@ -6,6 +6,7 @@
 
 use crate::angle::wrap;
 use crate::closed_loop::Snapshot;
+use crate::distribution::FollowerDistribution;
 use crate::unicycle::{Heading, Pose, Twist};
 use serde::{Deserialize, Serialize};
 
@@ -153,6 +154,10 @@ pub struct Summary {
     /// Absent without followers.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub per_follower: Option<Vec<FollowerSummary>>,
+    /// The distribution over the followers of each per-follower quantity
+    /// (absent when not computed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub per_follower_distribution: Option<FollowerDistribution>,
     /// The network (sampled-data runs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub network: Option<NetworkSummary>,
@@ -388,6 +393,7 @@ impl Metrics {
             formation,
             estimation,
             per_follower,
+            per_follower_distribution: None,
             network: None,
             min_separation: self.min_separation,
             wall_time_s,

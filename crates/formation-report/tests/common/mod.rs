@@ -1,6 +1,6 @@
 //! Shared test fixtures: run folders written the way `formation run` writes them.
 
-use formation::output::RunOutput;
+use formation::output::{Columns, RunOutput};
 use formation::presets;
 use formation::scenario::Scenario;
 use formation::simulation::Simulation;
@@ -24,7 +24,8 @@ pub fn run_folder(dir: &std::path::Path, preset: &str, duration: f64) -> PathBuf
     );
     let scenario = Scenario::from_toml(&toml, preset, preset).unwrap();
     let out = dir.join(preset);
-    let mut output = RunOutput::create(&out, scenario.followers.len()).unwrap();
+    let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
+    let mut output = RunOutput::create(&out, &offsets, &Columns::Full).unwrap();
     let summary = Simulation::new(&scenario)
         .unwrap()
         .run(output.recorder())
