@@ -253,20 +253,20 @@ fn distribution_table(o: &mut String, d: &FollowerDistribution, distributed: boo
         "min", "p50", "p90", "p99", "max"
     );
     let mut rows: Vec<(&str, &Distribution)> = vec![
-        ("final position error m", &d.final_position_error),
-        ("final heading error rad", &d.final_heading_error),
+        ("final pos. error m", &d.final_position_error),
+        ("final heading rad", &d.final_heading_error),
     ];
     if distributed {
-        rows.push(("final estimation err m", &d.final_estimation_error));
+        rows.push(("final estim. error m", &d.final_estimation_error));
     }
     rows.extend([
-        ("peak lin. accel. m/s²", &d.peak_linear_accel),
-        ("peak ang. accel. rad/s²", &d.peak_angular_accel),
+        ("peak lin. acc. m/s²", &d.peak_linear_accel),
+        ("peak ang. acc rad/s²", &d.peak_angular_accel),
         ("max |v| m/s", &d.max_abs_v),
         ("max |ω| rad/s", &d.max_abs_omega),
     ]);
     for (name, d) in rows {
-        let _ = write!(o, "    {name:<22}");
+        let _ = write!(o, "    {name:<20}");
         for x in [d.min, d.p50, d.p90, d.p99, d.max] {
             let _ = write!(o, " {x:>10.3e}");
         }

@@ -2,6 +2,8 @@
  * Reads the JSON in #run-data ({palette, speeds, runs: [...]}), interpolates
  * linearly between frames, plays with requestAnimationFrame at a speed relative
  * to simulated time, and stops at the end (play again restarts from t = 0).
+ * Followers are those of run.robots (their numbers from 1): every follower of
+ * a full run, the selected ones of an aggregate run.
  * Exposes window.formationReplay = { time(), robotPositions(), playing() }. */
 (function () {
   "use strict";
@@ -40,6 +42,11 @@
   function followerColor(i) {
     const f = palette.followers;
     return f[i % f.length];
+  }
+
+  /* The colour of the run's k-th follower, by its number. */
+  function robotColor(run, k) {
+    return followerColor(run.robots[k] - 1);
   }
 
   function wrapPi(a) {
@@ -391,7 +398,7 @@
     drawPath(run.reference, 3, palette.reference, at, t, 1.5);
     drawPath(run.leader, 3, palette.leader, at, t, 2);
     run.followerPoses.forEach(function (p, i) {
-      drawPath(p, 3, followerColor(i), at, t, 2);
+      drawPath(p, 3, robotColor(run, i), at, t, 2);
     });
     const reference = poseAt(run.reference, at[0], at[1]);
     const leader = poseAt(run.leader, at[0], at[1]);
@@ -400,11 +407,11 @@
     });
     drawLinks(leader, followers);
     run.formationPoints.forEach(function (p, i) {
-      drawMarker(pointAt(p, at[0], at[1]), followerColor(i));
+      drawMarker(pointAt(p, at[0], at[1]), robotColor(run, i));
     });
     drawRobot(reference, palette.reference, "", 0.8);
     followers.forEach(function (p, i) {
-      drawRobot(p, followerColor(i), String(i + 1), 1);
+      drawRobot(p, robotColor(run, i), String(run.robots[i]), 1);
     });
     drawRobot(leader, palette.leader, "L", 1);
   }
@@ -480,10 +487,10 @@
     legend.textContent = "";
     item(swatch("tri", palette.reference), "reference");
     item(swatch("tri", palette.leader), "leader (L)");
-    for (let i = 0; i < run.followers; i++) {
-      item(swatch("tri", followerColor(i)), "follower " + (i + 1));
-    }
-    if (run.followers > 0) {
+    run.robots.forEach(function (id, i) {
+      item(swatch("tri", robotColor(run, i)), "follower " + id);
+    });
+    if (run.robots.length > 0) {
       item(swatch("ring", "#777"), "formation point");
     }
     if (run.links.length || run.hearsLeader.length) {

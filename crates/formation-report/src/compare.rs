@@ -2,18 +2,23 @@
 
 use crate::data::RunData;
 use crate::report::format_value;
+use formation::distribution::FollowerDistribution;
 use formation::metrics::{EstimationSummary, FollowerSummary, FormationSummary};
 
 /// One row of the table: a metric, its unit, and how to read it from a run.
 type Metric = (&'static str, &'static str, fn(&RunData) -> Option<f64>);
 
-fn worst(r: &RunData, f: fn(&FollowerSummary) -> f64) -> Option<f64> {
-    r.summary
-        .per_follower
-        .as_ref()?
-        .iter()
-        .map(f)
-        .reduce(f64::max)
+/// The largest value over the followers: from the per-follower list, or else
+/// the distribution's maximum.
+fn worst(
+    r: &RunData,
+    f: fn(&FollowerSummary) -> f64,
+    d: fn(&FollowerDistribution) -> f64,
+) -> Option<f64> {
+    match &r.summary.per_follower {
+        Some(per) => per.iter().map(f).reduce(f64::max),
+        None => r.summary.per_follower_distribution.as_ref().map(d),
+    }
 }
 
 fn formation(r: &RunData) -> Option<&FormationSummary> {
@@ -40,10 +45,10 @@ const METRICS: [Metric; 20] = [
     ("final estimation position error (worst)", "m", |r| estimation(r).map(|e| e.final_max_position_error)),
     ("final estimation heading error (worst)", "rad", |r| estimation(r).map(|e| e.final_max_heading_error)),
     ("final speed estimation error (worst)", "m/s", |r| estimation(r).map(|e| e.final_max_speed_error)),
-    ("follower peak linear acceleration (worst)", "m/s²", |r| worst(r, |f| f.peak_linear_accel)),
-    ("follower peak angular acceleration (worst)", "rad/s²", |r| worst(r, |f| f.peak_angular_accel)),
-    ("follower max speed (worst)", "m/s", |r| worst(r, |f| f.max_abs_v)),
-    ("follower max turn rate (worst)", "rad/s", |r| worst(r, |f| f.max_abs_omega)),
+    ("follower peak linear acceleration (worst)", "m/s²", |r| worst(r, |f| f.peak_linear_accel, |d| d.peak_linear_accel.max)),
+    ("follower peak angular acceleration (worst)", "rad/s²", |r| worst(r, |f| f.peak_angular_accel, |d| d.peak_angular_accel.max)),
+    ("follower max speed (worst)", "m/s", |r| worst(r, |f| f.max_abs_v, |d| d.max_abs_v.max)),
+    ("follower max turn rate (worst)", "rad/s", |r| worst(r, |f| f.max_abs_omega, |d| d.max_abs_omega.max)),
     ("min separation", "m", |r| r.summary.min_separation),
     ("wall time", "s", |r| Some(r.summary.wall_time_s)),
 ];

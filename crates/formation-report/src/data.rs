@@ -1,6 +1,12 @@
 //! A finished run, loaded for drawing: the scenario, the summary and the time
 //! series, reduced to what a figure or a replay needs.
 //!
+//! Both formats of `timeseries.csv` load (told apart by the header): full, with
+//! every follower, and aggregate, with the team's statistics and only some
+//! followers (see [`Columns`]). Per-follower data are those of the followers
+//! in the file, [`RunData::follower_ids`]; an aggregate run of a large team
+//! costs per row only what its selected followers do.
+//!
 //! Time series are downsampled for drawing without hiding peaks: the rows are cut
 //! into at most [`BUCKETS`] buckets and each line keeps, per bucket, its minimum
 //! and its maximum (in time order). Paths and replay frames are decimated
@@ -8,6 +14,7 @@
 
 use formation::angle::wrap;
 use formation::metrics::Summary;
+use formation::output::{AGGREGATE_COLUMNS, Columns, RobotSelection};
 use formation::scenario::{Mode, Scenario, ScenarioError};
 use formation::unicycle::Pose;
 use std::path::{Path, PathBuf};
@@ -57,9 +64,9 @@ pub struct Frame {
     pub reference: Pose,
     /// The leader.
     pub leader: Pose,
-    /// The followers, in order.
+    /// The followers of [`RunData::follower_ids`], in order.
     pub followers: Vec<Pose>,
-    /// Each follower's true formation point `p_0 + R(θ_0) o_i`.
+    /// Their true formation points `p_0 + R(θ_0) o_i`.
     pub formation_points: Vec<[f64; 2]>,
 }
 
@@ -86,12 +93,18 @@ pub struct RunData {
     pub hears_leader: Vec<usize>,
     /// Number of rows of `timeseries.csv`.
     pub rows: usize,
+    /// The format of `timeseries.csv`.
+    pub columns: Columns,
+    /// The numbers (from 1) of the followers whose columns the time series
+    /// holds, in order: every follower of a full run, the selected ones of an
+    /// aggregate run. Every per-follower vector below has one entry for each.
+    pub follower_ids: Vec<usize>,
 
     /// Trajectories.
     pub reference_path: Path2,
     /// Trajectories.
     pub leader_path: Path2,
-    /// Trajectories, one per follower.
+    /// Trajectories, one per follower of `follower_ids`.
     pub follower_paths: Vec<Path2>,
     /// A few instants, evenly spread, first and last included.
     pub snapshots: Vec<Frame>,
@@ -117,7 +130,7 @@ pub struct RunData {
     /// rad
     pub leader_theta: Line,
 
-    /// Each follower's commands.
+    /// The commands of each follower of `follower_ids`.
     pub follower_v: Vec<Line>,
     /// rad/s
     pub follower_omega: Vec<Line>,
@@ -127,6 +140,17 @@ pub struct RunData {
     pub formation_heading_error: Vec<Line>,
     /// `E(t)`.
     pub total_error: Line,
+    /// `max_i ρ_i` over the whole team, m (empty without followers).
+    pub max_position_error: Line,
+    /// `mean_i ρ_i` over the whole team, m (empty without followers).
+    pub mean_position_error: Line,
+    /// `max_i ‖(x̂_i, ŷ_i) − p_0‖` over the whole team, m (0 in global mode;
+    /// empty without followers).
+    pub max_estimation_position_error: Line,
+    /// `max_i |wrap(θ̂_i − θ_0)|`, rad (as above).
+    pub max_estimation_heading_error: Line,
+    /// `max_i |v̂_i − v_0|`, m/s (as above).
+    pub max_estimation_speed_error: Line,
 
     /// Each follower's `x̂_i`, `ŷ_i`, `θ̂_i`, `v̂_i` (empty in global mode).
     pub estimate_x: Vec<Line>,
@@ -246,7 +270,77 @@ fn read(path: &Path) -> Result<String, LoadError> {
     })
 }
 
+/// Where a time series keeps what: column indices.
+struct Layout {
+    columns: Columns,
+    /// The followers in the file, from 1.
+    ids: Vec<usize>,
+    /// Each one's `x` column (then `y`, `θ`, `v`, `ω`).
+    robot_at: Vec<usize>,
+    /// Each one's `x̂` column (then `ŷ`, `θ̂`, `v̂`).
+    estimate_at: Vec<usize>,
+    /// `E` (with followers).
+    total_at: Option<usize>,
+    /// `max_position_error` and the other team statistics (aggregate runs
+    /// with followers).
+    stats_at: Option<usize>,
+}
+
+impl Layout {
+    /// The layout of `header` for a team of `n`: full or aggregate.
+    fn of(header: &csv::StringRecord, n: usize) -> Option<Layout> {
+        let columns = if header.iter().eq(formation::output::timeseries_header(n)
+            .iter()
+            .map(String::as_str))
+        {
+            Columns::Full
+        } else {
+            // The selected followers' numbers, from their `rk_x` columns.
+            let robots = header
+                .iter()
+                .skip(11)
+                .filter_map(|h| h.strip_prefix('r')?.strip_suffix("_x")?.parse().ok())
+                .collect();
+            let columns = Columns::for_team(n, Some(RobotSelection::List(robots))).ok()?;
+            if header
+                .iter()
+                .ne(columns.header(n).iter().map(String::as_str))
+            {
+                return None;
+            }
+            columns
+        };
+        let layout = match &columns {
+            Columns::Full => Layout {
+                ids: (1..=n).collect(),
+                robot_at: (0..n).map(|i| 11 + 5 * i).collect(),
+                estimate_at: (0..n).map(|i| 11 + 5 * n + 4 * i).collect(),
+                total_at: (n > 0).then_some(11 + 9 * n),
+                stats_at: None,
+                columns,
+            },
+            Columns::Aggregate { robots } => {
+                let k = robots.len();
+                Layout {
+                    ids: robots.clone(),
+                    robot_at: (0..k).map(|j| 11 + 9 * j).collect(),
+                    estimate_at: (0..k).map(|j| 16 + 9 * j).collect(),
+                    total_at: (n > 0).then_some(11 + 9 * k),
+                    stats_at: (n > 0).then_some(12 + 9 * k),
+                    columns,
+                }
+            }
+        };
+        Some(layout)
+    }
+}
+
 impl RunData {
+    /// Whether the time series is aggregate (only some followers in it).
+    pub fn is_aggregate(&self) -> bool {
+        matches!(self.columns, Columns::Aggregate { .. })
+    }
+
     /// Loads the run in `dir`: `scenario.toml`, `summary.json` and
     /// `timeseries.csv`, as `formation run` writes them.
     pub fn load(dir: &Path) -> Result<Self, LoadError> {
@@ -281,18 +375,24 @@ impl RunData {
         };
         let mut reader = csv::Reader::from_path(&csv_path).map_err(|e| format(e.to_string()))?;
         let header = reader.headers().map_err(|e| format(e.to_string()))?.clone();
-        let expected = formation::output::timeseries_header(n);
-        if header.iter().ne(expected.iter().map(String::as_str)) {
-            return Err(format(format!(
-                "its columns are not those of a run with {n} followers"
-            )));
-        }
+        let layout = Layout::of(&header, n).ok_or_else(|| {
+            format(format!(
+                "its columns are those of neither a full nor an aggregate run of {n} followers"
+            ))
+        })?;
+        let k = layout.ids.len();
 
-        let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
+        let offsets: Vec<[f64; 2]> = layout
+            .ids
+            .iter()
+            .map(|&id| scenario.followers[id - 1].offset)
+            .collect();
         let lines = |count: usize| vec![Bucketed::new(rows); count];
         let mut one: [Bucketed; 9] = std::array::from_fn(|_| Bucketed::new(rows));
-        let mut per = [lines(n), lines(n), lines(n), lines(n)];
-        let estimated = if global { 0 } else { n };
+        let mut per = [lines(k), lines(k), lines(k), lines(k)];
+        let mut stats: [Bucketed; AGGREGATE_COLUMNS.len() - 1] =
+            std::array::from_fn(|_| Bucketed::new(rows));
+        let estimated = if global { 0 } else { k };
         let mut est = [
             lines(estimated),
             lines(estimated),
@@ -305,7 +405,7 @@ impl RunData {
         let mut total = Bucketed::new(rows);
         let mut reference_path = Path2::default();
         let mut leader_path = Path2::default();
-        let mut follower_paths = vec![Path2::default(); n];
+        let mut follower_paths = vec![Path2::default(); k];
         let mut snapshots = Vec::new();
         let mut frames = Vec::new();
         let mut record = csv::StringRecord::new();
@@ -328,8 +428,7 @@ impl RunData {
             let pose = |at: usize| Pose::new(col(at), col(at + 1), col(at + 2));
             let reference = pose(1);
             let leader = pose(6);
-            let follower = |i: usize| pose(11 + 5 * i);
-            let estimate_at = 11 + 5 * n;
+            let follower = |j: usize| pose(layout.robot_at[j]);
 
             for (line, v) in one.iter_mut().zip([
                 col(4),
@@ -344,17 +443,18 @@ impl RunData {
             ]) {
                 line.push(row, t, v);
             }
-            let mut points = Vec::with_capacity(n);
-            for i in 0..n {
+            let mut points = Vec::with_capacity(k);
+            for i in 0..k {
                 let p = follower(i);
                 let point = leader.body_to_world(offsets[i]);
                 points.push(point);
-                per[0][i].push(row, t, col(14 + 5 * i));
-                per[1][i].push(row, t, col(15 + 5 * i));
+                let at = layout.robot_at[i];
+                per[0][i].push(row, t, col(at + 3));
+                per[1][i].push(row, t, col(at + 4));
                 per[2][i].push(row, t, (p.x - point[0]).hypot(p.y - point[1]));
                 per[3][i].push(row, t, wrap(p.theta - leader.theta));
                 if !global {
-                    let e = estimate_at + 4 * i;
+                    let e = layout.estimate_at[i];
                     let (xh, yh, th, vh) = (col(e), col(e + 1), col(e + 2), col(e + 3));
                     for (line, v) in est.iter_mut().zip([
                         xh,
@@ -369,13 +469,24 @@ impl RunData {
                     }
                 }
             }
-            if n > 0 {
-                total.push(row, t, col(estimate_at + 4 * n));
+            if let Some(at) = layout.total_at {
+                total.push(row, t, col(at));
+            }
+            // Read from an aggregate row, computed from a full one.
+            let team = match layout.stats_at {
+                Some(at) => Some(std::array::from_fn(|q| col(at + q))),
+                None if k > 0 => Some(team_statistics(&values, &layout, &points, leader, global)),
+                None => None,
+            };
+            if let Some(team) = team {
+                for (line, v) in stats.iter_mut().zip(team) {
+                    line.push(row, t, v);
+                }
             }
             if picked(row, rows, PATH_POINTS) {
                 for (path, p) in [(&mut reference_path, reference), (&mut leader_path, leader)]
                     .into_iter()
-                    .chain(follower_paths.iter_mut().zip((0..n).map(follower)))
+                    .chain(follower_paths.iter_mut().zip((0..k).map(follower)))
                 {
                     path.x.push(p.x);
                     path.y.push(p.y);
@@ -385,7 +496,7 @@ impl RunData {
                 t,
                 reference,
                 leader,
-                followers: (0..n).map(follower).collect(),
+                followers: (0..k).map(follower).collect(),
                 formation_points: points.clone(),
             };
             if picked(row, rows, FRAMES) {
@@ -414,6 +525,8 @@ impl RunData {
         ] = one.map(Bucketed::finish);
         let [fv, fw, rho, head] = per.map(finish);
         let [ex, ey, eth, ev, epos, ehead, espeed] = est.map(finish);
+        let [max_rho, mean_rho, max_est_pos, max_est_head, max_est_speed] =
+            stats.map(Bucketed::finish);
         Ok(Self {
             name: scenario.name.clone(),
             dir: dir.to_owned(),
@@ -424,6 +537,8 @@ impl RunData {
             links,
             hears_leader,
             rows,
+            columns: layout.columns,
+            follower_ids: layout.ids,
             reference_path,
             leader_path,
             follower_paths,
@@ -443,6 +558,11 @@ impl RunData {
             formation_error: rho,
             formation_heading_error: head,
             total_error: total.finish(),
+            max_position_error: max_rho,
+            mean_position_error: mean_rho,
+            max_estimation_position_error: max_est_pos,
+            max_estimation_heading_error: max_est_head,
+            max_estimation_speed_error: max_est_speed,
             estimate_x: ex,
             estimate_y: ey,
             estimate_theta: eth,
@@ -453,4 +573,40 @@ impl RunData {
             scenario,
         })
     }
+}
+
+/// The team statistics of a full row of at least one follower, whose
+/// formation points are `points`, in the order of the aggregate columns after
+/// `E`: `max ρ_i`, `mean ρ_i` and the largest estimation errors (0 in global
+/// mode).
+fn team_statistics(
+    values: &[f64],
+    layout: &Layout,
+    points: &[[f64; 2]],
+    leader: Pose,
+    global: bool,
+) -> [f64; 5] {
+    let mut worst = [0.0f64; 4];
+    let mut sum = 0.0;
+    for (i, point) in points.iter().enumerate() {
+        let at = layout.robot_at[i];
+        let rho = (values[at] - point[0]).hypot(values[at + 1] - point[1]);
+        let e = layout.estimate_at[i];
+        let errors = if global {
+            [rho, 0.0, 0.0, 0.0]
+        } else {
+            [
+                rho,
+                (values[e] - leader.x).hypot(values[e + 1] - leader.y),
+                wrap(values[e + 2] - leader.theta).abs(),
+                (values[e + 3] - values[9]).abs(),
+            ]
+        };
+        for (w, x) in worst.iter_mut().zip(errors) {
+            *w = w.max(x);
+        }
+        sum += rho;
+    }
+    let [max_rho, position, heading, speed] = worst;
+    [max_rho, sum / points.len() as f64, position, heading, speed]
 }

@@ -185,8 +185,14 @@ fn run_stroke(k: usize) -> Stroke {
     }
 }
 
-fn follower_name(i: usize) -> String {
-    format!("r{}", i + 1)
+/// Follower `id`'s name (from 1): `r<id>`.
+fn follower_name(id: usize) -> String {
+    format!("r{id}")
+}
+
+/// Follower `id`'s colour (from 1).
+fn id_color(id: usize) -> RGBColor {
+    follower_color(id.saturating_sub(1))
 }
 
 // ---------------------------------------------------------------------------
@@ -337,6 +343,9 @@ impl Figure {
 fn run_figures(run: &RunData) -> Vec<Figure> {
     let followers = run.followers > 0;
     let distributed = followers && !run.global;
+    if run.is_aggregate() {
+        return aggregate_figures(run, followers, distributed);
+    }
     let mut figures = vec![
         trajectories(run),
         leader_tracking_errors(run),
@@ -356,6 +365,27 @@ fn run_figures(run: &RunData) -> Vec<Figure> {
     if followers {
         figures.push(follower_velocities(run));
         figures.push(formation_error_total(run));
+    }
+    figures
+}
+
+/// The figures of an aggregate run: the leader's, the selected followers'
+/// trajectories and commands, and the team's statistics.
+fn aggregate_figures(run: &RunData, followers: bool, distributed: bool) -> Vec<Figure> {
+    let mut figures = vec![
+        trajectories(run),
+        leader_tracking_errors(run),
+        leader_velocities(run),
+    ];
+    if !run.follower_ids.is_empty() {
+        figures.push(follower_velocities(run));
+    }
+    if followers {
+        figures.push(formation_error_total(run));
+        figures.push(position_error_team(run));
+    }
+    if distributed {
+        figures.push(estimation_error_team(run));
     }
     figures
 }
@@ -427,24 +457,24 @@ fn trajectories(run: &RunData) -> Figure {
         ),
     ];
     let mut markers = ends(&run.leader_path, LEADER);
-    for (i, path) in run.follower_paths.iter().enumerate() {
+    for (path, &id) in run.follower_paths.iter().zip(&run.follower_ids) {
         curves.push(Curve::new(
-            Some(follower_name(i)),
-            follower_color(i),
+            Some(follower_name(id)),
+            id_color(id),
             2,
             Stroke::Solid,
             path_points(path),
         ));
-        markers.extend(ends(path, follower_color(i)));
+        markers.extend(ends(path, id_color(id)));
     }
     let mut legend = start_end_legend();
     let mut notes = Vec::new();
-    if run.followers > 0 {
+    if !run.follower_ids.is_empty() {
         for frame in &run.snapshots {
             let leader = (frame.leader.x, frame.leader.y);
-            for (i, f) in frame.followers.iter().enumerate() {
-                let label =
-                    (curves.len() == 2 + run.followers).then(|| "formation snapshot".to_owned());
+            for (i, (f, &id)) in frame.followers.iter().zip(&run.follower_ids).enumerate() {
+                let label = (curves.len() == 2 + run.follower_paths.len())
+                    .then(|| "formation snapshot".to_owned());
                 curves.push(Curve::new(
                     label,
                     LINK,
@@ -456,7 +486,7 @@ fn trajectories(run: &RunData) -> Figure {
                     markers.push(Marker {
                         at: (x, y),
                         shape: Shape::Cross,
-                        color: follower_color(i),
+                        color: id_color(id),
                         size: 6,
                     });
                 }
@@ -550,19 +580,12 @@ fn velocity_panels(
     ]
 }
 
-/// One curve per follower, labelled `<what> <name>`.
-fn per_follower(lines: &[Line], what: &str) -> Vec<Curve> {
+/// One curve per follower of `ids` (numbers from 1), labelled by its name.
+fn per_follower(ids: &[usize], lines: &[Line]) -> Vec<Curve> {
     lines
         .iter()
-        .enumerate()
-        .map(|(i, line)| {
-            let label = if what.is_empty() {
-                follower_name(i)
-            } else {
-                format!("{what} {}", follower_name(i))
-            };
-            Curve::line(label, follower_color(i), line)
-        })
+        .zip(ids)
+        .map(|(line, &id)| Curve::line(follower_name(id), id_color(id), line))
         .collect()
 }
 
@@ -584,7 +607,7 @@ fn estimates(run: &RunData) -> Figure {
                 with_leader(
                     "x₀ (leader)",
                     &run.leader_x,
-                    per_follower(&run.estimate_x, ""),
+                    per_follower(&run.follower_ids, &run.estimate_x),
                 ),
             ),
             Panel::time(
@@ -593,7 +616,7 @@ fn estimates(run: &RunData) -> Figure {
                 with_leader(
                     "y₀ (leader)",
                     &run.leader_y,
-                    per_follower(&run.estimate_y, ""),
+                    per_follower(&run.follower_ids, &run.estimate_y),
                 ),
             ),
             Panel::time(
@@ -602,7 +625,7 @@ fn estimates(run: &RunData) -> Figure {
                 with_leader(
                     "θ₀ (leader)",
                     &run.leader_theta,
-                    per_follower(&run.estimate_theta, ""),
+                    per_follower(&run.follower_ids, &run.estimate_theta),
                 ),
             ),
         ],
@@ -619,7 +642,11 @@ fn per_follower_figure(
     let panels = panels
         .iter()
         .map(|&(caption, y_desc, lines)| {
-            Panel::time(Some(caption), y_desc, per_follower(lines, ""))
+            Panel::time(
+                Some(caption),
+                y_desc,
+                per_follower(&run.follower_ids, lines),
+            )
         })
         .collect();
     Figure::new(name, format!("{}: {what}", run.name), panels)
@@ -675,7 +702,7 @@ fn speed_estimates(run: &RunData) -> Figure {
             with_leader(
                 "v₀ (leader)",
                 &run.leader_v,
-                per_follower(&run.estimate_v, ""),
+                per_follower(&run.follower_ids, &run.estimate_v),
             ),
         )],
     )
@@ -719,6 +746,65 @@ fn formation_error_total(run: &RunData) -> Figure {
         "formation_error_total",
         format!("{}: total formation error E(t)", run.name),
         vec![panel],
+    )
+}
+
+fn position_error_team(run: &RunData) -> Figure {
+    let mut panel = Panel::time(
+        Some("Distance to the formation point over the team"),
+        "ρᵢ (m)",
+        vec![
+            Curve::line("max ρᵢ", run_color(0), &run.max_position_error),
+            Curve::line("mean ρᵢ", run_color(2), &run.mean_position_error),
+        ],
+    );
+    log_if_wide(&mut panel);
+    Figure::new(
+        "position_error_team",
+        format!(
+            "{}: largest and mean position error of {} followers",
+            run.name, run.followers
+        ),
+        vec![panel],
+    )
+}
+
+fn estimation_error_team(run: &RunData) -> Figure {
+    let panel = |caption: &str, y_desc: &str, label: &str, line: &Line| {
+        let mut panel = Panel::time(
+            Some(caption),
+            y_desc,
+            vec![Curve::line(label, run_color(0), line)],
+        );
+        log_if_wide(&mut panel);
+        panel
+    };
+    Figure::new(
+        "estimation_error_team",
+        format!(
+            "{}: largest estimation errors of {} followers",
+            run.name, run.followers
+        ),
+        vec![
+            panel(
+                "Largest position estimation error",
+                "error (m)",
+                "max ‖estimate − p₀‖",
+                &run.max_estimation_position_error,
+            ),
+            panel(
+                "Largest heading estimation error",
+                "error (rad)",
+                "max |estimate − θ₀|",
+                &run.max_estimation_heading_error,
+            ),
+            panel(
+                "Largest speed estimation error",
+                "error (m/s)",
+                "max |estimate − v₀|",
+                &run.max_estimation_speed_error,
+            ),
+        ],
     )
 }
 
@@ -795,18 +881,21 @@ fn comparison_figures(runs: &[RunData]) -> Vec<Figure> {
         runs.iter()
             .enumerate()
             .flat_map(|(k, r)| {
-                lines(r).iter().enumerate().map(move |(i, line)| {
-                    Curve::line(
-                        format!("{} {}", r.name, follower_name(i)),
-                        follower_color(i),
-                        line,
-                    )
-                    .stroked(2, run_stroke(k))
-                })
+                lines(r)
+                    .iter()
+                    .zip(&r.follower_ids)
+                    .map(move |(line, &id)| {
+                        Curve::line(
+                            format!("{} {}", r.name, follower_name(id)),
+                            id_color(id),
+                            line,
+                        )
+                        .stroked(2, run_stroke(k))
+                    })
             })
             .collect()
     };
-    if runs.iter().any(|r| r.followers > 0) {
+    if runs.iter().any(|r| !r.follower_ids.is_empty()) {
         figures.push(Figure::new(
             "compare_follower_velocities",
             title("follower velocities"),
@@ -855,15 +944,15 @@ fn compare_trajectories(runs: &[RunData], title: String) -> Figure {
             path_points(&run.leader_path),
         ));
         markers.extend(ends(&run.leader_path, LEADER));
-        for (i, path) in run.follower_paths.iter().enumerate() {
+        for (path, &id) in run.follower_paths.iter().zip(&run.follower_ids) {
             curves.push(Curve::new(
-                Some(format!("{} {}", run.name, follower_name(i))),
-                follower_color(i),
+                Some(format!("{} {}", run.name, follower_name(id))),
+                id_color(id),
                 2,
                 run_stroke(k),
                 path_points(path),
             ));
-            markers.extend(ends(path, follower_color(i)));
+            markers.extend(ends(path, id_color(id)));
         }
     }
     Figure::new(

@@ -16,6 +16,7 @@
 
 use crate::compare::Table;
 use crate::data::{Frame, RunData};
+use formation::distribution::{Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use formation::integrator::Method;
 use formation::metrics::Summary;
 use serde_json::{Value, json};
@@ -247,10 +248,19 @@ fn mode(run: &RunData) -> &'static str {
     }
 }
 
-/// The communication graph in words, 1-based: `leader → 1; 1–2, 2–3`.
+/// The communication graph in words, 1-based: `leader → 1; 1–2, 2–3`; for
+/// an aggregate run only how many hear the leader and how many links there are.
 fn graph_text(run: &RunData) -> String {
     if run.links.is_empty() && run.hears_leader.is_empty() {
         return "none".to_owned();
+    }
+    if run.is_aggregate() {
+        let plural = |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+        return format!(
+            "{} hearing the leader; {}",
+            plural(run.hears_leader.len(), "follower"),
+            plural(run.links.len(), "link")
+        );
     }
     let hears: Vec<String> = run
         .hears_leader
@@ -287,6 +297,15 @@ fn facts(run: &RunData) -> String {
     ];
     if run.followers > 0 && !run.global {
         rows.push(("communication", graph_text(run)));
+    }
+    if run.is_aggregate() && run.followers > 0 {
+        let written = if run.follower_ids.is_empty() {
+            "no follower".to_owned()
+        } else {
+            let ids: Vec<String> = run.follower_ids.iter().map(usize::to_string).collect();
+            format!("followers {}", ids.join(", "))
+        };
+        rows.push(("time series", format!("team statistics, {written} in full")));
     }
     let mut out = String::from("<dl class=\"facts\">\n");
     for (k, v) in rows {
@@ -421,7 +440,16 @@ fn summary_tables(run: &RunData) -> String {
         ],
     ));
     out.push_str("</div>\n");
-    if let Some(per) = &s.per_follower {
+    let list = s
+        .per_follower
+        .as_ref()
+        .filter(|per| per.len() <= PER_FOLLOWER_LIST_UP_TO);
+    if list.is_none()
+        && let Some(d) = FollowerDistribution::of_summary(s)
+    {
+        out.push_str(&distribution_table(&d, run.followers));
+    }
+    if let Some(per) = list {
         out.push_str(
             "<div class=\"wide\"><table class=\"metrics\" id=\"metrics-followers\">\n\
              <caption>Per follower</caption>\n<thead><tr><th>follower</th>",
@@ -469,6 +497,42 @@ fn summary_tables(run: &RunData) -> String {
         }
         out.push_str("</tbody>\n</table></div>\n");
     }
+    out
+}
+
+/// The per-follower quantities' distributions: one row per quantity.
+fn distribution_table(d: &FollowerDistribution, followers: usize) -> String {
+    let mut out = format!(
+        "<div class=\"wide\"><table class=\"metrics\" id=\"metrics-follower-distribution\">\n\
+         <caption>Per follower: distribution over the {followers} followers</caption>\n\
+         <thead><tr><th>quantity</th>"
+    );
+    for name in ["min", "p50", "p90", "p99", "max"] {
+        let _ = write!(out, "<th class=\"num\">{name}</th>");
+    }
+    out.push_str("<th>unit</th></tr></thead>\n<tbody>\n");
+    let rows: [(&str, &Distribution, &str); 9] = [
+        ("final ρᵢ", &d.final_position_error, "m"),
+        ("final |θᵢ − θ₀|", &d.final_heading_error, "rad"),
+        ("final estimation error", &d.final_estimation_error, "m"),
+        ("peak linear acceleration", &d.peak_linear_accel, "m/s²"),
+        ("peak angular acceleration", &d.peak_angular_accel, "rad/s²"),
+        ("initial v", &d.initial_v, "m/s"),
+        ("initial ω", &d.initial_omega, "rad/s"),
+        ("max |v|", &d.max_abs_v, "m/s"),
+        ("max |ω|", &d.max_abs_omega, "rad/s"),
+    ];
+    for (name, q, unit) in rows {
+        let _ = write!(out, "<tr><th scope=\"row\">{}</th>", escape(name));
+        for v in [q.min, q.p50, q.p90, q.p99, q.max] {
+            out.push_str(&value_cell(Some(v), "–"));
+        }
+        let _ = writeln!(out, "<td class=\"unit\">{}</td></tr>", escape(unit));
+    }
+    out.push_str(
+        "</tbody>\n</table>\n<p class=\"note\">Nearest-rank percentiles: pN is the \
+                  value of rank ⌈N/100 · n⌉ in increasing order.</p></div>\n",
+    );
     out
 }
 
@@ -561,20 +625,28 @@ fn poses(frames: &[Frame], pose: impl Fn(&Frame) -> [f64; 3]) -> Value {
 }
 
 /// What the replay needs of a run, compact: per-frame arrays, flat
-/// (`[x, y, θ, x, y, θ, …]` for poses, `[x, y, …]` for points).
+/// (`[x, y, θ, x, y, θ, …]` for poses, `[x, y, …]` for points), for the
+/// followers of `robots` (their numbers from 1; the selected ones of an
+/// aggregate run, which has no links).
 fn run_json(run: &RunData) -> Value {
     let frames = &run.frames;
-    let n = run.followers;
+    let n = run.follower_ids.len();
+    let (links, hears_leader) = if run.is_aggregate() {
+        (Vec::new(), Vec::new())
+    } else {
+        (run.links.clone(), run.hears_leader.clone())
+    };
     json!({
         "name": run.name,
         "description": run.scenario.description,
         "duration": run.summary.duration,
         "dt": run.summary.dt,
         "sample": run.scenario.sample,
-        "followers": n,
+        "followers": run.followers,
+        "robots": run.follower_ids,
         "mode": mode(run),
-        "links": run.links.iter().map(|&(i, j)| [i, j]).collect::<Vec<_>>(),
-        "hearsLeader": run.hears_leader,
+        "links": links.iter().map(|&(i, j)| [i, j]).collect::<Vec<_>>(),
+        "hearsLeader": hears_leader,
         "t": frames.iter().map(|f| r4(f.t)).collect::<Vec<_>>(),
         "reference": poses(frames, |f| [f.reference.x, f.reference.y, f.reference.theta]),
         "leader": poses(frames, |f| [f.leader.x, f.leader.y, f.leader.theta]),
