@@ -3,8 +3,10 @@
 //! replay plays.
 
 mod common;
+mod team;
 
 use base64::Engine as _;
+use formation::output::Columns;
 use formation_report::compare::table;
 use formation_report::data::RunData;
 use formation_report::report::{comparison_report, escape, format_value, run_report};
@@ -657,6 +659,14 @@ fn the_report_loads_from_disk_and_its_replay_plays() {
     )
     .unwrap();
     let comparison_url = format!("file://{}", comparison.display());
+    let toml = team::scenario("team-60", 60, false);
+    let columns = Columns::Aggregate {
+        robots: vec![3, 17],
+    };
+    let team_run = RunData::load(&team::run(&dir, "team-60", &toml, &columns)).unwrap();
+    let aggregate = dir.join("aggregate.html");
+    std::fs::write(&aggregate, run_report(&team_run, &[("dummy", DUMMY_SVG)])).unwrap();
+    let aggregate_url = format!("file://{}", aggregate.display());
 
     let deadline = Instant::now() + BUDGET;
     let mut browser = Browser::launch(&chromium, &dir);
@@ -680,7 +690,11 @@ fn the_report_loads_from_disk_and_its_replay_plays() {
     for domain in ["Runtime", "Log", "Network", "Page"] {
         cdp.call(&format!("{domain}.enable"), json!({}));
     }
-    let pages = [page_url.as_str(), comparison_url.as_str()];
+    let pages = [
+        page_url.as_str(),
+        comparison_url.as_str(),
+        aggregate_url.as_str(),
+    ];
     cdp.navigate(&page_url, &pages);
 
     // Paused at t = 0, then playing.
@@ -775,6 +789,30 @@ fn the_report_loads_from_disk_and_its_replay_plays() {
     assert!(second.playing && second.time > 0.1);
     cdp.screenshot(&dir.join("comparison-page.png"), true);
     cdp.assert_no_problems(&pages, "the comparison");
+
+    // An aggregate run of 60 followers: the leader and the two selected ones.
+    cdp.navigate(&aggregate_url, &pages);
+    let start = replay_state(&mut cdp);
+    assert_eq!(start.positions.len(), 3, "the leader, followers 3 and 17");
+    let legend = cdp.evaluate(
+        "JSON.stringify(Array.from(document.querySelectorAll('#legend .item'), e => e.textContent))",
+    );
+    let legend: Vec<String> = serde_json::from_str(legend.as_str().unwrap()).unwrap();
+    let followers: Vec<&str> = legend
+        .iter()
+        .map(String::as_str)
+        .filter(|l| l.starts_with("follower"))
+        .collect();
+    assert_eq!(followers, ["follower 3", "follower 17"], "{legend:?}");
+    assert!(!legend.iter().any(|l| l.contains("link")), "{legend:?}");
+    cdp.evaluate("document.getElementById('play').click(), true");
+    cdp.pump(Duration::from_millis(600));
+    let playing = replay_state(&mut cdp);
+    println!("aggregate run: {playing:?}");
+    assert!(playing.playing && playing.time > 0.1);
+    assert!((playing.positions[1][0] - start.positions[1][0]).abs() > 1e-4);
+    cdp.screenshot(&dir.join("aggregate-page.png"), true);
+    cdp.assert_no_problems(&pages, "the aggregate run");
 
     // Close politely; the guard kills whatever is left.
     let _ = cdp.socket.send(tungstenite::Message::text(
