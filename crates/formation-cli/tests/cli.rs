@@ -445,9 +445,16 @@ const FOLLOWER_KEYS: [&str; 10] = [
 /// Runs `formation run FILE --out DIR --no-figures`, expecting success; returns
 /// the folder.
 fn run_ok(scratch: &Scratch, name: &str, text: &str) -> (PathBuf, Run) {
+    run_ok_with(scratch, name, text, &[])
+}
+
+/// [`run_ok`] with more arguments.
+fn run_ok_with(scratch: &Scratch, name: &str, text: &str, more: &[&str]) -> (PathBuf, Run) {
     let file = scratch.write(&format!("{name}.toml"), text);
     let out = scratch.path(&format!("{name}-out"));
-    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out), "--no-figures"]);
+    let mut args = vec!["run", arg(&file), "--out", arg(&out), "--no-figures"];
+    args.extend_from_slice(more);
+    let run = scratch.formation(&args);
     run.assert_status(0).assert_no_panic();
     assert_eq!(
         files_in(&out),
@@ -2088,4 +2095,286 @@ fn a_network_section_runs_the_agents_unless_continuous() {
     );
     let run = scratch.formation(&["check", arg(&bad)]);
     run.assert_status(2).assert_stderr("`network.period`");
+}
+
+// ---------------------------------------------------------------------------
+// 8. Large teams: aggregate time series (--robots)
+// ---------------------------------------------------------------------------
+
+/// Follower `i`'s offset (from 1) in [`team`]: a grid 8 wide, 1.5 m apart.
+fn team_offset(i: usize) -> [f64; 2] {
+    let (row, column) = ((i - 1) / 8, (i - 1) % 8);
+    [-1.5 * (row + 1) as f64, 1.5 * (column as f64 - 3.5)]
+}
+
+/// [`BASE`]'s reference, leader and estimator with `n` followers, each a
+/// little off its formation point, over the path leader → 1, 1–2, …, (n−1)–n.
+fn team(name: &str, n: usize) -> String {
+    let head = &BASE[..BASE.find("[[follower]]").unwrap()];
+    let mut text = edit(head, "name = \"cli-base\"", &format!("name = \"{name}\""));
+    let (c, s) = (0.6f64.cos(), 0.6f64.sin());
+    for i in 1..=n {
+        let [ox, oy] = team_offset(i);
+        let jitter = 0.1 * (i % 5) as f64;
+        let x = 2.0 + ox * c - oy * s + jitter;
+        let y = 2.5 + ox * s + oy * c - jitter;
+        text.push_str(&format!(
+            "[[follower]]\npose = [{x:?}, {y:?}, {:?}]\noffset = [{ox:?}, {oy:?}]\n\
+             estimate = [1.0, -1.0, 0.5]\ncontroller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n\n",
+            0.6 - jitter
+        ));
+    }
+    let edges: Vec<String> = (1..n).map(|i| format!("[{i}, {}]", i + 1)).collect();
+    text.push_str(&format!(
+        "[topology]\nleader = [1]\nedges = [{}]\n",
+        edges.join(", ")
+    ));
+    text
+}
+
+/// `t`, the reference's and the leader's columns.
+const LEADING: [&str; 11] = [
+    "t",
+    "ref_x",
+    "ref_y",
+    "ref_theta",
+    "ref_v",
+    "ref_omega",
+    "r0_x",
+    "r0_y",
+    "r0_theta",
+    "r0_v",
+    "r0_omega",
+];
+
+/// The team's statistics, last in an aggregate time series.
+const TEAM_COLUMNS: [&str; 6] = [
+    "E",
+    "max_position_error",
+    "mean_position_error",
+    "max_estimation_position_error",
+    "max_estimation_heading_error",
+    "max_estimation_speed_error",
+];
+
+/// `wrap(a)` of SPEC §2.
+fn wrap(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    (a + PI).rem_euclid(TAU) - PI
+}
+
+#[test]
+fn a_large_team_writes_its_statistics_and_the_robots_asked_for() {
+    let scratch = Scratch::new("a_large_team_writes_its_statistics_and_the_robots_asked_for");
+    let n = 60;
+    let text = team("team-60", n);
+    let (aggregate, run) = run_ok(&scratch, "aggregate", &text);
+    let (full, _) = run_ok_with(&scratch, "full", &text, &["--robots", "all"]);
+    let (third, _) = run_ok_with(&scratch, "third", &text, &["--robots", "3"]);
+
+    // Above 50 followers the default is the aggregate format, without robots.
+    let (header, rows) = read_csv(&aggregate.join("timeseries.csv"));
+    let wanted: Vec<&str> = LEADING.iter().chain(&TEAM_COLUMNS).copied().collect();
+    assert_eq!(header, wanted);
+    assert_times(&rows, 11, 0.1);
+    // `--robots all`: the full format of SPEC §12.
+    let (full_header, full_rows) = read_csv(&full.join("timeseries.csv"));
+    assert_eq!(full_header.len(), 11 + 9 * n + 1);
+    assert_eq!(&full_header[..11], LEADING);
+    assert_eq!(full_header[11 + 5 * 59], "r60_x");
+    assert_eq!(full_header[11 + 5 * n], "r1_xhat");
+    assert_eq!(full_header.last().unwrap(), "E");
+    // `--robots 3`: follower 3's columns, as in the full run.
+    let (third_header, third_rows) = read_csv(&third.join("timeseries.csv"));
+    let r3 = [
+        "r3_x",
+        "r3_y",
+        "r3_theta",
+        "r3_v",
+        "r3_omega",
+        "r3_xhat",
+        "r3_yhat",
+        "r3_thetahat",
+        "r3_vhat",
+    ];
+    let wanted: Vec<&str> = LEADING
+        .iter()
+        .chain(&r3)
+        .chain(&TEAM_COLUMNS)
+        .copied()
+        .collect();
+    assert_eq!(third_header, wanted);
+    let col = |h: &[String], name: &str| h.iter().position(|c| c == name).unwrap();
+    for (k, (row, full_row)) in third_rows.iter().zip(&full_rows).enumerate() {
+        for name in LEADING.iter().chain(&r3).chain(&["E"]) {
+            assert_eq!(
+                row[col(&third_header, name)],
+                full_row[col(&full_header, name)],
+                "{name} at row {k}"
+            );
+        }
+        // The statistics do not depend on the robots written.
+        assert_eq!(row[20..], rows[k][11..], "row {k}");
+    }
+
+    // The statistics, recomputed from the full run's columns.
+    for (k, (row, f)) in rows.iter().zip(&full_rows).enumerate() {
+        let c = |name: &str| f[col(&full_header, name)];
+        let (x0, y0, th0, v0) = (c("r0_x"), c("r0_y"), c("r0_theta"), c("r0_v"));
+        let mut rho = Vec::new();
+        let mut estimation = [0.0f64; 3];
+        for i in 1..=n {
+            let [ox, oy] = team_offset(i);
+            let px = x0 + ox * th0.cos() - oy * th0.sin();
+            let py = y0 + ox * th0.sin() + oy * th0.cos();
+            let r = |q: &str| c(&format!("r{i}_{q}"));
+            rho.push((r("x") - px).hypot(r("y") - py));
+            let errors = [
+                (r("xhat") - x0).hypot(r("yhat") - y0),
+                wrap(r("thetahat") - th0).abs(),
+                (r("vhat") - v0).abs(),
+            ];
+            for (e, x) in estimation.iter_mut().zip(errors) {
+                *e = e.max(x);
+            }
+        }
+        let max = rho.iter().copied().fold(0.0, f64::max);
+        let mean = rho.iter().sum::<f64>() / n as f64;
+        let [position, heading, speed] = estimation;
+        let expected = [c("E"), max, mean, position, heading, speed];
+        for ((name, got), want) in TEAM_COLUMNS.iter().zip(&row[11..]).zip(expected) {
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "{name} at row {k}: {got}, by hand {want}"
+            );
+        }
+        assert!(max > mean && mean > 0.0, "row {k}");
+    }
+
+    // A short report: the per-follower distribution, no line per follower.
+    run.assert_stdout("60 followers, distributed estimator")
+        .assert_stdout("per follower")
+        .assert_stdout("p99")
+        .assert_stdout("final pos. error m")
+        .assert_stdout("max |ω| rad/s");
+    assert!(run.stdout.lines().count() < 30, "{}", run.describe());
+    let s = read_json(&aggregate.join("summary.json"));
+    assert_eq!(s["followers"], n);
+    let max_final = s["per_follower"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["final_position_error"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    run.assert_stdout(&format!("{max_final:.3e}"));
+    let html = fs::read_to_string(aggregate.join("report.html")).unwrap();
+    assert!(html.contains("id=\"metrics-follower-distribution\""));
+}
+
+#[test]
+fn an_aggregate_run_draws_the_team_figures() {
+    let scratch = Scratch::new("an_aggregate_run_draws_the_team_figures");
+    let file = scratch.write("team.toml", team("team-60", 60));
+    let out = scratch.path("out");
+    let run = scratch.formation(&[
+        "run",
+        arg(&file),
+        "--out",
+        arg(&out),
+        "--formats",
+        "svg",
+        "--robots",
+        "17,2",
+    ]);
+    run.assert_status(0).assert_no_panic();
+    let figures: BTreeSet<String> = files_in(&out)
+        .into_iter()
+        .filter(|f| f.ends_with(".svg"))
+        .collect();
+    assert_eq!(
+        figures,
+        set(&[
+            "trajectories.svg",
+            "leader_tracking_errors.svg",
+            "leader_velocities.svg",
+            "follower_velocities.svg",
+            "formation_error_total.svg",
+            "position_error_team.svg",
+            "estimation_error_team.svg",
+        ])
+    );
+    let (header, _) = read_csv(&out.join("timeseries.csv"));
+    assert_eq!(header[11], "r2_x");
+    assert_eq!(header[20], "r17_x");
+    let html = fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("\"robots\":[2,17]"));
+}
+
+#[test]
+fn bad_robots_are_rejected_before_the_run() {
+    let scratch = Scratch::new("bad_robots_are_rejected_before_the_run");
+    let file = scratch.write("team.toml", team("team-60", 60));
+    let out = scratch.path("out");
+    for (robots, expect) in [
+        (
+            "61",
+            "there is no follower 61: the scenario's followers are numbered 1 to 60",
+        ),
+        ("1,61", "there is no follower 61"),
+        ("0", "robot 0 is the leader"),
+        ("3,7,3", "follower 3 is listed twice"),
+        ("x", "\"x\" is not a follower number"),
+        ("", "\"\" is not a follower number"),
+        ("1,,2", "\"\" is not a follower number"),
+        ("-1", "\"-1\" is not a follower number"),
+        ("2.5", "\"2.5\" is not a follower number"),
+        ("all,3", "\"all\" is not a follower number"),
+    ] {
+        let run = scratch.formation(&[
+            "run",
+            arg(&file),
+            "--out",
+            arg(&out),
+            &format!("--robots={robots}"),
+        ]);
+        run.assert_status(2)
+            .assert_no_panic()
+            .assert_stderr(expect)
+            .assert_stderr("--robots");
+        assert!(!out.exists(), "--robots={robots} wrote {out:?}");
+    }
+    let small = scratch.write("base.toml", BASE);
+    scratch
+        .formation(&["run", arg(&small), "--out", arg(&out), "--robots", "4"])
+        .assert_status(2)
+        .assert_stderr("there is no follower 4: the scenario's followers are numbered 1 to 3");
+    assert!(!out.exists());
+}
+
+#[test]
+fn aggregate_runs_compare() {
+    let scratch = Scratch::new("aggregate_runs_compare");
+    let (a, _) = run_ok(&scratch, "a", &team("team-a", 60));
+    let text = edit(&team("team-b", 60), "beta = 5.0", "beta = 2.0");
+    let (b, _) = run_ok_with(&scratch, "b", &text, &["--robots", "5"]);
+    let out = scratch.path("cmp");
+    let run = scratch.formation(&[
+        "compare",
+        arg(&a),
+        arg(&b),
+        "--out",
+        arg(&out),
+        "--formats",
+        "svg",
+    ]);
+    run.assert_status(0).assert_no_panic();
+    let table = fs::read_to_string(out.join("metrics.md")).unwrap();
+    let worst = table
+        .lines()
+        .find(|l| l.starts_with("| follower max speed (worst) |"))
+        .unwrap_or_default();
+    assert!(!worst.contains('–'), "{table}");
+    assert!(table.contains("| followers |  | 60 | 60 |"), "{table}");
+    let velocities = fs::read_to_string(out.join("compare_follower_velocities.svg")).unwrap();
+    assert!(velocities.contains("team-b r5"));
 }
