@@ -77,7 +77,7 @@ pub fn run(
     let simulation = Simulation::of(scenario, options.continuous).map_err(crate::invalid)?;
     let existed = dir.exists();
     let bar = progress_bar(scenario, options.quiet);
-    let result = simulate(simulation, &dir, scenario, text, &bar, (&offsets, &columns));
+    let result = simulate(simulation, &dir, scenario, text, &bar, &offsets, &columns);
     bar.finish_and_clear();
     if result.is_err() && !existed {
         // Only removes the folder if the failed run left it empty.
@@ -109,7 +109,8 @@ fn simulate(
     scenario: &Scenario,
     text: &str,
     bar: &ProgressBar,
-    (offsets, columns): (&[[f64; 2]], &Columns),
+    offsets: &[[f64; 2]],
+    columns: &Columns,
 ) -> Result<(Summary, [PathBuf; 2])> {
     let cannot_write = || format!("cannot write to {}", dir.display());
     let mut output = RunOutput::create(dir, offsets, columns).with_context(cannot_write)?;
