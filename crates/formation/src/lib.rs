@@ -24,6 +24,7 @@
 //! | [`parallel`] | deterministic parallelism over robots | §9 |
 //! | [`metrics`] | errors, peaks, convergence, the summary | §10, §12 |
 //! | [`separation`] | the minimum separation between robots in `O(n)` | §10 |
+//! | [`distribution`] | per-follower distributions for large teams | §12 |
 //! | [`scenario`], [`presets`] | scenario files and the paper's experiments | §11, §13 |
 //! | [`simulation`], [`output`] | the run loop, CSV and JSON outputs | §9, §12 |
 //! | [`network`] | the simulated network: latency, jitter, loss, failures, sensing noise | §6 (agents) |
@@ -48,6 +49,7 @@ pub mod agent;
 pub mod angle;
 pub mod cholesky;
 pub mod closed_loop;
+pub mod distribution;
 pub mod estimator;
 pub mod formation_reference;
 pub mod graph;

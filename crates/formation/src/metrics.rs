@@ -8,6 +8,7 @@ use crate::angle::wrap;
 use crate::closed_loop::Snapshot;
 use crate::parallel::{self, PerChunk, for_each_chunk};
 use crate::separation::ClosestPair;
+use crate::distribution::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use crate::unicycle::{Heading, Pose, Twist};
 use serde::{Deserialize, Serialize};
 
@@ -155,6 +156,10 @@ pub struct Summary {
     /// Absent without followers.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub per_follower: Option<Vec<FollowerSummary>>,
+    /// The distribution over the followers of each per-follower quantity
+    /// (absent when not computed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub per_follower_distribution: Option<FollowerDistribution>,
     /// The network (sampled-data runs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub network: Option<NetworkSummary>,
@@ -378,20 +383,22 @@ impl Metrics {
         let has_followers = n > 0;
         let leader_pose = last.leader_pose();
         let heading = Heading::of(leader_pose.theta);
-        let errors: Vec<FollowerErrors> = (0..n)
-            .map(|i| FollowerErrors::of(last, i, &leader_pose, heading, self.offsets[i]))
-            .collect();
-        let max_of = |f: fn(&FollowerErrors) -> f64| errors.iter().map(f).fold(0.0, f64::max);
+        let errors = |i: usize| FollowerErrors::of(last, i, &leader_pose, heading, self.offsets[i]);
+        let (mut squares, mut worst) = (0.0, [0.0f64; 3]);
+        for e in (0..n).map(errors) {
+            squares += e.position * e.position;
+            for (w, v) in worst
+                .iter_mut()
+                .zip([e.estimate_position, e.estimate_heading, e.estimate_speed])
+            {
+                *w = w.max(v);
+            }
+        }
         let formation = has_followers.then(|| FormationSummary {
             final_e: self.e,
             max_e: self.max_e,
             iae_e: self.iae,
-            final_position_rms: (errors
-                .iter()
-                .map(|e| e.position * e.position)
-                .sum::<f64>()
-                / n as f64)
-                .sqrt(),
+            final_position_rms: (squares / n as f64).sqrt(),
             convergence_time: match self.last_unsettled {
                 None => Some(0.0),
                 Some(k) if k >= self.last_step => None,
@@ -399,30 +406,33 @@ impl Metrics {
             },
         });
         let estimation = (has_followers && !global).then(|| EstimationSummary {
-            final_max_position_error: max_of(|e| e.estimate_position),
-            final_max_heading_error: max_of(|e| e.estimate_heading),
-            final_max_speed_error: max_of(|e| e.estimate_speed),
+            final_max_position_error: worst[0],
+            final_max_heading_error: worst[1],
+            final_max_speed_error: worst[2],
         });
-        let per_follower = has_followers.then(|| {
-            self.followers
-                .iter()
-                .zip(&errors)
-                .enumerate()
-                .map(|(i, (c, e))| FollowerSummary {
-                    id: i + 1,
-                    final_position_error: e.position,
-                    final_heading_error: e.heading.abs(),
-                    final_estimation_error: if global { 0.0 } else { e.estimate_position },
-                    peak_linear_accel: c.peak_linear,
-                    peak_angular_accel: c.peak_angular,
-                    initial_v: c.initial.v,
-                    initial_omega: c.initial.omega,
-                    max_abs_v: c.max_abs_v,
-                    max_abs_omega: c.max_abs_omega,
-                    network: None,
-                })
-                .collect()
-        });
+        let follower = |i: usize| {
+            let (c, e) = (&self.followers[i], errors(i));
+            FollowerSummary {
+                id: i + 1,
+                final_position_error: e.position,
+                final_heading_error: e.heading.abs(),
+                final_estimation_error: if global { 0.0 } else { e.estimate_position },
+                peak_linear_accel: c.peak_linear,
+                peak_angular_accel: c.peak_angular,
+                initial_v: c.initial.v,
+                initial_omega: c.initial.omega,
+                max_abs_v: c.max_abs_v,
+                max_abs_omega: c.max_abs_omega,
+                network: None,
+            }
+        };
+        let listed = has_followers && n <= PER_FOLLOWER_LIST_UP_TO;
+        let per_follower = listed.then(|| (0..n).map(follower).collect());
+        let per_follower_distribution = if listed {
+            None
+        } else {
+            FollowerDistribution::from_fn(n, follower)
+        };
         Summary {
             scenario: scenario.to_owned(),
             duration,
@@ -433,6 +443,7 @@ impl Metrics {
             formation,
             estimation,
             per_follower,
+            per_follower_distribution,
             network: None,
             min_separation: self.min_separation,
             wall_time_s,
