@@ -90,11 +90,11 @@ proptest! {
                 [d.x, d.y, d.theta]
             }).collect();
             let mut sum = 0.0;
-            for i in 0..4 {
+            for row in &h {
                 let mut e = [0.0; 3];
-                for (j, d) in delta.iter().enumerate() {
+                for (hij, d) in row.iter().zip(&delta) {
                     for (ec, dc) in e.iter_mut().zip(d) {
-                        *ec += h[i][j] * dc;
+                        *ec += hij * dc;
                     }
                 }
                 sum += e.iter().map(|x| x * x).sum::<f64>();
