@@ -28,7 +28,7 @@
 
 use faer::Side;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::SymbolicSupernodalParams;
+use faer::sparse::linalg::{SupernodalThreshold, SymbolicSupernodalParams};
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
 };
@@ -40,6 +40,9 @@ pub const RHS: usize = 3;
 
 /// A row of the three right-hand sides.
 pub type Row = [f64; RHS];
+
+/// Matrices up to this order are factored as one dense block.
+const SMALL: usize = 32;
 
 /// Marks a factor row that is not a top row.
 const NOT_TOP: u32 = u32::MAX;
@@ -88,6 +91,8 @@ pub struct SparseCholesky {
     top_slot: Vec<u32>,
     /// The factor rows of the top supernodes' columns, by slot.
     top_rows: Vec<u32>,
+    /// Whether supernode `s`'s off-diagonal rows include a top row.
+    touches_top: Vec<bool>,
 }
 
 /// Scratch space of a solve: the right-hand sides in factor order and the
@@ -119,12 +124,21 @@ impl SparseCholesky {
         let a = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, &triplets)
             .map_err(|_| FactorError::TooLarge)?;
         drop(triplets);
-        // Faer picks a simplicial or supernodal factor by its flop count; its
-        // supernodes are not relaxed, since explicit zeros cost the solve,
-        // which streams the factor, as much as real entries.
+        // Small teams get one dense block (faer's relaxed supernodes), which
+        // their solves run through fastest. Large ones get the factor faer picks
+        // by its flop count, simplicial or supernodal, with exact supernodes:
+        // explicit zeros cost the solve, which streams the factor, as much as
+        // real entries.
+        let small = n <= SMALL;
+        let exact: &[(usize, f64)] = &[(usize::MAX, 0.0)];
         let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: if small {
+                SupernodalThreshold::FORCE_SUPERNODAL
+            } else {
+                SupernodalThreshold::AUTO
+            },
             supernodal_params: SymbolicSupernodalParams {
-                relax: Some(&[(usize::MAX, 0.0)]),
+                relax: if small { Some(&[(SMALL, 1.0)]) } else { Some(exact) },
             },
             ..Default::default()
         };
@@ -209,6 +223,7 @@ impl SparseCholesky {
             top: Vec::new(),
             top_slot: Vec::new(),
             top_rows: Vec::new(),
+            touches_top: Vec::new(),
         };
         factor.schedule();
         Ok(factor)
@@ -246,6 +261,7 @@ impl SparseCholesky {
             + self.top.len()
             + self.top_slot.len()
             + self.top_rows.len())
+            + self.touches_top.len()
             + 8 * (self.block.len() + self.values.len())
             + std::mem::size_of::<Task>() * self.tasks.len()
     }
@@ -366,6 +382,9 @@ impl SparseCholesky {
                 top_rows.push(c as u32);
             }
         }
+        self.touches_top = (0..ns)
+            .map(|s| self.pattern_of(s).iter().any(|&r| top_slot[r as usize] != NOT_TOP))
+            .collect();
         self.tasks = tasks;
         self.top = top;
         self.top_slot = top_slot;
@@ -380,6 +399,7 @@ impl SparseCholesky {
         self.top.clear();
         self.top_rows.clear();
         self.top_slot = vec![NOT_TOP; self.order()];
+        self.touches_top = vec![false; self.supernodes()];
     }
 
     /// Solves `H·X = B` for the right-hand sides already written in factor order
@@ -508,20 +528,32 @@ impl SparseCholesky {
                     xi[k] -= l * xj[k];
                 }
             }
-            for (&r, &l) in pattern.iter().zip(&column[m..]) {
-                let r = r as usize;
-                let target = match updates.as_deref_mut() {
-                    Some(u) if self.top_slot[r] != NOT_TOP => {
-                        let slot = self.top_slot[r] as usize;
+            match updates.as_deref_mut() {
+                Some(u) if self.touches_top[s] => {
+                    for (&r, &l) in pattern.iter().zip(&column[m..]) {
+                        let r = r as usize;
+                        let target = match self.top_slot[r] {
+                            NOT_TOP => &mut x[r - offset],
+                            slot => {
+                                let u = &mut u[slot as usize];
+                                for k in 0..RHS {
+                                    u[k] += l * xj[k];
+                                }
+                                continue;
+                            }
+                        };
                         for k in 0..RHS {
-                            u[slot][k] += l * xj[k];
+                            target[k] -= l * xj[k];
                         }
-                        continue;
                     }
-                    _ => &mut x[r - offset],
-                };
-                for k in 0..RHS {
-                    target[k] -= l * xj[k];
+                }
+                _ => {
+                    for (&r, &l) in pattern.iter().zip(&column[m..]) {
+                        let target = &mut x[r as usize - offset];
+                        for k in 0..RHS {
+                            target[k] -= l * xj[k];
+                        }
+                    }
                 }
             }
         }
@@ -546,14 +578,25 @@ impl SparseCholesky {
                     acc[k] -= l * xi[k];
                 }
             }
-            for (&r, &l) in pattern.iter().zip(&column[m..]) {
-                let r = r as usize;
-                let xr = match top_x {
-                    Some(t) if self.top_slot[r] != NOT_TOP => t[self.top_slot[r] as usize],
-                    _ => x[r - offset],
-                };
-                for k in 0..RHS {
-                    acc[k] -= l * xr[k];
+            match top_x {
+                Some(t) if self.touches_top[s] => {
+                    for (&r, &l) in pattern.iter().zip(&column[m..]) {
+                        let xr = match self.top_slot[r as usize] {
+                            NOT_TOP => x[r as usize - offset],
+                            slot => t[slot as usize],
+                        };
+                        for k in 0..RHS {
+                            acc[k] -= l * xr[k];
+                        }
+                    }
+                }
+                _ => {
+                    for (&r, &l) in pattern.iter().zip(&column[m..]) {
+                        let xr = x[r as usize - offset];
+                        for k in 0..RHS {
+                            acc[k] -= l * xr[k];
+                        }
+                    }
                 }
             }
             x[b + j] = acc.map(|v| v * column[j]);
