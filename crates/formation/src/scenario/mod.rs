@@ -4,6 +4,7 @@
 
 pub mod expr;
 mod raw;
+pub mod swarm;
 mod validate;
 
 use crate::closed_loop::VelocityProfile;
@@ -17,7 +18,7 @@ use crate::tracking::Controller;
 use crate::unicycle::{Pose, Twist};
 use expr::Expr;
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The reference robot: its initial pose and velocity profiles.
 #[derive(Debug, Clone)]
@@ -119,6 +120,22 @@ pub struct Scenario {
     /// The `[network]` section: when given, the run uses sampled-data agents
     /// talking over this simulated network.
     pub network: Option<NetworkSpec>,
+    /// The files the scenario reads besides itself (the CSV tables of
+    /// `[swarm]`: `offsets`, `edges`, `poses`, in that order); empty for most
+    /// scenarios.
+    pub inputs: Vec<InputFile>,
+}
+
+/// A file a scenario reads besides itself, such as `offsets = "offsets.csv"` of
+/// `[swarm]`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputFile {
+    /// The key that names it, such as `swarm.offsets`.
+    pub key: String,
+    /// Its path as written in the scenario.
+    pub written: String,
+    /// Its path resolved against the scenario file's directory.
+    pub path: PathBuf,
 }
 
 impl Scenario {
@@ -141,15 +158,28 @@ impl Scenario {
     }
 
     /// Parses and validates scenario text. `source` names it in errors (a path);
-    /// `default_name` is the name when the file gives none.
+    /// `default_name` is the name when the file gives none. Files it names (the
+    /// CSV tables of `[swarm]`) are read relative to the current directory.
     pub fn from_toml(text: &str, source: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        validate::scenario(text, default_name).map_err(|problems| ScenarioError {
+        Self::from_toml_in(text, source, default_name, Path::new(""))
+    }
+
+    /// [`from_toml`](Self::from_toml), reading the files the scenario names
+    /// relative to `base` (the scenario file's directory).
+    pub fn from_toml_in(
+        text: &str,
+        source: &str,
+        default_name: &str,
+        base: &Path,
+    ) -> Result<Self, ScenarioError> {
+        validate::scenario(text, default_name, base).map_err(|problems| ScenarioError {
             source: source.to_owned(),
             problems,
         })
     }
 
-    /// Reads and validates a scenario file; its name defaults to the file stem.
+    /// Reads and validates a scenario file; its name defaults to the file stem,
+    /// and the files it names are read relative to its directory.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         Self::load_with_text(path).map(|(scenario, _)| scenario)
     }
@@ -169,7 +199,8 @@ impl Scenario {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        Self::from_toml(&text, &source, &stem).map(|scenario| (scenario, text))
+        let base = path.parent().unwrap_or(Path::new(""));
+        Self::from_toml_in(&text, &source, &stem, base).map(|scenario| (scenario, text))
     }
 }
 

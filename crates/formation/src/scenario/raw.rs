@@ -100,6 +100,7 @@ pub struct RawScenario {
     pub follower: Vec<RawFollower>,
     pub topology: Option<Spanned<RawTopology>>,
     pub network: Option<Spanned<RawNetwork>>,
+    pub swarm: Option<Spanned<RawSwarm>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -206,4 +207,101 @@ pub struct RawLink {
     pub latency: Option<SReal>,
     pub jitter: Option<SReal>,
     pub loss: Option<SReal>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeName {
+    Line,
+    Wedge,
+    Grid,
+    Circle,
+    Polygon,
+    Random,
+    Csv,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinksName {
+    Path,
+    Ring,
+    Star,
+    Grid,
+    Nearest,
+    Geometric,
+    Csv,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HearsName {
+    First,
+    Nearest,
+    All,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialName {
+    Formation,
+    Jitter,
+    Csv,
+}
+
+/// `estimate` of `[swarm]`: an array of reals or a name (`"leader"`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum RawEstimate {
+    Named(String),
+    Values(Vec<SReal>),
+}
+
+impl<'de> Deserialize<'de> for RawEstimate {
+    fn deserialize<D: de::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct EstimateVisitor;
+        impl<'de> Visitor<'de> for EstimateVisitor {
+            type Value = RawEstimate;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an array of 3 or 4 numbers, or \"leader\"")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<RawEstimate, E> {
+                Ok(RawEstimate::Named(v.to_owned()))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<RawEstimate, A::Error> {
+                let mut values = Vec::new();
+                while let Some(v) = seq.next_element()? {
+                    values.push(v);
+                }
+                Ok(RawEstimate::Values(values))
+            }
+        }
+        deserializer.deserialize_any(EstimateVisitor)
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSwarm {
+    pub followers: Spanned<i64>,
+    pub shape: Spanned<ShapeName>,
+    pub spacing: Option<SReal>,
+    pub columns: Option<Spanned<i64>>,
+    pub sides: Option<Spanned<i64>>,
+    pub offsets: Option<Spanned<String>>,
+    pub topology: Option<Spanned<LinksName>>,
+    pub neighbours: Option<Spanned<i64>>,
+    pub radius: Option<SReal>,
+    pub edges: Option<Spanned<String>>,
+    pub weight: Option<SReal>,
+    pub hears_leader: Option<Spanned<HearsName>>,
+    pub leaders: Option<Spanned<i64>>,
+    pub leader_weight: Option<SReal>,
+    pub initial: Option<Spanned<InitialName>>,
+    pub jitter: Option<SReals>,
+    pub seed: Option<Spanned<i64>>,
+    pub poses: Option<Spanned<String>>,
+    pub estimate: Option<Spanned<RawEstimate>>,
+    pub controller: FollowerControllerName,
+    pub gains: SReals,
+    pub xi: Option<SReals>,
 }

@@ -1,6 +1,8 @@
 //! The second stage of loading a scenario: every value checked against SPEC §11,
 //! every problem collected with its key and position.
 
+mod swarm;
+
 use super::expr::Expr;
 use super::raw::*;
 use super::{EstimatorSpec, FollowerSpec, LeaderSpec, Mode, Problem, ReferenceSpec, Scenario};
@@ -13,6 +15,7 @@ use crate::shunting::Shunting;
 use crate::tracking::{Controller, Gains};
 use crate::unicycle::Pose;
 use std::ops::Range;
+use std::path::Path;
 
 /// The most steps a run may take: far beyond any useful run, well inside `usize`.
 const MAX_STEPS: f64 = 1e12;
@@ -173,8 +176,13 @@ impl Checker<'_> {
     }
 }
 
-/// Parses and validates `text`; `Err` holds every problem found.
-pub(super) fn scenario(text: &str, default_name: &str) -> Result<Scenario, Vec<Problem>> {
+/// Parses and validates `text`, reading the files it names relative to `base`;
+/// `Err` holds every problem found.
+pub(super) fn scenario(
+    text: &str,
+    default_name: &str,
+    base: &Path,
+) -> Result<Scenario, Vec<Problem>> {
     let mut c = Checker {
         text,
         problems: Vec::new(),
@@ -186,7 +194,7 @@ pub(super) fn scenario(text: &str, default_name: &str) -> Result<Scenario, Vec<P
             return Err(c.problems);
         }
     };
-    let scenario = convert(&mut c, raw, default_name);
+    let scenario = convert(&mut c, raw, default_name, base);
     match scenario {
         Some(s) if c.problems.is_empty() => Ok(s),
         _ => {
@@ -244,7 +252,7 @@ fn parse(text: &str) -> Result<RawScenario, (String, Option<Range<usize>>, Strin
 }
 
 /// Stage 2: values, ranges and the graph.
-fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scenario> {
+fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -> Option<Scenario> {
     let name = match &raw.name {
         Some(n) => {
             let s = n.get_ref();
@@ -394,7 +402,27 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scen
         .enumerate()
         .map(|(i, f)| follower(c, &format!("follower[{}]", i + 1), f))
         .collect();
-    let n = followers.len();
+    let swarm = raw.swarm.as_ref().map(|section| {
+        if !followers.is_empty() {
+            c.push(
+                "swarm",
+                Some(section.span()),
+                "cannot be combined with [[follower]] tables: the swarm generates the followers",
+            );
+        }
+        if let Some(t) = &raw.topology {
+            c.push(
+                "swarm",
+                Some(section.span()),
+                format!(
+                    "cannot be combined with [topology] (line {}): the swarm generates the communication graph (swarm.topology)",
+                    c.location(t.span().start).0
+                ),
+            );
+        }
+        swarm::swarm(c, section, base, leader_pose, mode)
+    });
+    let n = swarm.as_ref().map_or(followers.len(), |s| s.followers);
     if n > 0 && raw.estimator.is_none() {
         c.push(
             "estimator",
@@ -402,9 +430,14 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scen
             "missing: the [estimator] table is required when there are followers",
         );
     }
-    let graph = match &raw.topology {
-        Some(t) => topology(c, t, n),
-        None => {
+    let (swarm_specs, swarm_graph, inputs) = match swarm {
+        Some(s) => (Some(s.specs), s.graph, s.inputs),
+        None => (None, None, Vec::new()),
+    };
+    let graph = match (&raw.topology, swarm_specs.is_some()) {
+        (_, true) => swarm_graph,
+        (Some(t), false) => topology(c, t, n),
+        (None, false) => {
             if n > 0 && mode == Mode::Distributed {
                 c.push(
                     "topology",
@@ -448,12 +481,16 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str) -> Option<Scen
         },
         heading,
         settle: settle?,
-        followers: followers.into_iter().collect::<Option<Vec<_>>>()?,
+        followers: match swarm_specs {
+            Some(specs) => specs?,
+            None => followers.into_iter().collect::<Option<Vec<_>>>()?,
+        },
         graph,
         network: match network {
             Some(spec) => Some(spec?),
             None => None,
         },
+        inputs,
     })
 }
 
