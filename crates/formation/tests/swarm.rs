@@ -742,6 +742,23 @@ fn csv_problems_name_the_key_the_file_the_line_and_the_reason() {
             .any(|p| p.reason == "edges.csv:5: edge from follower 3 to itself"),
         "{e}"
     );
+    write(
+        &d,
+        "edges.csv",
+        &format!("{}2,3\n3,4\n", "1,2\n".repeat(13)),
+    );
+    let e = rejects_in(
+        &scenario,
+        &d,
+        "swarm.edges",
+        "edges.csv: … and 2 more bad rows",
+        "edges =",
+    );
+    assert_eq!(e.problems.len(), 11, "{e}");
+    assert_eq!(
+        e.problems[0].reason,
+        "edges.csv:2: duplicate edge 1–2 (already on line 1; edges are undirected)"
+    );
     write(&d, "edges.csv", "1,2\n2,5\n0,1\n1,x\n1,2,3,4\n3,4,0\n");
     let e = rejects_in(
         &scenario,

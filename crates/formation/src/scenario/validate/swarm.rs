@@ -530,12 +530,17 @@ fn graph(
     };
     let header = at.span.clone();
     let span = |v: Option<Range<usize>>| Some(v.unwrap_or_else(|| header.clone()));
+    let mut bad_rows = 0;
     for problem in problems {
         if problem.item().is_none() && !complete {
             continue;
         }
         let (key, span, reason) = match (problem.item(), edges_file) {
             (Some((List::Edges, p)), Some(file)) if !lines.is_empty() => {
+                bad_rows += 1;
+                if bad_rows > SHOWN {
+                    continue;
+                }
                 let reason = match problem {
                     GraphError::DuplicateEdge { first, i, j, .. } => format!(
                         "duplicate edge {}–{} (already on line {}; edges are undirected)",
@@ -579,6 +584,13 @@ fn graph(
             _ => ("swarm", Some(header.clone()), problem.to_string()),
         };
         c.push(key, span, reason);
+    }
+    if let (Some(file), true) = (edges_file, bad_rows > SHOWN) {
+        c.push(
+            "swarm.edges",
+            Some(file.span()),
+            format!("{}: {}", file.get_ref(), more_rows(bad_rows - SHOWN)),
+        );
     }
     None
 }
@@ -751,8 +763,14 @@ fn read_csv(
         c.push(
             key,
             Some(file.span()),
-            format!("{written}: … and {} more bad rows", bad - SHOWN),
+            format!("{written}: {}", more_rows(bad - SHOWN)),
         );
     }
     Some(bad == 0)
+}
+
+/// "… and 3 more bad rows".
+fn more_rows(count: usize) -> String {
+    let s = if count == 1 { "" } else { "s" };
+    format!("… and {count} more bad row{s}")
 }
