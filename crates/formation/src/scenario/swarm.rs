@@ -22,6 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::f64::consts::{PI, TAU};
+use std::ops::Range;
 
 /// The arrangement of the formation points.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -256,62 +257,88 @@ fn distance2(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// puts two points less than `side` apart more than one cell apart.
 const CELL_MARGIN: f64 = 1e-6;
 
+/// How cell coordinates find their cell.
+enum CellIndex {
+    /// Every cell of the bounding box, row by row: cell `(x, y)` is number
+    /// `(y − low_y)·width + (x − low_x)`. Used when the box has few enough cells.
+    Dense { width: usize },
+    /// Only the occupied cells, numbered in order of first appearance.
+    Sparse(HashMap<(i64, i64), usize>),
+}
+
 /// The offsets hashed into square cells of side `side`: cell `(⌊x/side⌋,
-/// ⌊y/side⌋)`; the followers of each cell are stored together, in increasing
-/// order.
+/// ⌊y/side⌋)`. The followers of a cell are stored together (in increasing order),
+/// with copies of their offsets, so that a search reads neighbouring memory;
+/// positions in this order are what the searches work with.
 struct Cells {
     side: f64,
-    /// Cell coordinates to the cell's number.
-    index: HashMap<(i64, i64), usize>,
+    index: CellIndex,
     /// `members[start[c]..start[c + 1]]`: the followers of cell `c`.
     start: Vec<usize>,
     members: Vec<usize>,
+    /// `points[p] = offsets[members[p]]`.
+    points: Vec<[f64; 2]>,
     /// The smallest and largest cell coordinates, `[x, y]`.
     low: [i64; 2],
     high: [i64; 2],
 }
 
 impl Cells {
-    /// Cells of side at least `side` (see [`CELL_MARGIN`]).
+    /// Cells of side at least `side` (see [`CELL_MARGIN`]), a counting sort of
+    /// the followers by cell: `O(n)` expected.
     fn new(offsets: &[[f64; 2]], side: f64) -> Self {
         let side = side * (1.0 + CELL_MARGIN);
         let n = offsets.len();
-        let mut index = HashMap::with_capacity(n);
-        let mut cell_of = Vec::with_capacity(n);
-        let mut count: Vec<usize> = Vec::new();
         let (mut low, mut high) = ([i64::MAX; 2], [i64::MIN; 2]);
         for &o in offsets {
-            let key = Self::key_of(side, o);
-            low = [low[0].min(key.0), low[1].min(key.1)];
-            high = [high[0].max(key.0), high[1].max(key.1)];
-            let c = *index.entry(key).or_insert_with(|| {
-                count.push(0);
-                count.len() - 1
-            });
-            count[c] += 1;
-            cell_of.push(c);
+            let (x, y) = Self::key_of(side, o);
+            low = [low[0].min(x), low[1].min(y)];
+            high = [high[0].max(x), high[1].max(y)];
         }
-        let mut start = Vec::with_capacity(count.len() + 1);
-        start.push(0);
-        for c in &count {
-            start.push(start.last().copied().unwrap_or(0) + c);
-        }
-        // `count` becomes each cell's next free slot.
-        let cells = count.len();
-        count.copy_from_slice(&start[..cells]);
-        let mut members = vec![0; n];
-        for (i, &c) in cell_of.iter().enumerate() {
-            members[count[c]] = i;
-            count[c] += 1;
-        }
-        Self {
+        let span = |a: usize| (i128::from(high[a]) - i128::from(low[a]) + 1).max(0);
+        let boxed = span(0) * span(1);
+        // A dense index costs a word per cell of the box: allow about 2 per follower.
+        let (index, cells) = if boxed <= 2 * n as i128 + 16 {
+            let width = span(0) as usize;
+            (CellIndex::Dense { width }, boxed as usize)
+        } else {
+            let mut map = HashMap::with_capacity(n);
+            for &o in offsets {
+                let next = map.len();
+                map.entry(Self::key_of(side, o)).or_insert(next);
+            }
+            let cells = map.len();
+            (CellIndex::Sparse(map), cells)
+        };
+        let mut cells = Self {
             side,
             index,
-            start,
-            members,
+            start: vec![0; cells + 1],
+            members: vec![0; n],
+            points: vec![[0.0; 2]; n],
             low,
             high,
+        };
+        let cell_of = |cells: &Self, o| {
+            let (x, y) = cells.key(o);
+            cells.id(x, y).unwrap_or(0)
+        };
+        for &o in offsets {
+            let c = cell_of(&cells, o);
+            cells.start[c + 1] += 1;
         }
+        for c in 0..cells.start.len() - 1 {
+            cells.start[c + 1] += cells.start[c];
+        }
+        // Each cell's next free slot.
+        let mut next = cells.start.clone();
+        for (i, &o) in offsets.iter().enumerate() {
+            let c = cell_of(&cells, o);
+            cells.members[next[c]] = i;
+            cells.points[next[c]] = o;
+            next[c] += 1;
+        }
+        cells
     }
 
     /// Float-to-integer casts saturate, so far-away points share the border cells.
@@ -325,34 +352,42 @@ impl Cells {
         Self::key_of(self.side, o)
     }
 
-    /// The followers of the cell at `(x, y)` (empty if none, or out of range).
+    /// The number of the cell at `(x, y)`, if it is in the index.
     #[inline]
-    fn at(&self, x: Option<i64>, y: Option<i64>) -> &[usize] {
-        let cell = match (x, y) {
-            (Some(x), Some(y)) => self.index.get(&(x, y)),
-            _ => None,
-        };
-        match cell {
-            Some(&c) => &self.members[self.start[c]..self.start[c + 1]],
-            None => &[],
+    fn id(&self, x: i64, y: i64) -> Option<usize> {
+        match &self.index {
+            CellIndex::Dense { width } => {
+                let inside = (self.low[0]..=self.high[0]).contains(&x)
+                    && (self.low[1]..=self.high[1]).contains(&y);
+                inside.then(|| (y - self.low[1]) as usize * width + (x - self.low[0]) as usize)
+            }
+            CellIndex::Sparse(map) => map.get(&(x, y)).copied(),
         }
     }
 
-    /// The 3×3 cells around `key`.
-    fn around(&self, key: (i64, i64)) -> impl Iterator<Item = &[usize]> + '_ {
+    /// The positions of the followers of the cell at `(x, y)` (empty if none,
+    /// or out of range).
+    #[inline]
+    fn at(&self, x: Option<i64>, y: Option<i64>) -> Range<usize> {
+        match (x, y) {
+            (Some(x), Some(y)) => self
+                .id(x, y)
+                .map_or(0..0, |c| self.start[c]..self.start[c + 1]),
+            _ => 0..0,
+        }
+    }
+
+    /// The positions of the followers of the 3×3 cells around `key`, cell by cell.
+    fn around(&self, key: (i64, i64)) -> impl Iterator<Item = Range<usize>> + '_ {
         (-1..=1)
-            .flat_map(move |dx| (-1..=1).map(move |dy| (dx, dy)))
+            .flat_map(move |dy| (-1..=1).map(move |dx| (dx, dy)))
             .map(move |(dx, dy)| self.at(key.0.checked_add(dx), key.1.checked_add(dy)))
     }
 
-    /// The followers of the cells at Chebyshev distance `r` from `key` (within
-    /// the occupied range), cell by cell.
-    fn ring(&self, key: (i64, i64), r: i64) -> impl Iterator<Item = &[usize]> + '_ {
+    /// The positions of the followers of the cells at Chebyshev distance `r`
+    /// from `key`, cell by cell.
+    fn ring(&self, key: (i64, i64), r: i64) -> impl Iterator<Item = Range<usize>> + '_ {
         let (cx, cy) = key;
-        let clip = |c: i64, d: i64, axis: usize| {
-            c.checked_add(d)
-                .filter(|v| (self.low[axis]..=self.high[axis]).contains(v))
-        };
         // Top and bottom rows (one row when r = 0), then the left and right
         // columns between them.
         let rows = [-r, r].into_iter().take(if r == 0 { 1 } else { 2 });
@@ -360,15 +395,17 @@ impl Cells {
         let vertical = ((1 - r)..r).flat_map(move |dy| [(-r, dy), (r, dy)]);
         horizontal
             .chain(vertical)
-            .map(move |(dx, dy)| self.at(clip(cx, dx, 0), clip(cy, dy, 1)))
+            .map(move |(dx, dy)| self.at(cx.checked_add(dx), cy.checked_add(dy)))
     }
 }
 
-/// A candidate neighbour, ordered by `(distance², number)`.
+/// A candidate neighbour, ordered by `(distance², number)`; `at` is its
+/// position in [`Cells`].
 #[derive(Clone, Copy)]
 struct Candidate {
     d2: f64,
     j: usize,
+    at: usize,
 }
 
 impl PartialEq for Candidate {
@@ -439,15 +476,24 @@ fn nearest(offsets: &[[f64; 2]], k: usize, weight: f64) -> Vec<(usize, usize, f6
         1.0
     };
     let cells = Cells::new(offsets, side);
-    // `picks[i·k..(i + 1)·k]`: follower i's k nearest, nearest first.
+    let points = &cells.points;
+    // By position p: `picks[p·k..(p + 1)·k]` the positions of the k nearest,
+    // nearest first; `kth[p]` the k-th nearest, so that q is among p's picks
+    // iff its candidate is ≤ kth[p].
     let mut picks = vec![0usize; n * k];
-    // Follower i's k-th nearest: j is among i's picks iff (d², j) ≤ kth[i].
-    let mut kth = vec![Candidate { d2: 0.0, j: 0 }; n];
+    let mut kth = vec![
+        Candidate {
+            d2: 0.0,
+            j: 0,
+            at: 0
+        };
+        n
+    ];
     let mut best = Best {
         k,
         heap: BinaryHeap::with_capacity(k + 1),
     };
-    for (i, &o) in offsets.iter().enumerate() {
+    for (p, &o) in points.iter().enumerate() {
         best.heap.clear();
         let key = cells.key(o);
         let reach = (key.0.saturating_sub(cells.low[0]))
@@ -457,10 +503,11 @@ fn nearest(offsets: &[[f64; 2]], k: usize, weight: f64) -> Vec<(usize, usize, f6
         let mut r = 0;
         loop {
             for cell in cells.ring(key, r) {
-                for &j in cell.iter().filter(|&&j| j != i) {
+                for q in cell.filter(|&q| q != p) {
                     best.offer(Candidate {
-                        d2: distance2(o, offsets[j]),
-                        j,
+                        d2: distance2(o, points[q]),
+                        j: cells.members[q],
+                        at: q,
                     });
                 }
             }
@@ -472,24 +519,26 @@ fn nearest(offsets: &[[f64; 2]], k: usize, weight: f64) -> Vec<(usize, usize, f6
             }
             r += 1;
         }
-        kth[i] = best.worst().unwrap_or(Candidate { d2: 0.0, j: i });
-        for slot in picks[i * k..(i + 1) * k].iter_mut().rev() {
+        kth[p] = best.worst().unwrap_or(kth[p]);
+        for slot in picks[p * k..(p + 1) * k].iter_mut().rev() {
             if let Some(c) = best.heap.pop() {
-                *slot = c.j;
+                *slot = c.at;
             }
         }
     }
     let mut out = Vec::with_capacity(n * k);
-    for i in 0..n {
-        for &j in &picks[i * k..(i + 1) * k] {
+    for (p, &i) in cells.members.iter().enumerate() {
+        for &q in &picks[p * k..(p + 1) * k] {
+            let j = cells.members[q];
             if j > i {
                 out.push((i, j, weight));
             } else {
                 // Made by j already if j picked i too.
                 let mutual = Candidate {
-                    d2: distance2(offsets[j], offsets[i]),
+                    d2: distance2(points[q], points[p]),
                     j: i,
-                } <= kth[j];
+                    at: p,
+                } <= kth[q];
                 if !mutual {
                     out.push((j, i, weight));
                 }
@@ -506,12 +555,12 @@ fn geometric(offsets: &[[f64; 2]], radius: f64, weight: f64) -> Vec<(usize, usiz
     let cells = Cells::new(offsets, radius);
     let r2 = radius * radius;
     let mut out = Vec::new();
-    for (i, &o) in offsets.iter().enumerate() {
-        for cell in cells.around(cells.key(o)) {
-            for &j in cell {
-                if j > i && distance2(o, offsets[j]) <= r2 {
-                    out.push((i, j, weight));
-                }
+    for (p, &o) in cells.points.iter().enumerate() {
+        let i = cells.members[p];
+        for q in cells.around(cells.key(o)).flatten() {
+            let j = cells.members[q];
+            if j > i && distance2(o, cells.points[q]) <= r2 {
+                out.push((i, j, weight));
             }
         }
     }
@@ -540,18 +589,18 @@ const COUNT_BUDGET: usize = 100_000_000;
 pub fn geometric_link_count(offsets: &[[f64; 2]], radius: f64, limit: usize) -> LinkCount {
     let cells = Cells::new(offsets, radius);
     let r2 = radius * radius;
-    // The followers linked to follower i, among those accepted by `keep`.
-    let degree = |i: usize, keep: &dyn Fn(usize) -> bool| -> usize {
-        let o = offsets[i];
+    // The followers linked to the one at position p, among those `keep` accepts.
+    let degree = |p: usize, keep: &dyn Fn(usize) -> bool| -> usize {
+        let o = cells.points[p];
         cells
             .around(cells.key(o))
             .flatten()
-            .filter(|&&j| keep(j) && distance2(o, offsets[j]) <= r2)
+            .filter(|&q| keep(cells.members[q]) && distance2(o, cells.points[q]) <= r2)
             .count()
     };
     let mut count = 0;
-    for i in 0..offsets.len() {
-        count += degree(i, &|j| j > i);
+    for (p, &i) in cells.members.iter().enumerate() {
+        count += degree(p, &|j| j > i);
         if count > limit {
             break;
         }
@@ -563,19 +612,18 @@ pub fn geometric_link_count(offsets: &[[f64; 2]], radius: f64, limit: usize) -> 
     // follower of the 3×3 cells around it.
     let n = offsets.len();
     let pairs = (0..cells.start.len() - 1)
+        .filter(|&c| cells.start[c + 1] > cells.start[c])
         .map(|c| {
-            let own = &cells.members[cells.start[c]..cells.start[c + 1]];
-            let around: usize = cells
-                .around(cells.key(offsets[own[0]]))
-                .map(<[usize]>::len)
-                .sum();
+            let own = cells.start[c]..cells.start[c + 1];
+            let key = cells.key(cells.points[own.start]);
+            let around: usize = cells.around(key).map(|r| r.len()).sum();
             own.len().saturating_mul(around)
         })
         .fold(0, usize::saturating_add);
     let stride = pairs.div_ceil(COUNT_BUDGET).max(1);
     let (mut degrees, mut sampled) = (0, 0);
-    for i in (0..n).step_by(stride) {
-        degrees += degree(i, &|j| j != i);
+    for (p, &i) in cells.members.iter().enumerate().step_by(stride) {
+        degrees += degree(p, &|j| j != i);
         sampled += 1;
     }
     if stride == 1 {
@@ -616,6 +664,7 @@ pub fn hears_leader(rule: HearsLeader, offsets: &[[f64; 2]]) -> Vec<usize> {
             let key = |i: usize| Candidate {
                 d2: distance2([0.0; 2], offsets[i]),
                 j: i,
+                at: i,
             };
             let mut order: Vec<usize> = (0..n).collect();
             order.select_nth_unstable_by(k - 1, |&a, &b| key(a).cmp(&key(b)));
