@@ -21,7 +21,7 @@
 //! | [`formation_reference`] | each follower's formation point | §7 |
 //! | [`closed_loop`], [`integrator`] | the whole system and RK4/Euler | §9 |
 //! | [`metrics`] | errors, peaks, convergence, the summary | §10, §12 |
-//! | [`scenario`], [`presets`] | scenario files and the paper's experiments | §11, §13 |
+//! | [`scenario`], [`presets`] | scenario files, generated swarms, the paper's experiments | §11, §13 |
 //! | [`simulation`], [`output`] | the run loop, CSV and JSON outputs | §9, §12 |
 //! | [`network`] | the simulated network: latency, jitter, loss, failures, sensing noise | §6 (agents) |
 //! | [`sampled`] | sampled-data agents over a simulated network | §6 (agents) |

@@ -5,7 +5,7 @@
 //! Followers are numbered `0…n−1` here and `1…n` in scenario files. Offsets are
 //! in the leader's body frame (`x` forward, `y` to the left), m. Every function
 //! runs in `O(n)` expected time and memory, or `O(n + links)` where it makes
-//! links; the neighbourhood searches ([`nearest`], [`geometric`]) hash the
+//! links; the neighbourhood searches ([`Links::Nearest`], [`Links::Geometric`]) hash the
 //! offsets into a uniform grid of cells instead of comparing every pair.
 //!
 //! ```
