@@ -81,7 +81,7 @@ pub fn check(s: &Scenario) -> String {
 }
 
 /// Links and leader links listed in full up to this many.
-const LISTED: usize = 50;
+const LISTED: usize = 12;
 
 /// `items`, the first [`LISTED`] of `total`, joined, with the count of the rest.
 fn listed(items: Vec<String>, total: usize) -> String {

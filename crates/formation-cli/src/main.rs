@@ -4,11 +4,13 @@
 //! parsing, messages and exit codes (0 success, 1 a run that failed, 2 invalid
 //! input).
 
+mod bench;
 mod check;
 mod compare;
 mod run;
 
 use clap::{Parser, Subcommand};
+use formation::benchmark::Graph;
 use formation::output::RobotSelection;
 use formation::presets::{self, PRESETS};
 use formation::scenario::Scenario;
@@ -16,6 +18,14 @@ use formation_report::figures::Format;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+#[global_allocator]
+static ALLOCATOR: bench::Counting = bench::Counting;
+
+/// `path` or `grid`.
+fn graph(arg: &str) -> Result<Graph, String> {
+    Graph::parse(arg).ok_or_else(|| format!("unknown graph {arg:?} (path, grid)"))
+}
 
 /// Distributed leader-follower formation control of unicycle robots.
 ///
@@ -85,6 +95,30 @@ enum Command {
     Check {
         /// A scenario file (.toml) or a preset name.
         scenario: String,
+    },
+    /// Measure robot-steps per second of generated swarms (RK4, distributed
+    /// estimator, bioinspired followers) on path and grid graphs, with the
+    /// factorization time, the peak heap per robot and the hardware floor.
+    Bench {
+        /// Team sizes (followers), comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "4,100,10000,100000,1000000")]
+        sizes: Vec<usize>,
+        /// Graphs, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "path,grid", value_parser = graph)]
+        graphs: Vec<Graph>,
+        /// Thread counts, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+        /// RK4 steps per run [default: 10^7 robot-steps, at least 100 steps].
+        #[arg(long)]
+        steps: Option<usize>,
+        /// Runs per configuration; the median is reported (one above 10^6
+        /// followers).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Skip the floor kernel.
+        #[arg(long)]
+        no_floor: bool,
     },
     /// List the built-in presets, one per line.
     Presets,
@@ -165,6 +199,41 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
         }
         Command::Compare { runs, out, formats } => compare::compare(&runs, out, &formats, quiet)?,
         Command::Check { scenario } => check::check(&load(&scenario)?.0),
+        Command::Bench {
+            sizes,
+            graphs,
+            threads,
+            steps,
+            repeats,
+            no_floor,
+        } => {
+            if let Some(bad) = sizes.iter().find(|&&n| n == 0 || n > 10_000_000) {
+                return Err(invalid(anyhow::anyhow!(
+                    "--sizes: {bad} followers is out of range (1 to 10000000)"
+                )));
+            }
+            if threads.contains(&0) || steps == Some(0) || repeats == 0 {
+                return Err(invalid(anyhow::anyhow!(
+                    "--threads, --steps and --repeats must be at least 1"
+                )));
+            }
+            let plan = bench::Plan {
+                sizes,
+                graphs,
+                threads,
+                steps,
+                repeats,
+                floor: !no_floor,
+            };
+            let mut stdout = std::io::stdout();
+            bench::bench(&plan, &mut |line| {
+                if !quiet {
+                    let _ = writeln!(stdout, "{line}");
+                }
+            })
+            .map_err(|e| Failure::Run(anyhow::Error::new(e).context("the benchmark failed")))?;
+            String::new()
+        }
         Command::Presets => {
             let width = PRESETS.iter().map(|p| p.name.len()).max().unwrap_or(0);
             PRESETS

@@ -34,6 +34,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::{SparseColMat, Triplet};
 use std::collections::BinaryHeap;
+use std::time::{Duration, Instant};
 
 /// Right-hand sides per solve: the estimator's three pose components.
 pub const RHS: usize = 3;
@@ -93,6 +94,8 @@ pub struct SparseCholesky {
     top_rows: Vec<u32>,
     /// Whether supernode `s`'s off-diagonal rows include a top row.
     touches_top: Vec<bool>,
+    /// How long the symbolic and numeric factorization took.
+    factor_time: Duration,
 }
 
 /// Scratch space of a solve: the right-hand sides in factor order and the
@@ -117,6 +120,7 @@ impl SparseCholesky {
         if n >= NOT_TOP as usize {
             return Err(FactorError::TooLarge);
         }
+        let started = Instant::now();
         let triplets: Vec<Triplet<u32, u32, f64>> = lower
             .into_iter()
             .map(|(r, c, v)| Triplet::new(r as u32, c as u32, v))
@@ -224,6 +228,7 @@ impl SparseCholesky {
             top_slot: Vec::new(),
             top_rows: Vec::new(),
             touches_top: Vec::new(),
+            factor_time: started.elapsed(),
         };
         factor.schedule();
         Ok(factor)
@@ -232,6 +237,12 @@ impl SparseCholesky {
     /// Order of the matrix.
     pub fn order(&self) -> usize {
         self.perm.len()
+    }
+
+    /// How long the factorization took (symbolic analysis and numeric
+    /// factorization, before the solve's schedule).
+    pub fn factor_time(&self) -> Duration {
+        self.factor_time
     }
 
     /// Stored entries of `L` (including the zeros inside supernodal blocks).

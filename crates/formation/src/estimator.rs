@@ -10,6 +10,7 @@
 use crate::cholesky::{Row, Workspace};
 use crate::graph::CommunicationGraph;
 use crate::parallel::for_each_chunk;
+use std::sync::Arc;
 use crate::unicycle::{Pose, PoseRate, Twist, kinematics};
 
 /// What a follower that hears the leader measures: the leader's pose `ξ_0`, its
@@ -172,7 +173,7 @@ impl Estimates<'_> {
 /// together. Row by row this makes `e_i' = −Ξ_i e_i` (Theorem 1).
 #[derive(Debug, Clone)]
 pub struct TeamEstimator {
-    graph: CommunicationGraph,
+    graph: Arc<CommunicationGraph>,
     /// One `Ξ_i` per follower, or a single one shared by all.
     xi: Vec<[f64; 3]>,
     speed: SpeedGains,
@@ -181,12 +182,12 @@ pub struct TeamEstimator {
 }
 
 impl TeamEstimator {
-    /// An estimator over `graph` with each follower's `Ξ_i` diagonal (`xi`, one
+    /// An estimator over `graph` (shared, not copied) with each follower's `Ξ_i` diagonal (`xi`, one
     /// per follower, all entries positive) and the speed gains.
     ///
     /// # Panics
     /// If `xi` does not have one entry per follower.
-    pub fn new(graph: CommunicationGraph, mut xi: Vec<[f64; 3]>, speed: SpeedGains) -> Self {
+    pub fn new(graph: Arc<CommunicationGraph>, mut xi: Vec<[f64; 3]>, speed: SpeedGains) -> Self {
         assert_eq!(xi.len(), graph.followers(), "one Ξ_i per follower");
         if xi.windows(2).all(|w| w[0] == w[1]) {
             xi.truncate(1);
@@ -288,7 +289,7 @@ mod tests {
             beta: 5.0,
             sign_width: 0.0,
         };
-        TeamEstimator::new(CommunicationGraph::new(&t).unwrap(), xi, speed)
+        TeamEstimator::new(Arc::new(CommunicationGraph::new(&t).unwrap()), xi, speed)
     }
 
     fn estimates() -> Vec<LeaderEstimate> {

@@ -29,6 +29,7 @@
 //! | [`simulation`], [`output`] | the run loop, CSV and JSON outputs | §9, §12 |
 //! | [`network`] | the simulated network: latency, jitter, loss, failures, sensing noise | §6 (agents) |
 //! | [`sampled`] | sampled-data agents over a simulated network | §6 (agents) |
+//! | [`benchmark`] | the scale benchmark and its hardware floor | — |
 //! | [`agent`] | per-robot sampled-data agents, their message codec and transport | §4–§8 |
 //!
 //! "SPEC" is the project's specification of the method; `docs/method.md` in the
@@ -47,6 +48,7 @@
 
 pub mod agent;
 pub mod angle;
+pub mod benchmark;
 pub mod cholesky;
 pub mod closed_loop;
 pub mod distribution;

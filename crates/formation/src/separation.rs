@@ -1,21 +1,20 @@
 //! The smallest distance between any two robots (SPEC §10's minimum
-//! separation), in `O(m)` expected time for `m` robots rather than `O(m²)`.
+//! separation), in `O(m log m)` for `m` robots rather than `O(m²)`.
 //!
-//! The robots are bucketed into a uniform grid of square cells of side `h`,
-//! chosen so that there are about as many cells as robots. Any two robots closer
-//! than `h` lie in the same or in neighbouring cells, so scanning each robot's
-//! 3 × 3 block of cells finds the closest pair whenever its distance is below
-//! `h`; otherwise the grid is coarsened (`h` doubled) and the scan repeated.
+//! Robots `r` and `r + 1` are a pair too, so `δ = min_r ‖p_r − p_{r+1}‖` bounds
+//! the answer from above. The robots are bucketed into square cells of side `δ`
+//! (sorted by cell, so empty cells cost nothing, however long or thin the
+//! formation): any pair closer than `δ` lies in the same or in neighbouring
+//! cells, and a cell holds few robots, since they are at least the answer apart.
+//! Each cell is compared with itself and with the four neighbours after it.
 
-/// Scratch space for closest-pair queries on up to `capacity` points; a query
-/// allocates nothing.
-#[derive(Debug, Clone)]
+/// Scratch space for closest-pair queries; a query on at most as many points as
+/// the previous largest one allocates nothing.
+#[derive(Debug, Clone, Default)]
 pub struct ClosestPair {
     points: Vec<[f64; 2]>,
-    cell: Vec<u32>,
-    /// Points sorted by cell: cell `c` holds `order[start[c]…start[c+1]]`.
-    start: Vec<u32>,
-    order: Vec<u32>,
+    /// `(cell key, point)`, sorted.
+    cells: Vec<(u64, u32)>,
 }
 
 impl ClosestPair {
@@ -23,101 +22,77 @@ impl ClosestPair {
     pub fn new(capacity: usize) -> Self {
         Self {
             points: Vec::with_capacity(capacity),
-            cell: vec![0; capacity],
-            start: vec![0; 3 * capacity + 3],
-            order: vec![0; capacity],
+            cells: Vec::with_capacity(capacity),
         }
     }
 
     /// Bytes held.
     pub fn heap_bytes(&self) -> usize {
-        16 * self.points.capacity() + 4 * (self.cell.len() + self.start.len() + self.order.len())
+        16 * (self.points.capacity() + self.cells.capacity())
     }
 
-    /// The smallest distance between two of `points` (at most the capacity);
-    /// `None` for fewer than two.
+    /// The smallest distance between two of `points`; `None` for fewer than
+    /// two, NaN if a coordinate is not finite.
     pub fn distance(&mut self, points: impl Iterator<Item = [f64; 2]>) -> Option<f64> {
         self.points.clear();
         self.points.extend(points);
-        let m = self.points.len();
-        assert!(m <= self.order.len(), "more points than the capacity");
+        let p = &self.points;
+        let m = p.len();
         if m < 2 {
             return None;
         }
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in &self.points {
-            for a in 0..2 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
-        let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
-        if !(w.is_finite() && h.is_finite()) {
+        if p.iter().flatten().any(|v| !v.is_finite()) {
             return Some(f64::NAN);
         }
-        let mf = m as f64;
-        let mut side = (w * h / mf).sqrt().max(w.max(h) / mf);
-        if side == 0.0 {
+        let squared = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
+        let mut best = p.windows(2).map(|w| squared(w[0], w[1])).fold(f64::INFINITY, f64::min);
+        if best == 0.0 {
             return Some(0.0);
         }
-        loop {
-            let gx = (w / side) as usize + 1;
-            let gy = (h / side) as usize + 1;
-            let best = self.scan(lo, side, gx, gy);
-            if best < side || (gx == 1 && gy == 1) {
-                return Some(best);
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for q in p {
+            for a in 0..2 {
+                lo[a] = lo[a].min(q[a]);
+                hi[a] = hi[a].max(q[a]);
             }
-            side *= 2.0;
         }
-    }
-
-    /// The closest distance among pairs in neighbouring cells of a `gx × gy`
-    /// grid of side `side` whose corner is `lo` (exact when below `side`).
-    fn scan(&mut self, lo: [f64; 2], side: f64, gx: usize, gy: usize) -> f64 {
-        let m = self.points.len();
-        let cells = gx * gy;
-        let start = &mut self.start[..cells + 1];
-        start.fill(0);
-        for (i, p) in self.points.iter().enumerate() {
-            let cx = (((p[0] - lo[0]) / side) as usize).min(gx - 1);
-            let cy = (((p[1] - lo[1]) / side) as usize).min(gy - 1);
-            let c = cy * gx + cx;
-            self.cell[i] = c as u32;
-            start[c + 1] += 1;
-        }
-        for c in 0..cells {
-            start[c + 1] += start[c];
-        }
-        // Counting sort, filling each cell from its end.
-        for i in (0..m).rev() {
-            let c = self.cell[i] as usize;
-            start[c + 1] -= 1;
-            self.order[start[c + 1] as usize] = i as u32;
-        }
-        // After the fill loop start[c + 1] is cell c's first slot; restore ends.
-        for c in 0..cells {
-            start[c] = start[c + 1];
-        }
-        start[cells] = m as u32;
-        let mut best = f64::INFINITY;
-        for i in 0..m {
-            let c = self.cell[i] as usize;
-            let (cx, cy) = (c % gx, c / gx);
-            let p = self.points[i];
-            for ny in cy.saturating_sub(1)..=(cy + 1).min(gy - 1) {
-                for nx in cx.saturating_sub(1)..=(cx + 1).min(gx - 1) {
-                    let nc = ny * gx + nx;
-                    for &j in &self.order[start[nc] as usize..start[nc + 1] as usize] {
-                        let j = j as usize;
-                        if j > i {
-                            let q = self.points[j];
-                            best = best.min((p[0] - q[0]).hypot(p[1] - q[1]));
-                        }
-                    }
+        // Cells of side δ, coarser if the extent would not fit 31-bit indices.
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let side = best.sqrt().max(extent / f64::from(1u32 << 30));
+        let cell = |q: [f64; 2]| {
+            let cx = ((q[0] - lo[0]) / side) as u64;
+            let cy = ((q[1] - lo[1]) / side) as u64;
+            (cx << 32) | cy
+        };
+        self.cells.clear();
+        self.cells
+            .extend(p.iter().enumerate().map(|(i, &q)| (cell(q), i as u32)));
+        self.cells.sort_unstable();
+        let cells = &self.cells;
+        // The run of entries of cells `key…=last` (consecutive in sort order).
+        let run = |key: u64, last: u64| {
+            let start = cells.partition_point(|&(k, _)| k < key);
+            let end = cells.partition_point(|&(k, _)| k <= last);
+            &cells[start..end]
+        };
+        let mut start = 0;
+        while start < m {
+            let key = cells[start].0;
+            let end = start + cells[start..].partition_point(|&(k, _)| k == key);
+            let (cx, cy) = (key >> 32, key & 0xffff_ffff);
+            let own = &cells[start..end];
+            // This cell with itself and the one above it (next in order).
+            let above = run(key, key + 1);
+            let right = run(((cx + 1) << 32) | cy.saturating_sub(1), ((cx + 1) << 32) | (cy + 1));
+            for (k, &(_, i)) in own.iter().enumerate() {
+                let a = p[i as usize];
+                for &(_, j) in above[k + 1..].iter().chain(right) {
+                    best = best.min(squared(a, p[j as usize]));
                 }
             }
+            start = end;
         }
-        best
+        Some(best.sqrt())
     }
 }
 
@@ -130,7 +105,7 @@ mod tests {
         let mut best = f64::INFINITY;
         for (i, p) in points.iter().enumerate() {
             for q in &points[i + 1..] {
-                best = best.min((p[0] - q[0]).hypot(p[1] - q[1]));
+                best = best.min(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt());
             }
         }
         best
@@ -139,6 +114,9 @@ mod tests {
     #[test]
     fn hand_computed_cases() {
         let mut c = ClosestPair::new(8);
+        // The closest pair is not consecutive.
+        let scattered = [[0.0, 0.0], [10.0, 0.0], [0.5, 0.2], [20.0, 5.0]].into_iter();
+        assert_eq!(c.distance(scattered), Some((0.5f64.powi(2) + 0.2f64.powi(2)).sqrt()));
         assert_eq!(c.distance([[1.0, 1.0]].into_iter()), None);
         assert_eq!(c.distance([[0.0, 0.0], [3.0, 4.0]].into_iter()), Some(5.0));
         // A vertical column: the bounding box has no width.

@@ -22,6 +22,7 @@ use crate::tracking::Controller;
 use crate::unicycle::{Pose, Twist};
 use expr::Expr;
 use std::fmt;
+use std::sync::Arc;
 use std::path::{Path, PathBuf};
 
 /// The reference robot: its initial pose and velocity profiles.
@@ -120,7 +121,7 @@ pub struct Scenario {
     /// The followers, numbered 1, 2, … in this order.
     pub followers: Vec<FollowerSpec>,
     /// The communication graph, when given (checked against Assumption 2).
-    pub graph: Option<CommunicationGraph>,
+    pub graph: Option<Arc<CommunicationGraph>>,
     /// The `[network]` section: when given, the run uses sampled-data agents
     /// talking over this simulated network.
     pub network: Option<NetworkSpec>,

@@ -485,7 +485,7 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -
             Some(specs) => specs?,
             None => followers.into_iter().collect::<Option<Vec<_>>>()?,
         },
-        graph,
+        graph: graph.map(std::sync::Arc::new),
         network: match network {
             Some(spec) => Some(spec?),
             None => None,

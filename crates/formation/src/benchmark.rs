@@ -1,0 +1,251 @@
+//! The scale benchmark shared by `cargo bench` and `formation bench`: generated
+//! swarms on a path or a grid graph, the full closed loop (RK4, distributed
+//! estimator with its exact sparse solve, bioinspired followers), timed per
+//! robot-step; and the *floor*, a kernel that does only the work a robot-step
+//! cannot avoid.
+//!
+//! # The floor
+//! Each of a step's four RK4 evaluations must, per follower, rotate by its own
+//! heading (one `sin`/`cos` pair: the kinematics and the tracking error) and by
+//! its estimate of the leader's heading (a second pair: the formation point and
+//! the reference velocity); the differences of angles then need no further
+//! trigonometric call. Besides, every evaluation reads the nine state
+//! components and writes nine rates, and RK4 combines them. The floor kernel does
+//! exactly that over the same structure-of-arrays layout — two `sin_cos` and a
+//! few dozen flops per follower and evaluation, the same memory streams — and
+//! nothing else: no estimator, no solve, no control law. Its rate bounds what the
+//! closed loop can reach on a machine.
+
+use crate::closed_loop::layout::COMPONENTS;
+use crate::integrator::{Integrator, Method};
+use crate::parallel::{self, for_each_chunk};
+use crate::scenario::Scenario;
+use crate::simulation::{Discard, RunError, Simulation};
+use std::time::{Duration, Instant};
+
+/// The communication graph of a benchmark swarm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Graph {
+    /// Followers in a column, each linked to the next; the first hears the leader.
+    Path,
+    /// A square grid of followers, 4-neighbour links; the front row hears the
+    /// leader.
+    Grid,
+}
+
+impl Graph {
+    /// `path` or `grid`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Graph::Path => "path",
+            Graph::Grid => "grid",
+        }
+    }
+
+    /// Parses `path` or `grid`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "path" => Some(Graph::Path),
+            "grid" => Some(Graph::Grid),
+            _ => None,
+        }
+    }
+}
+
+/// The scenario of a benchmark: `n` followers on `graph`, `steps` RK4 steps of
+/// 0.01 s, the paper's gains, two output rows. The reference drives straight at
+/// the paper's varying speed and the leader starts on it, so that formations
+/// hundreds of metres deep stay well-behaved; the work per robot-step does not
+/// depend on the path.
+pub fn scenario(n: usize, graph: Graph, steps: usize) -> Scenario {
+    let dt = 0.01;
+    let duration = steps as f64 * dt;
+    let (shape, leaders) = match graph {
+        Graph::Path => ("line", 1),
+        Graph::Grid => ("grid", (n as f64).sqrt().ceil() as usize),
+    };
+    let toml = format!(
+        "name = \"bench-{graph}-{n}\"\n\
+         duration = {duration:?}\ndt = {dt:?}\nsample = {duration:?}\n\
+         [reference]\npose = [0.0, 0.0, 0.6]\nv = \"3.25 - 0.25*cos(0.24*t)\"\nomega = 0.0\n\
+         [leader]\npose = [0.0, 0.0, 0.6]\ncontroller = \"bioinspired\"\ngains = [0.5, 1.6, 2.0]\n\
+         [estimator]\nmode = \"distributed\"\n\
+         [swarm]\nfollowers = {n}\nshape = \"{shape}\"\nspacing = 0.3\ntopology = \"{topology}\"\n\
+         leaders = {leaders}\ninitial = \"jitter\"\njitter = [0.1, 0.05]\nseed = 1\n\
+         estimate = [0.0, 0.0, 0.6, 3.0]\ncontroller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n",
+        graph = graph.name(),
+        topology = graph.name(),
+        leaders = leaders.min(n),
+    );
+    Scenario::from_toml(&toml, "benchmark", "benchmark").expect("benchmark scenarios are valid")
+}
+
+/// How a benchmark observes the heap (the CLI counts allocations; `None`
+/// observes nothing).
+pub trait HeapProbe {
+    /// Bytes allocated now; restarts the peak from here.
+    fn reset(&self) -> usize;
+    /// The largest number of bytes allocated since the last reset.
+    fn peak(&self) -> usize;
+}
+
+/// One measured configuration.
+#[derive(Debug, Clone, Copy)]
+pub struct Measurement {
+    /// Followers.
+    pub followers: usize,
+    /// The graph.
+    pub graph: Graph,
+    /// Worker threads.
+    pub threads: usize,
+    /// RK4 steps timed.
+    pub steps: usize,
+    /// Generating and validating the swarm, including the factorization.
+    pub setup: Duration,
+    /// The sparse Cholesky factorization of `H` alone.
+    pub factor: Duration,
+    /// The median, over the repeats, of the time of the `steps` steps.
+    pub run: Duration,
+    /// Peak heap bytes per follower over setup and run, if observed.
+    pub peak_bytes_per_robot: Option<f64>,
+}
+
+impl Measurement {
+    /// Robot-steps per second: `followers · steps / run`.
+    pub fn robot_steps_per_second(&self) -> f64 {
+        (self.followers * self.steps) as f64 / self.run.as_secs_f64()
+    }
+}
+
+/// The default number of steps for `n` followers: about ten million
+/// robot-steps, at least 100 steps.
+pub fn default_steps(n: usize) -> usize {
+    (10_000_000 / n.max(1)).max(100)
+}
+
+/// Generates the swarm and runs `steps` steps `repeats` times on a pool of
+/// `threads` threads; the run time is the median.
+pub fn measure(
+    n: usize,
+    graph: Graph,
+    threads: usize,
+    steps: usize,
+    repeats: usize,
+    heap: Option<&dyn HeapProbe>,
+) -> Result<Measurement, RunError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
+    let base = heap.map(|h| h.reset());
+    let started = Instant::now();
+    let scenario = scenario(n, graph, steps);
+    let setup = started.elapsed();
+    let factor = scenario
+        .graph
+        .as_ref()
+        .map_or(Duration::ZERO, |g| g.factor().factor_time());
+    let mut runs = (0..repeats.max(1))
+        .map(|_| {
+            pool.install(|| {
+                let simulation = Simulation::new(&scenario)?;
+                let started = Instant::now();
+                std::hint::black_box(simulation.run(&mut Discard)?);
+                Ok(started.elapsed())
+            })
+        })
+        .collect::<Result<Vec<Duration>, RunError>>()?;
+    runs.sort();
+    let peak_bytes_per_robot = heap
+        .zip(base)
+        .map(|(h, base)| h.peak().saturating_sub(base) as f64 / n as f64);
+    Ok(Measurement {
+        followers: n,
+        graph,
+        threads,
+        steps,
+        setup,
+        factor,
+        run: runs[runs.len() / 2],
+        peak_bytes_per_robot,
+    })
+}
+
+/// The floor kernel's state: nine columns of `n` values, as in the closed loop,
+/// stepped by the same integrator.
+pub struct Floor {
+    n: usize,
+    y: Vec<f64>,
+    k1: Vec<f64>,
+    integrator: Integrator,
+}
+
+impl Floor {
+    /// `n` followers at arbitrary headings.
+    pub fn new(n: usize) -> Self {
+        let len = COMPONENTS * n;
+        Self {
+            n,
+            y: (0..len).map(|i| (i % 1000) as f64 * 1e-3).collect(),
+            k1: vec![0.0; len],
+            integrator: Integrator::new(Method::Rk4, len),
+        }
+    }
+
+    /// Runs `steps` RK4 steps of the floor's rates; returns the time taken.
+    pub fn run(&mut self, steps: usize) -> Duration {
+        let (n, dt) = (self.n, 0.01);
+        let parallel = parallel::worth_it(n);
+        let started = Instant::now();
+        for step in 0..steps {
+            let t = step as f64 * dt;
+            rates(&self.y, &mut self.k1, n, parallel);
+            self.integrator.complete_step(
+                |_, y, dy| rates(y, dy, n, parallel),
+                t,
+                dt,
+                &mut self.y,
+                &mut self.k1,
+            );
+        }
+        std::hint::black_box(&self.y);
+        started.elapsed()
+    }
+}
+
+/// The floor's rates: per follower, `sin_cos` of its heading and of its
+/// estimate's, and the rotations and products that use them.
+fn rates(y: &[f64], dy: &mut [f64], n: usize, parallel: bool) {
+    let c: [&[f64]; COMPONENTS] = {
+        let mut it = y.chunks_exact(n.max(1));
+        std::array::from_fn(|_| it.next().unwrap_or_default())
+    };
+    let out: [&mut [f64]; COMPONENTS] = {
+        let mut it = dy.chunks_exact_mut(n.max(1));
+        std::array::from_fn(|_| it.next().unwrap_or_default())
+    };
+    for_each_chunk(out, n, parallel, &|robots, out: [&mut [f64]; COMPONENTS]| {
+        let first = robots.start;
+        for i in robots {
+            let (s, co) = c[2][i].sin_cos();
+            let (sh, ch) = c[7][i].sin_cos();
+            let dx = c[5][i] + 0.5 * ch - 0.2 * sh - c[0][i];
+            let dy = c[6][i] + 0.5 * sh + 0.2 * ch - c[1][i];
+            let ex = co * dx + s * dy;
+            let ey = co * dy - s * dx;
+            let ct = co * ch + s * sh;
+            let v = c[8][i] * ct + 2.0 * ex - c[3][i];
+            let w = 3.0 * ey + 0.5 * (s * ch - co * sh) - c[4][i];
+            let k = i - first;
+            out[0][k] = v * co;
+            out[1][k] = v * s;
+            out[2][k] = w;
+            out[3][k] = ex - c[3][i];
+            out[4][k] = ey - c[4][i];
+            out[5][k] = c[8][i] * ch;
+            out[6][k] = c[8][i] * sh;
+            out[7][k] = -0.1 * w;
+            out[8][k] = -0.01 * v;
+        }
+    });
+}

@@ -1,0 +1,62 @@
+//! The closed loop at scale: the sparse exact estimator against the closed form
+//! of SPEC §6, and results that do not depend on the number of threads.
+
+use formation::estimator::{Estimates, LeaderState, SpeedGains, TeamEstimator};
+use formation::scenario::Scenario;
+use formation::unicycle::{Pose, Twist};
+
+/// A generated swarm (SPEC's `[swarm]` section) of `n` followers.
+fn swarm(n: usize, shape: &str, topology: &str, extra: &str) -> Scenario {
+    let toml = format!(
+        "duration = 0.2\ndt = 0.01\nsample = 0.1\n\
+         [reference]\npose = [0.5, 1.0, \"pi/4\"]\nv = \"3.25 - 0.25*cos(0.24*t)\"\nomega = \"0.1*cos(0.2*t)\"\n\
+         [leader]\npose = [2.0, 2.5, 0.6]\ncontroller = \"bioinspired\"\ngains = [0.5, 1.6, 2.0]\n\
+         [estimator]\nxi = [1.0, 2.0, 0.5]\n\
+         [swarm]\nfollowers = {n}\nshape = \"{shape}\"\ntopology = \"{topology}\"\n{extra}\
+         controller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n"
+    );
+    Scenario::from_toml(&toml, "test", "test").unwrap()
+}
+
+/// SPEC §6: with one Ξ for all and no wrapped difference crossing ±π, the exact
+/// solve gives `ξ̇_i = ξ̇_0 − Ξ (ξ_i − ξ_0)` for every follower — an oracle that
+/// does not use the factor.
+#[test]
+fn the_sparse_solve_meets_the_closed_form_on_large_graphs() {
+    for (n, shape, topology, extra) in [
+        (10_000, "grid", "grid", ""),
+        (20_000, "line", "path", ""),
+        (3_000, "random", "nearest", "neighbours = 10\n"),
+    ] {
+        let s = swarm(n, shape, topology, extra);
+        let graph = s.graph.clone().unwrap();
+        let xi = [1.0, 2.0, 0.5];
+        let gains = SpeedGains { alpha: 20.0, beta: 5.0, sign_width: 0.0 };
+        let mut estimator = TeamEstimator::new(graph, vec![xi; n], gains);
+        let wave = |i: usize, k: f64| (i as f64 * 0.37 + k).sin();
+        let x: Vec<f64> = (0..n).map(|i| 2.0 + wave(i, 0.0)).collect();
+        let y: Vec<f64> = (0..n).map(|i| 2.5 + wave(i, 1.0)).collect();
+        let theta: Vec<f64> = (0..n).map(|i| 0.6 + 0.5 * wave(i, 2.0)).collect();
+        let speed = vec![0.0; n];
+        let estimates = Estimates { x: &x, y: &y, theta: &theta, speed: &speed };
+        let leader = LeaderState::new(Pose::new(2.0, 2.5, 0.6), Twist { v: 2.9, omega: -0.4 });
+        for parallel in [false, true] {
+            estimator.solve(&leader, &estimates, parallel);
+            for i in 0..n {
+                let r = estimator.pose_rate(i);
+                let expected = [
+                    leader.rate.x - xi[0] * (x[i] - 2.0),
+                    leader.rate.y - xi[1] * (y[i] - 2.5),
+                    leader.rate.theta - xi[2] * (theta[i] - 0.6),
+                ];
+                for (got, want) in [r.x, r.y, r.theta].into_iter().zip(expected) {
+                    assert!(
+                        (got - want).abs() < 1e-8,
+                        "{shape}/{topology} n = {n}, follower {}: {got} vs {want}",
+                        i + 1
+                    );
+                }
+            }
+        }
+    }
+}
