@@ -207,17 +207,33 @@ struct FollowerErrors {
     estimate_speed: f64,
 }
 
+/// Follower `i`'s position error `ρ_i` and heading error `wrap(θ_i − θ_0)` at
+/// `s`, against the leader's pose `leader` with its heading, for a follower with
+/// formation offset `offset`.
+#[inline]
+fn formation_errors(
+    s: &Snapshot,
+    i: usize,
+    leader: &Pose,
+    heading: Heading,
+    offset: [f64; 2],
+) -> (f64, f64) {
+    let pose = s.follower_pose(i);
+    let [fx, fy] = leader.body_to_world_with(heading, offset);
+    (
+        pose.distance(&Pose::new(fx, fy, 0.0)),
+        wrap(pose.theta - leader.theta),
+    )
+}
+
 impl FollowerErrors {
-    /// Follower `i`'s errors at `s`, against the leader's pose `leader` with its
-    /// heading, for a follower with formation offset `offset`.
-    #[inline]
+    /// Follower `i`'s errors at `s` (see [`formation_errors`]).
     fn of(s: &Snapshot, i: usize, leader: &Pose, heading: Heading, offset: [f64; 2]) -> Self {
-        let pose = s.follower_pose(i);
-        let [fx, fy] = leader.body_to_world_with(heading, offset);
+        let (position, heading_error) = formation_errors(s, i, leader, heading, offset);
         let estimate = s.estimate(i);
         Self {
-            position: pose.distance(&Pose::new(fx, fy, 0.0)),
-            heading: wrap(pose.theta - leader.theta),
+            position,
+            heading: heading_error,
             estimate_position: estimate.pose.distance(leader),
             estimate_heading: wrap(estimate.pose.theta - leader.theta).abs(),
             estimate_speed: (estimate.speed - s.commands.leader.v).abs(),
@@ -320,9 +336,9 @@ impl Metrics {
                 let mut p = Partial::default();
                 for (i, stats) in robots.zip(stats) {
                     stats.record(k, s.commands.followers[i], dt);
-                    let e = FollowerErrors::of(s, i, &leader, heading, offsets[i]);
-                    p.sum += e.position * e.position + e.heading * e.heading;
-                    p.worst = p.worst.max(e.position);
+                    let (rho, theta) = formation_errors(s, i, &leader, heading, offsets[i]);
+                    p.sum += rho * rho + theta * theta;
+                    p.worst = p.worst.max(rho);
                 }
                 partial.0[0] = p;
             },
