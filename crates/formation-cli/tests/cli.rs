@@ -2378,3 +2378,32 @@ fn aggregate_runs_compare() {
     let velocities = fs::read_to_string(out.join("compare_follower_velocities.svg")).unwrap();
     assert!(velocities.contains("team-b r5"));
 }
+
+#[test]
+fn bench_prints_a_line_per_configuration_and_the_floor() {
+    let scratch = Scratch::new("bench_prints_a_line_per_configuration_and_the_floor");
+    let run = scratch.formation(&[
+        "bench", "--sizes", "30,70", "--graphs", "path,grid", "--threads", "1,2", "--steps", "5",
+        "--repeats", "1",
+    ]);
+    run.assert_status(0).assert_no_panic();
+    let rows: Vec<Vec<&str>> = run
+        .stdout
+        .lines()
+        .filter(|l| l.starts_with("path") || l.starts_with("grid"))
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    assert_eq!(rows.len(), 8, "{}", run.describe());
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row[1], ["30", "70"][(k / 2) % 2], "{}", run.describe());
+        assert_eq!(row[2], ["1", "2"][k % 2]);
+        assert_eq!(row[3], "5");
+    }
+    // The single-thread line carries the heap per robot, the other its speed-up.
+    assert!(rows[0].last().unwrap() == &"B" && rows[1].last().unwrap().ends_with('x'));
+    run.assert_stdout("floor:").assert_stdout("70 followers:");
+    let bad = scratch.formation(&["bench", "--graphs", "ring"]);
+    bad.assert_status(2).assert_stderr("unknown graph");
+    let zero = scratch.formation(&["bench", "--sizes", "0"]);
+    zero.assert_status(2).assert_stderr("out of range");
+}

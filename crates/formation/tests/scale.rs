@@ -60,3 +60,44 @@ fn the_sparse_solve_meets_the_closed_form_on_large_graphs() {
         }
     }
 }
+
+/// Digests every output row's state and commands, bit for bit.
+struct Digest(u64);
+
+impl formation::simulation::Recorder for Digest {
+    fn record(&mut self, s: &formation::closed_loop::Snapshot, e: f64) -> std::io::Result<()> {
+        let twists = s.commands.followers.iter().flat_map(|t| [t.v, t.omega]);
+        for v in s.state.iter().copied().chain(twists).chain([e]) {
+            // FNV-1a over the bits.
+            for b in v.to_bits().to_le_bytes() {
+                self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A team large enough to be stepped in parallel gives the same bits on one
+/// thread and on two: states, commands, E at every output row, and the summary.
+#[test]
+fn one_and_two_threads_agree_bit_for_bit() {
+    use formation::simulation::Simulation;
+    let n = 2 * formation::parallel::PARALLEL_FROM + 123;
+    let mut s = swarm(n, "grid", "grid", "leaders = 40\ninitial = \"jitter\"\njitter = [0.2, 0.1]\nseed = 3\n");
+    s.duration = 0.3;
+    s.sample = 0.01;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            assert_eq!(formation::parallel::worth_it(n), threads > 1);
+            let mut digest = Digest(0xcbf2_9ce4_8422_2325);
+            let mut summary = Simulation::new(&s).unwrap().run(&mut digest).unwrap();
+            summary.wall_time_s = 0.0;
+            (digest.0, serde_json::to_string(&summary).unwrap())
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.0, two.0, "the trajectories differ");
+    assert_eq!(one.1, two.1, "the summaries differ");
+    assert!(one.1.contains("per_follower_distribution"));
+}
