@@ -126,7 +126,32 @@ fn simulate(
         )
     })?;
     let files = output.finish(&summary, text).with_context(cannot_write)?;
+    copy_inputs(scenario, dir).with_context(cannot_write)?;
     Ok((summary, files))
+}
+
+/// Copies the CSV files a scenario reads (`[swarm]` offsets, edges, poses) next
+/// to the run's `scenario.toml`, at the relative paths it names them by, so that
+/// the run folder loads on its own. Absolute paths need no copy; paths that
+/// climb out of the folder (`..`) are left where they are.
+fn copy_inputs(scenario: &Scenario, dir: &Path) -> std::io::Result<()> {
+    for input in &scenario.inputs {
+        let written = Path::new(&input.written);
+        let inside = written
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_) | std::path::Component::CurDir));
+        if written.is_absolute() || !inside {
+            continue;
+        }
+        let target = dir.join(written);
+        let (Some(parent), Some(name)) = (target.parent(), target.file_name()) else {
+            continue;
+        };
+        std::fs::create_dir_all(parent)?;
+        let bytes = std::fs::read(&input.path)?;
+        formation::output::write_file(parent, &name.to_string_lossy(), &bytes)?;
+    }
+    Ok(())
 }
 
 /// Draws the figures of the run in `dir` (unless disabled) and writes its

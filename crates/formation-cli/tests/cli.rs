@@ -2407,3 +2407,29 @@ fn bench_prints_a_line_per_configuration_and_the_floor() {
     let zero = scratch.formation(&["bench", "--sizes", "0"]);
     zero.assert_status(2).assert_stderr("out of range");
 }
+
+#[test]
+fn a_swarm_run_folder_carries_its_csv_inputs() {
+    let scratch = Scratch::new("a_swarm_run_folder_carries_its_csv_inputs");
+    scratch.write("offsets.csv", "x,y\n-1,1\n-1,-1\n-2,0\n");
+    let file = scratch.write(
+        "csv-swarm.toml",
+        "duration = 1.0\ndt = 0.01\nsample = 0.1\n\
+         [reference]\npose = [0.0, 0.0, 0.0]\nv = 1.0\nomega = 0.0\n\
+         [leader]\npose = [0.0, 0.0, 0.0]\ncontroller = \"bioinspired\"\ngains = [0.5, 1.6, 2.0]\n\
+         [estimator]\n\
+         [swarm]\nfollowers = 3\nshape = \"csv\"\noffsets = \"offsets.csv\"\ntopology = \"path\"\n\
+         controller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n",
+    );
+    let out = scratch.path("out");
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out), "--formats", "svg"]);
+    run.assert_status(0).assert_no_panic();
+    assert_eq!(
+        fs::read_to_string(out.join("offsets.csv")).unwrap(),
+        "x,y\n-1,1\n-1,-1\n-2,0\n"
+    );
+    // The folder stands on its own: its scenario loads from anywhere.
+    let check = scratch.formation(&["check", arg(&out.join("scenario.toml"))]);
+    check.assert_status(0).assert_stdout("followers: 3");
+    assert!(out.join("report.html").exists());
+}
