@@ -145,10 +145,16 @@ pub fn measure(
         .graph
         .as_ref()
         .map_or(Duration::ZERO, |g| g.factor().factor_time());
-    let mut runs = (0..repeats.max(1))
-        .map(|_| {
+    // The last run goes without the scenario: a simulation needs none of it.
+    let repeats = repeats.max(1);
+    let mut scenario = Some(scenario);
+    let mut runs = (0..repeats)
+        .map(|r| {
             pool.install(|| {
-                let simulation = Simulation::new(&scenario)?;
+                let simulation = Simulation::new(scenario.as_ref().expect("kept until the last run"))?;
+                if r + 1 == repeats {
+                    scenario = None;
+                }
                 let started = Instant::now();
                 std::hint::black_box(simulation.run(&mut Discard)?);
                 Ok(started.elapsed())

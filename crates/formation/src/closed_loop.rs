@@ -17,6 +17,7 @@
 
 use crate::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
 use crate::parallel::{self, for_each_chunk};
+use crate::per_follower::PerFollower;
 use crate::formation_reference::{HeadingRule, follower_reference};
 use crate::shunting::Shunting;
 use crate::tracking::{Controller, FilterState, TrackingError};
@@ -180,7 +181,9 @@ pub struct ClosedLoop {
     profile: Box<dyn VelocityProfile>,
     leader: Controller,
     shunting: Shunting,
-    followers: Vec<FollowerParams>,
+    /// Each follower's `o_i`.
+    offsets: Vec<[f64; 2]>,
+    controllers: PerFollower<Controller>,
     information: Information,
     heading: HeadingRule,
     /// The last `(t, (v_r, ω_r))`.
@@ -204,7 +207,8 @@ impl ClosedLoop {
             profile,
             leader,
             shunting,
-            followers,
+            offsets: followers.iter().map(|f| f.offset).collect(),
+            controllers: PerFollower::new(followers.iter().map(|f| f.controller).collect()),
             information,
             heading,
             profile_cache: None,
@@ -217,7 +221,7 @@ impl ClosedLoop {
 
     /// Number of followers.
     pub fn followers(&self) -> usize {
-        self.followers.len()
+        self.offsets.len()
     }
 
     /// Whether followers use the leader's true state.
@@ -230,11 +234,6 @@ impl ClosedLoop {
         &self.commands
     }
 
-    /// The follower parameters.
-    pub fn follower_params(&self) -> &[FollowerParams] {
-        &self.followers
-    }
-
     /// Bytes held per follower by the parameters, the estimator and the commands.
     pub fn heap_bytes(&self) -> usize {
         let estimator = match &self.information {
@@ -242,7 +241,8 @@ impl ClosedLoop {
             Information::Global => 0,
         };
         estimator
-            + std::mem::size_of::<FollowerParams>() * self.followers.len()
+            + std::mem::size_of::<[f64; 2]>() * self.offsets.len()
+            + std::mem::size_of::<Controller>() * self.controllers.stored()
             + std::mem::size_of::<Twist>() * self.commands.followers.len()
     }
 
@@ -293,7 +293,7 @@ impl ClosedLoop {
         self.commands.leader_state = leader_state;
 
         // 2. The estimator.
-        let n = self.followers.len();
+        let n = self.offsets.len();
         let parallel = parallel::worth_it(n);
         let state = columns(y, n);
         let estimates = Estimates {
@@ -308,15 +308,16 @@ impl ClosedLoop {
 
         // 3–4. Each follower's reference, command, kinematics and filters.
         let Self {
-            followers,
+            offsets,
+            controllers,
             information,
             heading,
             shunting,
             commands,
             ..
         } = self;
-        let (followers, information, heading, shunting) =
-            (&*followers, &*information, *heading, &*shunting);
+        let (offsets, controllers, information, heading, shunting) =
+            (&*offsets, &*controllers, &*information, *heading, &*shunting);
         let rates = columns_mut(dy, n);
         for_each_chunk(
             (rates, &mut commands.followers[..]),
@@ -344,9 +345,8 @@ impl ClosedLoop {
                         Information::Global => leader_state.rate.theta,
                         Information::Distributed(_) => estimate_rate.theta,
                     };
-                    let params = &followers[i];
                     let reference =
-                        follower_reference(&estimate, speed, turn_rate, params.offset, heading);
+                        follower_reference(&estimate, speed, turn_rate, offsets[i], heading);
                     let pose = Pose::new(state[X][i], state[Y][i], state[THETA][i]);
                     let own = Heading::of(pose.theta);
                     let error =
@@ -355,8 +355,8 @@ impl ClosedLoop {
                         x: state[SX][i],
                         theta: state[STHETA][i],
                     };
-                    let out = params
-                        .controller
+                    let out = controllers
+                        .get(i)
                         .control(&error, reference.twist, filter, shunting);
                     let v = own.velocity(out.twist);
                     for (c, value) in [

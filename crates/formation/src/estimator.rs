@@ -10,6 +10,7 @@
 use crate::cholesky::{Row, Workspace};
 use crate::graph::CommunicationGraph;
 use crate::parallel::for_each_chunk;
+use crate::per_follower::PerFollower;
 use std::sync::Arc;
 use crate::unicycle::{Pose, PoseRate, Twist, kinematics};
 
@@ -174,8 +175,7 @@ impl Estimates<'_> {
 #[derive(Debug, Clone)]
 pub struct TeamEstimator {
     graph: Arc<CommunicationGraph>,
-    /// One `Ξ_i` per follower, or a single one shared by all.
-    xi: Vec<[f64; 3]>,
+    xi: PerFollower<[f64; 3]>,
     speed: SpeedGains,
     /// The right-hand sides and solution, in the factor's order; allocated once.
     work: Workspace,
@@ -187,11 +187,9 @@ impl TeamEstimator {
     ///
     /// # Panics
     /// If `xi` does not have one entry per follower.
-    pub fn new(graph: Arc<CommunicationGraph>, mut xi: Vec<[f64; 3]>, speed: SpeedGains) -> Self {
+    pub fn new(graph: Arc<CommunicationGraph>, xi: Vec<[f64; 3]>, speed: SpeedGains) -> Self {
         assert_eq!(xi.len(), graph.followers(), "one Ξ_i per follower");
-        if xi.windows(2).all(|w| w[0] == w[1]) {
-            xi.truncate(1);
-        }
+        let xi = PerFollower::new(xi);
         let work = graph.factor().workspace();
         Self {
             graph,
@@ -209,7 +207,7 @@ impl TeamEstimator {
     /// Follower `i`'s `Ξ_i` diagonal.
     #[inline]
     pub fn xi(&self, i: usize) -> [f64; 3] {
-        self.xi[if self.xi.len() == 1 { 0 } else { i }]
+        *self.xi.get(i)
     }
 
     /// Solves for every follower's pose-estimate rate `ξ̇_i` (read them with
@@ -221,7 +219,7 @@ impl TeamEstimator {
         } = self;
         let factor = graph.factor();
         let n = graph.followers();
-        let xi: &[[f64; 3]] = xi;
+        let xi = &*xi;
         for_each_chunk(work.rhs_mut(), n, parallel, &|rows, rhs: &mut [Row]| {
             for (k, row) in rows.zip(rhs) {
                 let i = factor.unknown(k);
@@ -234,7 +232,7 @@ impl TeamEstimator {
                         .map(|&(j, w)| (w, estimates.pose(j))),
                     (a0 > 0.0).then_some((a0, leader.pose)),
                 );
-                let xi = xi[if xi.len() == 1 { 0 } else { i }];
+                let xi = xi.get(i);
                 *row = [
                     -xi[0] * e.x + a0 * leader.rate.x,
                     -xi[1] * e.y + a0 * leader.rate.y,
@@ -269,7 +267,7 @@ impl TeamEstimator {
 
     /// Bytes held by the graph, its factor and the solve's workspace.
     pub fn heap_bytes(&self) -> usize {
-        self.graph.heap_bytes() + self.work.heap_bytes() + 24 * self.xi.len()
+        self.graph.heap_bytes() + self.work.heap_bytes() + 24 * self.xi.stored()
     }
 }
 

@@ -22,6 +22,7 @@
 //! | [`formation_reference`] | each follower's formation point | §7 |
 //! | [`closed_loop`], [`integrator`] | the whole system and RK4/Euler | §9 |
 //! | [`parallel`] | deterministic parallelism over robots | §9 |
+//! | [`per_follower`] | parameters stored once when all followers share them | — |
 //! | [`metrics`] | errors, peaks, convergence, the summary | §10, §12 |
 //! | [`separation`] | the minimum separation between robots in `O(n)` | §10 |
 //! | [`distribution`] | per-follower distributions for large teams | §12 |
@@ -60,6 +61,7 @@ pub mod metrics;
 pub mod network;
 pub mod output;
 pub mod parallel;
+pub mod per_follower;
 pub mod presets;
 pub mod sampled;
 pub mod scenario;

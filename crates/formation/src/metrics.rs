@@ -372,7 +372,7 @@ impl Metrics {
             };
             [p.x, p.y]
         };
-        if let Some(d) = self.separation.distance((0..=n).map(position)) {
+        if let Some(d) = self.separation.distance(n + 1, position) {
             self.min_separation = Some(self.min_separation.map_or(d, |m| m.min(d)));
         }
     }

@@ -12,7 +12,6 @@
 /// the previous largest one allocates nothing.
 #[derive(Debug, Clone, Default)]
 pub struct ClosestPair {
-    points: Vec<[f64; 2]>,
     /// `(cell key, point)`, sorted.
     cells: Vec<(u64, u32)>,
 }
@@ -21,36 +20,33 @@ impl ClosestPair {
     /// Scratch for up to `capacity` points.
     pub fn new(capacity: usize) -> Self {
         Self {
-            points: Vec::with_capacity(capacity),
             cells: Vec::with_capacity(capacity),
         }
     }
 
     /// Bytes held.
     pub fn heap_bytes(&self) -> usize {
-        16 * (self.points.capacity() + self.cells.capacity())
+        16 * self.cells.capacity()
     }
 
-    /// The smallest distance between two of `points`; `None` for fewer than
-    /// two, NaN if a coordinate is not finite.
-    pub fn distance(&mut self, points: impl Iterator<Item = [f64; 2]>) -> Option<f64> {
-        self.points.clear();
-        self.points.extend(points);
-        let p = &self.points;
-        let m = p.len();
+    /// The smallest distance between two of the `m` points `point(0…m−1)`;
+    /// `None` for fewer than two, NaN if a coordinate is not finite.
+    pub fn distance(&mut self, m: usize, point: impl Fn(usize) -> [f64; 2]) -> Option<f64> {
         if m < 2 {
             return None;
         }
-        if p.iter().flatten().any(|v| !v.is_finite()) {
+        if (0..m).flat_map(&point).any(|v| !v.is_finite()) {
             return Some(f64::NAN);
         }
         let squared = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2);
-        let mut best = p.windows(2).map(|w| squared(w[0], w[1])).fold(f64::INFINITY, f64::min);
+        let mut best = (1..m)
+            .map(|i| squared(point(i - 1), point(i)))
+            .fold(f64::INFINITY, f64::min);
         if best == 0.0 {
             return Some(0.0);
         }
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for q in p {
+        for q in (0..m).map(&point) {
             for a in 0..2 {
                 lo[a] = lo[a].min(q[a]);
                 hi[a] = hi[a].max(q[a]);
@@ -66,7 +62,7 @@ impl ClosestPair {
         };
         self.cells.clear();
         self.cells
-            .extend(p.iter().enumerate().map(|(i, &q)| (cell(q), i as u32)));
+            .extend((0..m).map(|i| (cell(point(i)), i as u32)));
         self.cells.sort_unstable();
         let cells = &self.cells;
         // The run of entries of cells `key…=last` (consecutive in sort order).
@@ -85,9 +81,9 @@ impl ClosestPair {
             let above = run(key, key + 1);
             let right = run(((cx + 1) << 32) | cy.saturating_sub(1), ((cx + 1) << 32) | (cy + 1));
             for (k, &(_, i)) in own.iter().enumerate() {
-                let a = p[i as usize];
+                let a = point(i as usize);
                 for &(_, j) in above[k + 1..].iter().chain(right) {
-                    best = best.min(squared(a, p[j as usize]));
+                    best = best.min(squared(a, point(j as usize)));
                 }
             }
             start = end;
@@ -115,14 +111,15 @@ mod tests {
     fn hand_computed_cases() {
         let mut c = ClosestPair::new(8);
         // The closest pair is not consecutive.
-        let scattered = [[0.0, 0.0], [10.0, 0.0], [0.5, 0.2], [20.0, 5.0]].into_iter();
-        assert_eq!(c.distance(scattered), Some((0.5f64.powi(2) + 0.2f64.powi(2)).sqrt()));
-        assert_eq!(c.distance([[1.0, 1.0]].into_iter()), None);
-        assert_eq!(c.distance([[0.0, 0.0], [3.0, 4.0]].into_iter()), Some(5.0));
+        let scattered = [[0.0, 0.0], [10.0, 0.0], [0.5, 0.2], [20.0, 5.0]];
+        assert_eq!(c.distance(4, |i| scattered[i]), Some((0.5f64.powi(2) + 0.2f64.powi(2)).sqrt()));
+        assert_eq!(c.distance(1, |_| [1.0, 1.0]), None);
+        let two = [[0.0, 0.0], [3.0, 4.0]];
+        assert_eq!(c.distance(2, |i| two[i]), Some(5.0));
         // A vertical column: the bounding box has no width.
-        let column = (0..6).map(|k| [2.0, k as f64 * 1.5]);
-        assert_eq!(c.distance(column), Some(1.5));
-        assert_eq!(c.distance([[1.0, 2.0], [1.0, 2.0], [5.0, 5.0]].into_iter()), Some(0.0));
+        assert_eq!(c.distance(6, |k| [2.0, k as f64 * 1.5]), Some(1.5));
+        let twins = [[5.0, 5.0], [1.0, 2.0], [1.0, 2.0]];
+        assert_eq!(c.distance(3, |i| twins[i]), Some(0.0));
     }
 
     proptest! {
@@ -134,7 +131,7 @@ mod tests {
             // Squashed clouds stress thin bounding boxes.
             let points: Vec<[f64; 2]> = points.iter().map(|&(x, y)| [x, y * squash]).collect();
             let mut c = ClosestPair::new(points.len());
-            prop_assert_eq!(c.distance(points.iter().copied()), Some(brute(&points)));
+            prop_assert_eq!(c.distance(points.len(), |i| points[i]), Some(brute(&points)));
         }
     }
 }
