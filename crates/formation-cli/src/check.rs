@@ -35,23 +35,14 @@ pub fn check(s: &Scenario) -> String {
         .take(LISTED)
         .map(|(i, j, w)| weighted(format!("{}-{}", i + 1, j + 1), w))
         .collect();
-    let _ = writeln!(
-        o,
-        "  links: {} ({})",
-        g.links(),
-        listed(links, g.links())
-    );
+    let _ = writeln!(o, "  links: {} ({})", g.links(), listed(links, g.links()));
     let hearing = g.hears_leader();
     let hears: Vec<String> = hearing
         .iter()
         .take(LISTED)
         .map(|&i| weighted((i + 1).to_string(), g.leader_weight(i)))
         .collect();
-    let _ = writeln!(
-        o,
-        "  hears the leader: {}",
-        listed(hears, hearing.len())
-    );
+    let _ = writeln!(o, "  hears the leader: {}", listed(hears, hearing.len()));
     match g.eigenvalue_range() {
         Some((lo, hi)) => {
             let _ = writeln!(

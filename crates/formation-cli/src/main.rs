@@ -101,7 +101,11 @@ enum Command {
     /// factorization time, the peak heap per robot and the hardware floor.
     Bench {
         /// Team sizes (followers), comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "4,100,10000,100000,1000000")]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "4,100,10000,100000,1000000"
+        )]
         sizes: Vec<usize>,
         /// Graphs, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "path,grid", value_parser = graph)]

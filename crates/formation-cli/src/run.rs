@@ -137,9 +137,12 @@ fn simulate(
 fn copy_inputs(scenario: &Scenario, dir: &Path) -> std::io::Result<()> {
     for input in &scenario.inputs {
         let written = Path::new(&input.written);
-        let inside = written
-            .components()
-            .all(|c| matches!(c, std::path::Component::Normal(_) | std::path::Component::CurDir));
+        let inside = written.components().all(|c| {
+            matches!(
+                c,
+                std::path::Component::Normal(_) | std::path::Component::CurDir
+            )
+        });
         if written.is_absolute() || !inside {
             continue;
         }

@@ -2383,8 +2383,17 @@ fn aggregate_runs_compare() {
 fn bench_prints_a_line_per_configuration_and_the_floor() {
     let scratch = Scratch::new("bench_prints_a_line_per_configuration_and_the_floor");
     let run = scratch.formation(&[
-        "bench", "--sizes", "30,70", "--graphs", "path,grid", "--threads", "1,2", "--steps", "5",
-        "--repeats", "1",
+        "bench",
+        "--sizes",
+        "30,70",
+        "--graphs",
+        "path,grid",
+        "--threads",
+        "1,2",
+        "--steps",
+        "5",
+        "--repeats",
+        "1",
     ]);
     run.assert_status(0).assert_no_panic();
     let rows: Vec<Vec<&str>> = run

@@ -350,8 +350,12 @@ impl RunData {
             .file_name()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let scenario =
-            Scenario::from_toml_in(&scenario_toml, &scenario_path.display().to_string(), &stem, dir)?;
+        let scenario = Scenario::from_toml_in(
+            &scenario_toml,
+            &scenario_path.display().to_string(),
+            &stem,
+            dir,
+        )?;
         let summary_path = dir.join("summary.json");
         let summary: Summary =
             serde_json::from_str(&read(&summary_path)?).map_err(|e| LoadError::Format {

@@ -151,7 +151,8 @@ pub fn measure(
     let mut runs = (0..repeats)
         .map(|r| {
             pool.install(|| {
-                let simulation = Simulation::new(scenario.as_ref().expect("kept until the last run"))?;
+                let simulation =
+                    Simulation::new(scenario.as_ref().expect("kept until the last run"))?;
                 if r + 1 == repeats {
                     scenario = None;
                 }
@@ -230,28 +231,33 @@ fn rates(y: &[f64], dy: &mut [f64], n: usize, parallel: bool) {
         let mut it = dy.chunks_exact_mut(n.max(1));
         std::array::from_fn(|_| it.next().unwrap_or_default())
     };
-    for_each_chunk(out, n, parallel, &|robots, out: [&mut [f64]; COMPONENTS]| {
-        let first = robots.start;
-        for i in robots {
-            let (s, co) = c[2][i].sin_cos();
-            let (sh, ch) = c[7][i].sin_cos();
-            let dx = c[5][i] + 0.5 * ch - 0.2 * sh - c[0][i];
-            let dy = c[6][i] + 0.5 * sh + 0.2 * ch - c[1][i];
-            let ex = co * dx + s * dy;
-            let ey = co * dy - s * dx;
-            let ct = co * ch + s * sh;
-            let v = c[8][i] * ct + 2.0 * ex - c[3][i];
-            let w = 3.0 * ey + 0.5 * (s * ch - co * sh) - c[4][i];
-            let k = i - first;
-            out[0][k] = v * co;
-            out[1][k] = v * s;
-            out[2][k] = w;
-            out[3][k] = ex - c[3][i];
-            out[4][k] = ey - c[4][i];
-            out[5][k] = c[8][i] * ch;
-            out[6][k] = c[8][i] * sh;
-            out[7][k] = -0.1 * w;
-            out[8][k] = -0.01 * v;
-        }
-    });
+    for_each_chunk(
+        out,
+        n,
+        parallel,
+        &|robots, out: [&mut [f64]; COMPONENTS]| {
+            let first = robots.start;
+            for i in robots {
+                let (s, co) = c[2][i].sin_cos();
+                let (sh, ch) = c[7][i].sin_cos();
+                let dx = c[5][i] + 0.5 * ch - 0.2 * sh - c[0][i];
+                let dy = c[6][i] + 0.5 * sh + 0.2 * ch - c[1][i];
+                let ex = co * dx + s * dy;
+                let ey = co * dy - s * dx;
+                let ct = co * ch + s * sh;
+                let v = c[8][i] * ct + 2.0 * ex - c[3][i];
+                let w = 3.0 * ey + 0.5 * (s * ch - co * sh) - c[4][i];
+                let k = i - first;
+                out[0][k] = v * co;
+                out[1][k] = v * s;
+                out[2][k] = w;
+                out[3][k] = ex - c[3][i];
+                out[4][k] = ey - c[4][i];
+                out[5][k] = c[8][i] * ch;
+                out[6][k] = c[8][i] * sh;
+                out[7][k] = -0.1 * w;
+                out[8][k] = -0.01 * v;
+            }
+        },
+    );
 }

@@ -28,10 +28,10 @@
 
 use faer::Side;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::{SupernodalThreshold, SymbolicSupernodalParams};
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
 };
+use faer::sparse::linalg::{SupernodalThreshold, SymbolicSupernodalParams};
 use faer::sparse::{SparseColMat, Triplet};
 use std::collections::BinaryHeap;
 use std::time::{Duration, Instant};
@@ -142,7 +142,11 @@ impl SparseCholesky {
                 SupernodalThreshold::AUTO
             },
             supernodal_params: SymbolicSupernodalParams {
-                relax: if small { Some(&[(SMALL, 1.0)]) } else { Some(exact) },
+                relax: if small {
+                    Some(&[(SMALL, 1.0)])
+                } else {
+                    Some(exact)
+                },
             },
             ..Default::default()
         };
@@ -195,7 +199,11 @@ impl SparseCholesky {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let ptr = s.col_ptr();
                 let rows = (0..n)
-                    .flat_map(|j| s.row_idx()[ptr[j] as usize + 1..ptr[j + 1] as usize].iter().copied())
+                    .flat_map(|j| {
+                        s.row_idx()[ptr[j] as usize + 1..ptr[j + 1] as usize]
+                            .iter()
+                            .copied()
+                    })
                     .collect();
                 (
                     (0..=n as u32).collect(),
@@ -394,7 +402,11 @@ impl SparseCholesky {
             }
         }
         self.touches_top = (0..ns)
-            .map(|s| self.pattern_of(s).iter().any(|&r| top_slot[r as usize] != NOT_TOP))
+            .map(|s| {
+                self.pattern_of(s)
+                    .iter()
+                    .any(|&r| top_slot[r as usize] != NOT_TOP)
+            })
             .collect();
         self.tasks = tasks;
         self.top = top;

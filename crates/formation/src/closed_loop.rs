@@ -16,9 +16,9 @@
 //! constant in global-information mode.
 
 use crate::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
+use crate::formation_reference::{HeadingRule, follower_reference};
 use crate::parallel::{self, for_each_chunk};
 use crate::per_follower::PerFollower;
-use crate::formation_reference::{HeadingRule, follower_reference};
 use crate::shunting::Shunting;
 use crate::tracking::{Controller, FilterState, TrackingError};
 use crate::unicycle::{Heading, Pose, PoseRate, Twist};
@@ -316,8 +316,13 @@ impl ClosedLoop {
             commands,
             ..
         } = self;
-        let (offsets, controllers, information, heading, shunting) =
-            (&*offsets, &*controllers, &*information, *heading, &*shunting);
+        let (offsets, controllers, information, heading, shunting) = (
+            &*offsets,
+            &*controllers,
+            &*information,
+            *heading,
+            &*shunting,
+        );
         let rates = columns_mut(dy, n);
         for_each_chunk(
             (rates, &mut commands.followers[..]),

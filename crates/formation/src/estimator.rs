@@ -11,8 +11,8 @@ use crate::cholesky::{Row, Workspace};
 use crate::graph::CommunicationGraph;
 use crate::parallel::for_each_chunk;
 use crate::per_follower::PerFollower;
-use std::sync::Arc;
 use crate::unicycle::{Pose, PoseRate, Twist, kinematics};
+use std::sync::Arc;
 
 /// What a follower that hears the leader measures: the leader's pose `ξ_0`, its
 /// rate `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` and its speed `v_0`.
@@ -306,7 +306,11 @@ mod tests {
     }
 
     /// The exact rates of `estimates`, as `(ξ̇_i, v̂_i')`.
-    fn rates(est: &mut TeamEstimator, l: &LeaderState, x: &[LeaderEstimate]) -> Vec<LeaderEstimateRate> {
+    fn rates(
+        est: &mut TeamEstimator,
+        l: &LeaderState,
+        x: &[LeaderEstimate],
+    ) -> Vec<LeaderEstimateRate> {
         let column = |f: fn(&LeaderEstimate) -> f64| x.iter().map(f).collect::<Vec<f64>>();
         let (cx, cy, ct, cv) = (
             column(|e| e.pose.x),

@@ -97,7 +97,11 @@ const NAMED: usize = 8;
 /// Formats follower indices `0…` as the 1-based numbers users see: `{1, 2}`, or
 /// `{1, 2, 3, … (40 in all)}` for a large set.
 fn numbers(set: &[usize]) -> String {
-    let mut inner: Vec<String> = set.iter().take(NAMED).map(|i| (i + 1).to_string()).collect();
+    let mut inner: Vec<String> = set
+        .iter()
+        .take(NAMED)
+        .map(|i| (i + 1).to_string())
+        .collect();
     if set.len() > NAMED {
         inner.push(format!("… ({} in all)", set.len()));
     }

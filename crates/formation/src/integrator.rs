@@ -82,7 +82,11 @@ impl Integrator {
                 let sixth = dt / 6.0;
                 let k: &[f64] = k;
                 // ((k1 + 2k2) + 2k3) + k4: the textbook formula's order.
-                for_each_chunk((y, k1), n, parallel, &|r, (y, acc): (&mut [f64], &mut [f64])| {
+                for_each_chunk((y, k1), n, parallel, &|r,
+                                                       (y, acc): (
+                    &mut [f64],
+                    &mut [f64],
+                )| {
                     for ((yi, a), k4) in y.iter_mut().zip(acc.iter()).zip(&k[r]) {
                         *yi += sixth * (a + k4);
                     }
@@ -102,17 +106,16 @@ fn stage_and_accumulate(
     acc: &mut [f64],
 ) {
     let n = stage.len();
-    for_each_chunk(
-        (stage, acc),
-        n,
-        parallel,
-        &|r, (out, acc): (&mut [f64], &mut [f64])| {
-            for (((o, a), yi), ki) in out.iter_mut().zip(acc).zip(&y[r.clone()]).zip(&k[r]) {
-                *o = yi + h * ki;
-                *a += 2.0 * ki;
-            }
-        },
-    );
+    for_each_chunk((stage, acc), n, parallel, &|r,
+                                                (out, acc): (
+        &mut [f64],
+        &mut [f64],
+    )| {
+        for (((o, a), yi), ki) in out.iter_mut().zip(acc).zip(&y[r.clone()]).zip(&k[r]) {
+            *o = yi + h * ki;
+            *a += 2.0 * ki;
+        }
+    });
 }
 
 #[cfg(test)]

@@ -6,9 +6,9 @@
 
 use crate::angle::wrap;
 use crate::closed_loop::Snapshot;
+use crate::distribution::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use crate::parallel::{self, PerChunk, for_each_chunk};
 use crate::separation::ClosestPair;
-use crate::distribution::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use crate::unicycle::{Heading, Pose, Twist};
 use serde::{Deserialize, Serialize};
 
@@ -343,10 +343,9 @@ impl Metrics {
                 partial.0[0] = p;
             },
         );
-        let (sum, worst) = self
-            .partials
-            .iter()
-            .fold((0.0, 0.0f64), |(sum, worst), p| (sum + p.sum, worst.max(p.worst)));
+        let (sum, worst) = self.partials.iter().fold((0.0, 0.0f64), |(sum, worst), p| {
+            (sum + p.sum, worst.max(p.worst))
+        });
         let e = sum.sqrt();
         if k == 0 {
             self.max_e = e;
@@ -403,9 +402,10 @@ impl Metrics {
         let (mut squares, mut worst) = (0.0, [0.0f64; 3]);
         for e in (0..n).map(errors) {
             squares += e.position * e.position;
-            for (w, v) in worst
-                .iter_mut()
-                .zip([e.estimate_position, e.estimate_heading, e.estimate_speed])
+            for (w, v) in
+                worst
+                    .iter_mut()
+                    .zip([e.estimate_position, e.estimate_heading, e.estimate_speed])
             {
                 *w = w.max(v);
             }

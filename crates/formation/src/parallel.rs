@@ -144,6 +144,9 @@ mod tests {
     fn arrays_of_columns_split_together() {
         let (mut a, mut b) = (vec![1.0; 10], vec![2.0; 10]);
         let (l, r) = [&mut a[..], &mut b[..]].split_at(4);
-        assert_eq!((l[0].len(), l[1].len(), r[0].len(), r[1].len()), (4, 4, 6, 6));
+        assert_eq!(
+            (l[0].len(), l[1].len(), r[0].len(), r[1].len()),
+            (4, 4, 6, 6)
+        );
     }
 }

@@ -220,7 +220,11 @@ impl System for SampledLoop {
         let n = self.commands.followers.len();
         for (i, &twist) in self.commands.followers.iter().enumerate() {
             let rate = kinematics(&layout::follower_pose(y, n, i), twist);
-            for (c, value) in [(layout::X, rate.x), (layout::Y, rate.y), (layout::THETA, rate.theta)] {
+            for (c, value) in [
+                (layout::X, rate.x),
+                (layout::Y, rate.y),
+                (layout::THETA, rate.theta),
+            ] {
                 dy[layout::at(n, c, i)] = value;
             }
         }

@@ -79,7 +79,10 @@ impl ClosestPair {
             let own = &cells[start..end];
             // This cell with itself and the one above it (next in order).
             let above = run(key, key + 1);
-            let right = run(((cx + 1) << 32) | cy.saturating_sub(1), ((cx + 1) << 32) | (cy + 1));
+            let right = run(
+                ((cx + 1) << 32) | cy.saturating_sub(1),
+                ((cx + 1) << 32) | (cy + 1),
+            );
             for (k, &(_, i)) in own.iter().enumerate() {
                 let a = point(i as usize);
                 for &(_, j) in above[k + 1..].iter().chain(right) {
@@ -112,7 +115,10 @@ mod tests {
         let mut c = ClosestPair::new(8);
         // The closest pair is not consecutive.
         let scattered = [[0.0, 0.0], [10.0, 0.0], [0.5, 0.2], [20.0, 5.0]];
-        assert_eq!(c.distance(4, |i| scattered[i]), Some((0.5f64.powi(2) + 0.2f64.powi(2)).sqrt()));
+        assert_eq!(
+            c.distance(4, |i| scattered[i]),
+            Some((0.5f64.powi(2) + 0.2f64.powi(2)).sqrt())
+        );
         assert_eq!(c.distance(1, |_| [1.0, 1.0]), None);
         let two = [[0.0, 0.0], [3.0, 4.0]];
         assert_eq!(c.distance(2, |i| two[i]), Some(5.0));

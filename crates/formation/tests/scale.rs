@@ -31,15 +31,30 @@ fn the_sparse_solve_meets_the_closed_form_on_large_graphs() {
         let s = swarm(n, shape, topology, extra);
         let graph = s.graph.clone().unwrap();
         let xi = [1.0, 2.0, 0.5];
-        let gains = SpeedGains { alpha: 20.0, beta: 5.0, sign_width: 0.0 };
+        let gains = SpeedGains {
+            alpha: 20.0,
+            beta: 5.0,
+            sign_width: 0.0,
+        };
         let mut estimator = TeamEstimator::new(graph, vec![xi; n], gains);
         let wave = |i: usize, k: f64| (i as f64 * 0.37 + k).sin();
         let x: Vec<f64> = (0..n).map(|i| 2.0 + wave(i, 0.0)).collect();
         let y: Vec<f64> = (0..n).map(|i| 2.5 + wave(i, 1.0)).collect();
         let theta: Vec<f64> = (0..n).map(|i| 0.6 + 0.5 * wave(i, 2.0)).collect();
         let speed = vec![0.0; n];
-        let estimates = Estimates { x: &x, y: &y, theta: &theta, speed: &speed };
-        let leader = LeaderState::new(Pose::new(2.0, 2.5, 0.6), Twist { v: 2.9, omega: -0.4 });
+        let estimates = Estimates {
+            x: &x,
+            y: &y,
+            theta: &theta,
+            speed: &speed,
+        };
+        let leader = LeaderState::new(
+            Pose::new(2.0, 2.5, 0.6),
+            Twist {
+                v: 2.9,
+                omega: -0.4,
+            },
+        );
         for parallel in [false, true] {
             estimator.solve(&leader, &estimates, parallel);
             for i in 0..n {
@@ -83,11 +98,19 @@ impl formation::simulation::Recorder for Digest {
 fn one_and_two_threads_agree_bit_for_bit() {
     use formation::simulation::Simulation;
     let n = 2 * formation::parallel::PARALLEL_FROM + 123;
-    let mut s = swarm(n, "grid", "grid", "leaders = 40\ninitial = \"jitter\"\njitter = [0.2, 0.1]\nseed = 3\n");
+    let mut s = swarm(
+        n,
+        "grid",
+        "grid",
+        "leaders = 40\ninitial = \"jitter\"\njitter = [0.2, 0.1]\nseed = 3\n",
+    );
     s.duration = 0.3;
     s.sample = 0.01;
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             assert_eq!(formation::parallel::worth_it(n), threads > 1);
             let mut digest = Digest(0xcbf2_9ce4_8422_2325);

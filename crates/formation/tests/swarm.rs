@@ -123,7 +123,10 @@ fn a_line_swarm_is_the_hand_written_scenario() {
     assert_eq!(g.edges().collect::<Vec<_>>(), h.edges().collect::<Vec<_>>());
     assert_eq!(g.hears_leader(), h.hears_leader());
     assert_eq!(g.leader_weight(0), h.leader_weight(0));
-    assert_eq!(g.h(), h.h());
+    assert_eq!(
+        g.h_lower().collect::<Vec<_>>(),
+        h.h_lower().collect::<Vec<_>>()
+    );
     assert!(generated.inputs.is_empty());
 }
 

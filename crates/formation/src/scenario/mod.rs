@@ -22,8 +22,8 @@ use crate::tracking::Controller;
 use crate::unicycle::{Pose, Twist};
 use expr::Expr;
 use std::fmt;
-use std::sync::Arc;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// The reference robot: its initial pose and velocity profiles.
 #[derive(Debug, Clone)]
