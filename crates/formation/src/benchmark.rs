@@ -145,7 +145,8 @@ pub fn measure(
         .graph
         .as_ref()
         .map_or(Duration::ZERO, |g| g.factor().factor_time());
-    // The last run goes without the scenario: a simulation needs none of it.
+    // The last run goes without the scenario: a simulation needs none of it, and
+    // allocates its run buffers only when it starts.
     let repeats = repeats.max(1);
     let mut scenario = Some(scenario);
     let mut runs = (0..repeats)

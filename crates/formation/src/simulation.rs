@@ -4,7 +4,7 @@
 
 use crate::closed_loop::{ClosedLoop, Commands, FollowerParams, Information, Snapshot, layout};
 use crate::estimator::TeamEstimator;
-use crate::integrator::Integrator;
+use crate::integrator::{Integrator, Method};
 use crate::metrics::{Metrics, Summary};
 use crate::sampled::SampledLoop;
 use crate::scenario::{Mode, Scenario};
@@ -130,7 +130,9 @@ fn robot_name(robot: Option<usize>) -> String {
     }
 }
 
-/// A scenario ready to run: the closed loop, its state and scratch buffers.
+/// A scenario ready to run: the closed loop and its initial state. The
+/// integrator's and the metrics' buffers are allocated when the run starts (once:
+/// a step allocates nothing), so that a caller can drop its scenario first.
 pub struct Simulation {
     name: String,
     duration: f64,
@@ -138,10 +140,10 @@ pub struct Simulation {
     steps: usize,
     sample_every: usize,
     system: Box<dyn System>,
-    integrator: Integrator,
+    method: Method,
     state: Vec<f64>,
-    k1: Vec<f64>,
-    metrics: Metrics,
+    offsets: Vec<[f64; 2]>,
+    settle: f64,
 }
 
 impl Simulation {
@@ -199,23 +201,17 @@ impl Simulation {
 
     /// A run of `scenario`'s time grid, metrics and initial state with `system`.
     fn with_system(scenario: &Scenario, system: Box<dyn System>) -> Self {
-        let state = initial_state(scenario);
-        let len = state.len();
         Self {
             name: scenario.name.clone(),
             duration: scenario.duration,
             dt: scenario.dt,
             steps: scenario.steps(),
             sample_every: scenario.sample_every(),
-            metrics: Metrics::new(
-                scenario.followers.iter().map(|f| f.offset).collect(),
-                scenario.dt,
-                scenario.settle,
-            ),
             system,
-            integrator: Integrator::new(scenario.integrator, len),
-            state,
-            k1: vec![0.0; len],
+            method: scenario.integrator,
+            state: initial_state(scenario),
+            offsets: scenario.followers.iter().map(|f| f.offset).collect(),
+            settle: scenario.settle,
         }
     }
 
@@ -228,10 +224,15 @@ impl Simulation {
     pub fn run(mut self, recorder: &mut dyn Recorder) -> Result<Summary, RunError> {
         let started = Instant::now();
         let global = self.system.is_global();
+        let len = self.state.len();
+        let mut integrator = Integrator::new(self.method, len);
+        let mut k1 = vec![0.0; len];
+        let offsets = std::mem::take(&mut self.offsets);
+        let mut metrics = Metrics::new(offsets, self.dt, self.settle);
         for k in 0..=self.steps {
             let t = k as f64 * self.dt;
             self.system.begin_step(k, t, &mut self.state);
-            self.system.evaluate(t, &self.state, &mut self.k1);
+            self.system.evaluate(t, &self.state, &mut k1);
             self.check_finite(k, t)?;
             let snapshot = Snapshot {
                 step: k,
@@ -240,21 +241,21 @@ impl Simulation {
                 commands: self.system.commands(),
                 global,
             };
-            self.metrics.record(&snapshot);
+            metrics.record(&snapshot);
             if k % self.sample_every == 0 {
-                self.metrics.record_sample(&snapshot);
+                metrics.record_sample(&snapshot);
                 recorder
-                    .record(&snapshot, self.metrics.formation_error())
+                    .record(&snapshot, metrics.formation_error())
                     .map_err(RunError::Output)?;
             }
             if k < self.steps {
                 let system = &mut self.system;
-                self.integrator.complete_step(
+                integrator.complete_step(
                     |t, y, dy| system.evaluate(t, y, dy),
                     t,
                     self.dt,
                     &mut self.state,
-                    &mut self.k1,
+                    &mut k1,
                 );
             }
         }
@@ -266,9 +267,7 @@ impl Simulation {
             commands: self.system.commands(),
             global,
         };
-        let mut summary = self
-            .metrics
-            .summary(&last, &self.name, self.duration, global, wall);
+        let mut summary = metrics.summary(&last, &self.name, self.duration, global, wall);
         self.system.annotate(&mut summary);
         Ok(summary)
     }
