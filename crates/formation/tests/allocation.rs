@@ -1,9 +1,11 @@
-//! The closed loop allocates nothing per step: a run's allocation count does not
-//! grow with its number of steps.
+//! The closed loop allocates nothing per step, and writing time-series rows
+//! nothing per row, in full or aggregate columns: a run's allocation count does
+//! not grow with its number of steps.
 
+use formation::output::{Columns, TimeseriesWriter};
 use formation::presets;
 use formation::scenario::Scenario;
-use formation::simulation::{Discard, Simulation};
+use formation::simulation::{Discard, Recorder, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -28,17 +30,23 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 /// Allocations made by `Simulation::run` alone.
-fn allocations_of_run(scenario: &Scenario) -> usize {
+/// Allocations made by `Simulation::run` recording into `recorder`.
+fn allocations_of_run(scenario: &Scenario, recorder: &mut dyn Recorder) -> usize {
     let simulation = Simulation::new(scenario).unwrap();
     let before = ALLOCATIONS.load(Ordering::Relaxed);
-    let summary = simulation.run(&mut Discard).unwrap();
+    let summary = simulation.run(recorder).unwrap();
     let after = ALLOCATIONS.load(Ordering::Relaxed);
     drop(summary);
     after - before
 }
 
 #[test]
-fn run_allocations_do_not_depend_on_the_number_of_steps() {
+fn run_allocations_do_not_depend_on_the_number_of_steps_or_rows() {
+    steps_allocate_nothing();
+    rows_allocate_nothing();
+}
+
+fn steps_allocate_nothing() {
     for name in [
         "paper-formation",
         "paper-comparison-global",
@@ -46,14 +54,41 @@ fn run_allocations_do_not_depend_on_the_number_of_steps() {
     ] {
         let mut scenario = presets::find(name).unwrap().scenario().unwrap();
         scenario.duration = 1.0;
-        let short = allocations_of_run(&scenario);
+        let short = allocations_of_run(&scenario, &mut Discard);
         scenario.duration = 10.0;
-        let long = allocations_of_run(&scenario);
+        let long = allocations_of_run(&scenario, &mut Discard);
         assert_eq!(
             short, long,
             "{name}: {short} allocations for 1 s, {long} for 10 s"
         );
         // Only the summary itself is allocated.
         assert!(short < 10, "{name}: {short}");
+    }
+}
+
+/// Part of the one test of this file: tests run on parallel threads, and the
+/// allocation counter is global.
+fn rows_allocate_nothing() {
+    let aggregate = Columns::Aggregate { robots: vec![2] };
+    for (name, columns) in [
+        ("paper-formation", &Columns::Full),
+        ("paper-formation", &aggregate),
+        ("paper-comparison-global", &aggregate),
+    ] {
+        let mut scenario = presets::find(name).unwrap().scenario().unwrap();
+        let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
+        let mut count = |duration: f64| {
+            scenario.duration = duration;
+            let mut writer =
+                TimeseriesWriter::with_columns(std::io::sink(), &offsets, columns).unwrap();
+            let n = allocations_of_run(&scenario, &mut writer);
+            writer.finish().unwrap();
+            n
+        };
+        let (short, long) = (count(1.0), count(10.0));
+        assert_eq!(
+            short, long,
+            "{name}, {columns:?}: {short} allocations for 1 s, {long} for 10 s"
+        );
     }
 }
