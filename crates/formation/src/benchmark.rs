@@ -16,7 +16,7 @@
 //! nothing else: no estimator, no solve, no control law. Its rate bounds what the
 //! closed loop can reach on a machine.
 
-use crate::closed_loop::layout::COMPONENTS;
+use crate::closed_loop::layout::{self, COMPONENTS};
 use crate::integrator::{Integrator, Method};
 use crate::parallel::{self, for_each_chunk};
 use crate::scenario::Scenario;
@@ -224,14 +224,8 @@ impl Floor {
 /// The floor's rates: per follower, `sin_cos` of its heading and of its
 /// estimate's, and the rotations and products that use them.
 fn rates(y: &[f64], dy: &mut [f64], n: usize, parallel: bool) {
-    let c: [&[f64]; COMPONENTS] = {
-        let mut it = y.chunks_exact(n.max(1));
-        std::array::from_fn(|_| it.next().unwrap_or_default())
-    };
-    let out: [&mut [f64]; COMPONENTS] = {
-        let mut it = dy.chunks_exact_mut(n.max(1));
-        std::array::from_fn(|_| it.next().unwrap_or_default())
-    };
+    let c = layout::split(y, n);
+    let out = layout::split_mut(dy, n);
     for_each_chunk(
         out,
         n,

@@ -270,21 +270,6 @@ impl SparseCholesky {
         self.perm[k] as usize
     }
 
-    /// Bytes held by the factor, its ordering and its schedule.
-    pub fn heap_bytes(&self) -> usize {
-        4 * (self.perm.len()
-            + self.position.len()
-            + self.begin.len()
-            + self.pattern.len()
-            + self.rows.len()
-            + self.top.len()
-            + self.top_slot.len()
-            + self.top_rows.len())
-            + self.touches_top.len()
-            + 8 * (self.block.len() + self.values.len())
-            + std::mem::size_of::<Task>() * self.tasks.len()
-    }
-
     /// Scratch space for [`solve`](Self::solve).
     pub fn workspace(&self) -> Workspace {
         let top = self.top_rows.len();
@@ -425,6 +410,21 @@ impl SparseCholesky {
         self.touches_top = vec![false; self.supernodes()];
     }
 
+    /// Solves `H·X = B` for rows `b` in the original order, through a fresh
+    /// workspace: a convenience that allocates; repeated solves keep a
+    /// [`Workspace`] and call [`solve`](Self::solve).
+    pub fn solve_rows(&self, b: &[Row], parallel: bool) -> Vec<Row> {
+        assert_eq!(b.len(), self.order(), "one row per unknown");
+        let mut w = self.workspace();
+        for (k, row) in w.rhs_mut().iter_mut().enumerate() {
+            *row = b[self.unknown(k)];
+        }
+        self.solve(&mut w, parallel);
+        (0..self.order())
+            .map(|i| w.solution()[self.position(i)])
+            .collect()
+    }
+
     /// Solves `H·X = B` for the right-hand sides already written in factor order
     /// into the workspace (see [`Workspace::rhs_mut`]); the solution replaces them
     /// (read it with [`Workspace::solution`]). Runs the independent subtrees in
@@ -435,7 +435,20 @@ impl SparseCholesky {
         }
         let top = self.top_rows.len();
         // Forward: L·Z = B, tasks first, their top updates into per-task buffers.
-        self.forward_tasks(&self.tasks, 0, &mut w.x, &mut w.updates, top, parallel);
+        self.each_task(
+            &self.tasks,
+            0,
+            &mut w.x,
+            &mut w.updates[..],
+            &|u: &mut [Row], k| u.split_at_mut(k * top),
+            parallel,
+            &|task, x, first, updates: &mut [Row]| {
+                updates.fill([0.0; RHS]);
+                for s in task.first..=task.last {
+                    self.forward_supernode(s, x, first, Some(updates));
+                }
+            },
+        );
         for (slot, &r) in self.top_rows.iter().enumerate() {
             let x = &mut w.x[r as usize];
             for t in 0..self.tasks.len() {
@@ -455,72 +468,63 @@ impl SparseCholesky {
         for (slot, &r) in self.top_rows.iter().enumerate() {
             w.top_x[slot] = w.x[r as usize];
         }
-        self.backward_tasks(&self.tasks, 0, &mut w.x, &w.top_x, parallel);
+        let top_x = &w.top_x;
+        self.each_task(
+            &self.tasks,
+            0,
+            &mut w.x,
+            (),
+            &|(), _| ((), ()),
+            parallel,
+            &|task, x, first, ()| {
+                for s in (task.first..=task.last).rev() {
+                    self.backward_supernode(s, x, first, Some(top_x));
+                }
+            },
+        );
     }
 
     fn task_columns(&self, t: &Task) -> std::ops::Range<usize> {
         self.begin[t.first] as usize..self.begin[t.last + 1] as usize
     }
 
-    /// Forward substitution of `tasks`, whose columns lie in `x` (which starts at
-    /// column `offset`); `updates` holds their top-row buffers.
-    fn forward_tasks(
+    /// Calls `run(task, x, first column, part)` for each of `tasks`, with `x`
+    /// cut to the task's columns; `x` starts at column `offset`, and `split(parts,
+    /// k)` cuts the per-task parts after the first `k` tasks. In parallel when
+    /// asked: tasks touch disjoint columns.
+    #[allow(clippy::too_many_arguments)]
+    fn each_task<P: Send>(
         &self,
         tasks: &[Task],
         offset: usize,
         x: &mut [Row],
-        updates: &mut [Row],
-        top: usize,
+        parts: P,
+        split: &(impl Fn(P, usize) -> (P, P) + Sync),
         parallel: bool,
+        run: &(impl Fn(&Task, &mut [Row], usize, P) + Sync),
     ) {
         match tasks {
             [] => {}
             [task] => {
                 let cols = self.task_columns(task);
-                let x = &mut x[cols.start - offset..cols.end - offset];
-                updates.fill([0.0; RHS]);
-                for s in task.first..=task.last {
-                    self.forward_supernode(s, x, cols.start, Some(updates));
-                }
+                run(
+                    task,
+                    &mut x[cols.start - offset..cols.end - offset],
+                    cols.start,
+                    parts,
+                );
             }
             _ => {
                 let half = tasks.len() / 2;
-                let split = self.task_columns(&tasks[half]).start;
-                let (xa, xb) = x.split_at_mut(split - offset);
-                let (ua, ub) = updates.split_at_mut(half * top);
+                let at = self.task_columns(&tasks[half]).start;
+                let (xa, xb) = x.split_at_mut(at - offset);
+                let (pa, pb) = split(parts, half);
                 let (ta, tb) = tasks.split_at(half);
-                let a = || self.forward_tasks(ta, offset, xa, ua, top, parallel);
-                let b = || self.forward_tasks(tb, split, xb, ub, top, parallel);
-                both(parallel, a, b);
-            }
-        }
-    }
-
-    fn backward_tasks(
-        &self,
-        tasks: &[Task],
-        offset: usize,
-        x: &mut [Row],
-        top_x: &[Row],
-        parallel: bool,
-    ) {
-        match tasks {
-            [] => {}
-            [task] => {
-                let cols = self.task_columns(task);
-                let x = &mut x[cols.start - offset..cols.end - offset];
-                for s in (task.first..=task.last).rev() {
-                    self.backward_supernode(s, x, cols.start, Some(top_x));
-                }
-            }
-            _ => {
-                let half = tasks.len() / 2;
-                let split = self.task_columns(&tasks[half]).start;
-                let (xa, xb) = x.split_at_mut(split - offset);
-                let (ta, tb) = tasks.split_at(half);
-                let a = || self.backward_tasks(ta, offset, xa, top_x, parallel);
-                let b = || self.backward_tasks(tb, split, xb, top_x, parallel);
-                both(parallel, a, b);
+                both(
+                    parallel,
+                    || self.each_task(ta, offset, xa, pa, split, parallel, run),
+                    || self.each_task(tb, at, xb, pb, split, parallel, run),
+                );
             }
         }
     }
@@ -647,11 +651,6 @@ impl Workspace {
     pub fn solution(&self) -> &[Row] {
         &self.x
     }
-
-    /// Bytes held.
-    pub fn heap_bytes(&self) -> usize {
-        std::mem::size_of::<Row>() * (self.x.len() + self.updates.len() + self.top_x.len())
-    }
 }
 
 #[cfg(test)]
@@ -684,17 +683,6 @@ mod tests {
         (n, t)
     }
 
-    fn solve(f: &SparseCholesky, b: &[Row], parallel: bool) -> Vec<Row> {
-        let mut w = f.workspace();
-        for (k, row) in w.rhs_mut().iter_mut().enumerate() {
-            *row = b[f.unknown(k)];
-        }
-        f.solve(&mut w, parallel);
-        (0..f.order())
-            .map(|i| w.solution()[f.position(i)])
-            .collect()
-    }
-
     fn dense(n: usize, lower: &[(usize, usize, f64)]) -> DMatrix<f64> {
         let mut h = DMatrix::zeros(n, n);
         for &(r, c, v) in lower {
@@ -710,7 +698,7 @@ mod tests {
     fn a_hand_solved_two_by_two() {
         // [[2, −1], [−1, 2]] · x = [1, 1] → x = [1, 1].
         let f = SparseCholesky::new(2, [(0, 0, 2.0), (1, 0, -1.0), (1, 1, 2.0)]).unwrap();
-        let x = solve(&f, &[[1.0, 0.0, 3.0], [1.0, 3.0, 0.0]], false);
+        let x = f.solve_rows(&[[1.0, 0.0, 3.0], [1.0, 3.0, 0.0]], false);
         let expected = [[1.0, 1.0, 2.0], [1.0, 2.0, 1.0]];
         for (a, b) in x.iter().zip(&expected) {
             for k in 0..RHS {
@@ -728,8 +716,8 @@ mod tests {
         let b: Vec<Row> = (0..n)
             .map(|i| [i as f64, (i % 7) as f64 - 3.0, 1.0])
             .collect();
-        let x = solve(&f, &b, true);
-        assert_eq!(x, solve(&f, &b, false), "parallel and serial differ");
+        let x = f.solve_rows(&b, true);
+        assert_eq!(x, f.solve_rows(&b, false), "parallel and serial differ");
         let mut back = vec![[0.0; RHS]; n];
         for &(r, c, v) in &t {
             for k in 0..RHS {
@@ -774,7 +762,7 @@ mod tests {
             }
             let f = SparseCholesky::new(n, t.iter().copied()).unwrap();
             let rhs: Vec<Row> = (0..n).map(|i| [b[3 * i], b[3 * i + 1], b[3 * i + 2]]).collect();
-            let x = solve(&f, &rhs, true);
+            let x = f.solve_rows(&rhs, true);
             let h = dense(n, &t);
             for k in 0..RHS {
                 let xk = DVector::from_iterator(n, x.iter().map(|r| r[k]));

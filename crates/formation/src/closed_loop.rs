@@ -95,13 +95,23 @@ pub mod layout {
 
     /// The followers' columns of a state (or rate) vector of a team of `n`.
     pub fn columns(y: &[f64], n: usize) -> [&[f64]; COMPONENTS] {
-        let mut c = y[FOLLOWERS..len(n)].chunks_exact(n.max(1));
-        std::array::from_fn(|_| c.next().unwrap_or(&[]))
+        split(&y[FOLLOWERS..len(n)], n)
     }
 
     /// The followers' columns, mutable.
     pub fn columns_mut(y: &mut [f64], n: usize) -> [&mut [f64]; COMPONENTS] {
-        let mut c = y[FOLLOWERS..len(n)].chunks_exact_mut(n.max(1));
+        split_mut(&mut y[FOLLOWERS..len(n)], n)
+    }
+
+    /// `COMPONENTS · n` values cut into their columns of `n`.
+    pub fn split(values: &[f64], n: usize) -> [&[f64]; COMPONENTS] {
+        let mut c = values.chunks_exact(n.max(1));
+        std::array::from_fn(|_| c.next().unwrap_or(&[]))
+    }
+
+    /// [`split`], mutable.
+    pub fn split_mut(values: &mut [f64], n: usize) -> [&mut [f64]; COMPONENTS] {
+        let mut c = values.chunks_exact_mut(n.max(1));
         std::array::from_fn(|_| c.next().unwrap_or_default())
     }
 
@@ -234,18 +244,6 @@ impl ClosedLoop {
         &self.commands
     }
 
-    /// Bytes held per follower by the parameters, the estimator and the commands.
-    pub fn heap_bytes(&self) -> usize {
-        let estimator = match &self.information {
-            Information::Distributed(e) => e.heap_bytes(),
-            Information::Global => 0,
-        };
-        estimator
-            + std::mem::size_of::<[f64; 2]>() * self.offsets.len()
-            + std::mem::size_of::<Controller>() * self.controllers.stored()
-            + std::mem::size_of::<Twist>() * self.commands.followers.len()
-    }
-
     /// The rate `dy = f(t, y)` of the closed loop (SPEC §9 steps 1–4); the commands
     /// are kept for [`commands`](Self::commands).
     pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
@@ -332,23 +330,26 @@ impl ClosedLoop {
                 let first = robots.start;
                 for i in robots {
                     let k = i - first;
-                    let (estimate, speed, estimate_rate, speed_rate) = match information {
+                    // ω̂_i: the leader's true ω_0 in global mode (SPEC §6).
+                    let (estimate, speed, turn_rate, estimate_rate, speed_rate) = match information
+                    {
                         Information::Global => (
                             leader_state.pose,
                             leader_state.speed,
+                            leader_state.rate.theta,
                             PoseRate::default(),
                             0.0,
                         ),
-                        Information::Distributed(e) => (
-                            estimates.pose(i),
-                            estimates.speed[i],
-                            e.pose_rate(i),
-                            e.speed_rate(i, &leader_state, &estimates),
-                        ),
-                    };
-                    let turn_rate = match information {
-                        Information::Global => leader_state.rate.theta,
-                        Information::Distributed(_) => estimate_rate.theta,
+                        Information::Distributed(e) => {
+                            let rate = e.pose_rate(i);
+                            (
+                                estimates.pose(i),
+                                estimates.speed[i],
+                                rate.theta,
+                                rate,
+                                e.speed_rate(i, &leader_state, &estimates),
+                            )
+                        }
                     };
                     let reference =
                         follower_reference(&estimate, speed, turn_rate, offsets[i], heading);

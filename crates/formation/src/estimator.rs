@@ -264,11 +264,6 @@ impl TeamEstimator {
         );
         speed_rate(e, &self.speed)
     }
-
-    /// Bytes held by the graph, its factor and the solve's workspace.
-    pub fn heap_bytes(&self) -> usize {
-        self.graph.heap_bytes() + self.work.heap_bytes() + 24 * self.xi.stored()
-    }
 }
 
 #[cfg(test)]

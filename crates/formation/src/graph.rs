@@ -419,15 +419,7 @@ impl CommunicationGraph {
     /// (see [`SparseCholesky::solve`]).
     pub fn solve(&self, b: &[Row]) -> Vec<Row> {
         assert_eq!(b.len(), self.followers(), "one row per follower");
-        let f = &self.factor;
-        let mut w = f.workspace();
-        for (k, row) in w.rhs_mut().iter_mut().enumerate() {
-            *row = b[f.unknown(k)];
-        }
-        f.solve(&mut w, false);
-        (0..self.followers())
-            .map(|i| w.solution()[f.position(i)])
-            .collect()
+        self.factor.solve_rows(b, false)
     }
 
     /// `(λ_min, λ_max)` of `H`, by a dense eigen-decomposition: `None` above
@@ -446,13 +438,6 @@ impl CommunicationGraph {
         let min = eig.iter().copied().fold(f64::INFINITY, f64::min);
         let max = eig.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         Some((min, max))
-    }
-
-    /// Bytes held by the links, leader weights and factor.
-    pub fn heap_bytes(&self) -> usize {
-        8 * (self.start.len() + self.leader_weight.len())
-            + std::mem::size_of::<(usize, f64)>() * self.adjacency.len()
-            + self.factor.heap_bytes()
     }
 }
 

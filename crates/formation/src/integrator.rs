@@ -40,11 +40,6 @@ impl Integrator {
         }
     }
 
-    /// Bytes of scratch held.
-    pub fn heap_bytes(&self) -> usize {
-        8 * (self.stage.len() + self.k.len())
-    }
-
     /// Completes step `t → t + dt` of `y' = f(t, y)` given `k1 = f(t, y)`, which it
     /// uses as the accumulator `k1 + 2k2 + 2k3` (so `k1` is spent). Vector
     /// operations run over chunks in parallel for long states, elementwise, so

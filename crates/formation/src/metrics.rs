@@ -299,14 +299,6 @@ impl Metrics {
         }
     }
 
-    /// Bytes held.
-    pub fn heap_bytes(&self) -> usize {
-        std::mem::size_of::<[f64; 2]>() * self.offsets.len()
-            + std::mem::size_of::<CommandStats>() * self.followers.len()
-            + std::mem::size_of::<Partial>() * self.partials.len()
-            + self.separation.heap_bytes()
-    }
-
     /// The total formation error `E = √(Σ_i ρ_i² + wrap(θ_i − θ_0)²)` of the last
     /// recorded step.
     pub fn formation_error(&self) -> f64 {

@@ -24,11 +24,6 @@ impl ClosestPair {
         }
     }
 
-    /// Bytes held.
-    pub fn heap_bytes(&self) -> usize {
-        16 * self.cells.capacity()
-    }
-
     /// The smallest distance between two of the `m` points `point(0…m−1)`;
     /// `None` for fewer than two, NaN if a coordinate is not finite.
     pub fn distance(&mut self, m: usize, point: impl Fn(usize) -> [f64; 2]) -> Option<f64> {
