@@ -7,6 +7,8 @@
 mod bench;
 mod check;
 mod compare;
+#[cfg(feature = "zenoh")]
+mod deploy;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -124,6 +126,70 @@ enum Command {
         #[arg(long)]
         no_floor: bool,
     },
+    /// Run one robot's agent in real time over Zenoh: it reads its pose on
+    /// formation/TEAM/pose/ID and its neighbours' messages, and publishes its
+    /// estimate and its command (feature `zenoh`).
+    #[cfg(feature = "zenoh")]
+    Agent {
+        /// A scenario file (.toml) or a preset name.
+        scenario: String,
+        /// The robot: 0 the leader, 1… the followers.
+        #[arg(long)]
+        robot: usize,
+        #[command(flatten)]
+        team: deploy::TeamArgs,
+        #[command(flatten)]
+        net: deploy::NetArgs,
+        #[command(flatten)]
+        ros2: deploy::Ros2Args,
+    },
+    /// Simulate the robots' bodies for agents running elsewhere: integrates
+    /// every robot's kinematics at dt, RATE times faster than real time,
+    /// publishes the poses, applies the commands, and writes timeseries.csv and
+    /// summary.json (feature `zenoh`).
+    #[cfg(feature = "zenoh")]
+    World {
+        /// A scenario file (.toml) or a preset name.
+        scenario: String,
+        /// Simulated seconds per wall-clock second.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        /// Run time without a command after which a robot is held at zero
+        /// speed, s.
+        #[arg(long, default_value_t = 1.0)]
+        silence: f64,
+        /// Output folder [default: out/NAME/].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        team: deploy::TeamArgs,
+        #[command(flatten)]
+        net: deploy::NetArgs,
+    },
+    /// Start the world and one agent process per robot on loopback, wait for
+    /// the run to end, and stop everything (feature `zenoh`).
+    #[cfg(feature = "zenoh")]
+    Launch {
+        /// A scenario file (.toml) or a preset name.
+        scenario: String,
+        /// Simulated seconds per wall-clock second.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        /// Kill robot ROBOT's process when the run reaches T s, such as 3@20
+        /// (repeatable).
+        #[arg(long, value_name = "ROBOT@T")]
+        kill: Vec<formation_zenoh::launch::Kill>,
+        /// Output folder [default: out/NAME/]; the agents' logs go to its
+        /// agents/ folder.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        team: deploy::TeamArgs,
+        /// Also publish every robot's commands as ROS 2 Twists in this domain,
+        /// robot N under the namespace /robotN.
+        #[arg(long, value_name = "N")]
+        ros2_domain: Option<u32>,
+    },
     /// List the built-in presets, one per line.
     Presets,
     /// Print a preset's scenario file, as a starting point for your own.
@@ -238,6 +304,32 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             .map_err(|e| Failure::Run(anyhow::Error::new(e).context("the benchmark failed")))?;
             String::new()
         }
+        #[cfg(feature = "zenoh")]
+        Command::Agent {
+            scenario,
+            robot,
+            team,
+            net,
+            ros2,
+        } => deploy::agent(&scenario, robot, &team, &net, &ros2)?,
+        #[cfg(feature = "zenoh")]
+        Command::World {
+            scenario,
+            rate,
+            silence,
+            out,
+            team,
+            net,
+        } => deploy::world(&scenario, rate, silence, out, &team, &net, quiet)?,
+        #[cfg(feature = "zenoh")]
+        Command::Launch {
+            scenario,
+            rate,
+            kill,
+            out,
+            team,
+            ros2_domain,
+        } => deploy::launch(&scenario, rate, &kill, out, &team, ros2_domain, quiet)?,
         Command::Presets => {
             let width = PRESETS.iter().map(|p| p.name.len()).max().unwrap_or(0);
             PRESETS

@@ -4,10 +4,11 @@ use crate::Failure;
 use anyhow::{Context, Result};
 use formation::closed_loop::Snapshot;
 use formation::distribution::{Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
+use formation::integrator::Method;
+use formation::metrics::{DeploymentSummary, Summary};
 use formation::output::{Columns, RobotSelection, RunOutput, write_file};
 use formation::scenario::{Mode, Scenario};
 use formation::simulation::{Recorder, Simulation};
-use formation::{integrator::Method, metrics::Summary};
 use formation_report::data::RunData;
 use formation_report::figures::{self, Format};
 use formation_report::report;
@@ -70,21 +71,39 @@ pub fn run(
     out: Option<PathBuf>,
     options: &Options,
 ) -> Result<String, Failure> {
-    let dir = out.unwrap_or_else(|| Path::new("out").join(&scenario.name));
-    let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
-    let columns = Columns::for_team(offsets.len(), options.robots.clone())
+    let dir = out_dir(scenario, out);
+    let columns = Columns::for_team(scenario.followers.len(), options.robots.clone())
         .map_err(|e| crate::invalid(anyhow::Error::new(e).context("invalid --robots")))?;
     let simulation = Simulation::of(scenario, options.continuous).map_err(crate::invalid)?;
+    run_simulation(simulation, scenario, text, &dir, &columns, options)
+}
+
+/// `out`, or by default `out/<name>/`.
+pub fn out_dir(scenario: &Scenario, out: Option<PathBuf>) -> PathBuf {
+    out.unwrap_or_else(|| Path::new("out").join(&scenario.name))
+}
+
+/// Runs `simulation` of `scenario` into `dir` with `columns`: the outputs, the
+/// figures and report.html; returns the report for stdout.
+pub fn run_simulation(
+    simulation: Simulation,
+    scenario: &Scenario,
+    text: &str,
+    dir: &Path,
+    columns: &Columns,
+    options: &Options,
+) -> Result<String, Failure> {
+    let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
     let existed = dir.exists();
     let bar = progress_bar(scenario, options.quiet);
-    let result = simulate(simulation, &dir, scenario, text, &bar, &offsets, &columns);
+    let result = simulate(simulation, dir, scenario, text, &bar, &offsets, columns);
     bar.finish_and_clear();
     if result.is_err() && !existed {
         // Only removes the folder if the failed run left it empty.
-        let _ = std::fs::remove_dir(&dir);
+        let _ = std::fs::remove_dir(dir);
     }
     let (summary, [csv, json]) = result.map_err(Failure::Run)?;
-    let (figures, html) = illustrate(&dir, options).map_err(Failure::Run)?;
+    let (figures, html) = illustrate(dir, options).map_err(Failure::Run)?;
     if options.quiet {
         return Ok(String::new());
     }
@@ -235,12 +254,12 @@ fn summary_report(s: &Scenario, r: &Summary) -> String {
             n.period, n.messages_delivered, n.messages_sent, n.messages_lost
         );
         for f in &n.failures {
-            let robot = if f.robot == 0 {
-                "the leader".to_owned()
-            } else {
-                format!("follower {}", f.robot)
-            };
-            let _ = writeln!(o, "  failure                 {robot} at t = {} s", f.at);
+            let _ = writeln!(
+                o,
+                "  failure                 {} at t = {} s",
+                robot_name(f.robot),
+                f.at
+            );
         }
         let lost: Vec<(usize, f64)> = r
             .per_follower
@@ -264,6 +283,9 @@ fn summary_report(s: &Scenario, r: &Summary) -> String {
             }
         }
     }
+    if let Some(d) = &r.deployment {
+        deployment_report(&mut o, d);
+    }
     if r.followers > PER_FOLLOWER_LIST_UP_TO
         && let Some(d) = FollowerDistribution::of_summary(r)
     {
@@ -271,6 +293,50 @@ fn summary_report(s: &Scenario, r: &Summary) -> String {
     }
     let _ = writeln!(o, "  wall time               {:.3} s", r.wall_time_s);
     o
+}
+
+fn robot_name(robot: usize) -> String {
+    if robot == 0 {
+        "the leader".to_owned()
+    } else {
+        format!("follower {robot}")
+    }
+}
+
+/// A deployed run: its processes' timing and silences.
+fn deployment_report(o: &mut String, d: &DeploymentSummary) {
+    let _ = writeln!(
+        o,
+        "  deployment              agents every {} s at {}x real time; {} of {} periods missed",
+        d.period, d.rate, d.missed_periods, d.periods
+    );
+    if let Some(l) = &d.command_latency {
+        let _ = writeln!(
+            o,
+            "  command latency         median {:.3} ms, p99 {:.3} ms, max {:.3} ms ({} commands)",
+            l.median_ms, l.p99_ms, l.max_ms, l.samples
+        );
+    }
+    for f in &d.failures {
+        let _ = writeln!(
+            o,
+            "  silent                  {} from t = {} s (held at zero speed)",
+            robot_name(f.robot),
+            f.at
+        );
+    }
+    let malformed: u64 = d
+        .robots
+        .iter()
+        .map(|r| r.malformed + r.agent.as_ref().map_or(0, |a| a.malformed))
+        .sum();
+    if malformed + d.stray_messages > 0 {
+        let _ = writeln!(
+            o,
+            "  malformed messages      {} dropped",
+            malformed + d.stray_messages
+        );
+    }
 }
 
 /// The main per-follower quantities of a large team: their minimum,

@@ -132,6 +132,123 @@ pub struct NetworkSummary {
     pub failures: Vec<FailureSummary>,
 }
 
+/// The spread of message latencies, publish to receipt, ms.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LatencySummary {
+    /// Messages measured.
+    pub samples: u64,
+    /// ms
+    pub median_ms: f64,
+    /// 99th percentile, ms.
+    pub p99_ms: f64,
+    /// ms
+    pub max_ms: f64,
+}
+
+impl LatencySummary {
+    /// The summary of `latencies` (s, any order; sorted in place), or `None` if
+    /// there are none. Percentiles are nearest-rank: the `⌈p·m⌉`-th smallest
+    /// of `m`.
+    ///
+    /// ```
+    /// use formation::metrics::LatencySummary;
+    /// let mut l: Vec<f64> = (1..=200).rev().map(|k| f64::from(k) * 1e-3).collect();
+    /// let s = LatencySummary::of(&mut l).unwrap();
+    /// assert_eq!((s.samples, s.median_ms, s.p99_ms, s.max_ms), (200, 100.0, 198.0, 200.0));
+    /// ```
+    pub fn of(latencies: &mut [f64]) -> Option<Self> {
+        let m = latencies.len();
+        if m == 0 {
+            return None;
+        }
+        latencies.sort_by(f64::total_cmp);
+        let rank = |p: f64| latencies[((p * m as f64).ceil() as usize).clamp(1, m) - 1];
+        let ms = |s: f64| (s * 1e3 * 1e6).round() / 1e6;
+        Some(Self {
+            samples: m as u64,
+            median_ms: ms(rank(0.5)),
+            p99_ms: ms(rank(0.99)),
+            max_ms: ms(latencies[m - 1]),
+        })
+    }
+}
+
+/// What one robot's agent process reported when its run ended.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct AgentReport {
+    /// Control ticks it ran.
+    pub ticks: u64,
+    /// Messages from other agents that decoded.
+    pub messages_received: u64,
+    /// Byte strings on its keys that did not decode, or that named another robot
+    /// or an unexpected kind (dropped).
+    pub malformed: u64,
+    /// Times a neighbour (or the leader) it listens to went stale.
+    pub stale_events: u64,
+    /// When it lost every path to the leader, s.
+    pub path_lost_at: Vec<f64>,
+    /// When it found a path again, s.
+    pub path_regained_at: Vec<f64>,
+    /// Messages from other agents that arrived after the tick that follows the
+    /// one they were sent at (so were used a period or more late).
+    pub late_messages: u64,
+    /// The earliest tick such a message missed, s.
+    pub first_late_at: Option<f64>,
+    /// Its own messages it could not publish.
+    pub publish_errors: u64,
+    /// Latency of the messages it received (poses and other agents').
+    pub latency: Option<LatencySummary>,
+}
+
+/// One robot in a deployed run, as the world saw it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotDeployment {
+    /// 0 the leader, 1… the followers.
+    pub robot: usize,
+    /// Commands that reached the world.
+    pub commands_received: u64,
+    /// Of these, commands that arrived after the end of the period they were
+    /// for (applied late).
+    pub late_commands: u64,
+    /// Byte strings on its command key that did not decode or named another
+    /// robot (dropped).
+    pub malformed: u64,
+    /// When the world found it silent (no command for the timeout) and held it
+    /// at zero speed, s.
+    pub silent_at: Vec<f64>,
+    /// When its commands came back, s.
+    pub resumed_at: Vec<f64>,
+    /// Its agent's own report; `None` if the agent did not send one (it had
+    /// stopped).
+    pub agent: Option<AgentReport>,
+}
+
+/// A deployed run: a world process simulating the plant, one agent process
+/// per robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeploymentSummary {
+    /// Simulated seconds per wall-clock second.
+    pub rate: f64,
+    /// Control period of the agents, s.
+    pub period: f64,
+    /// Control periods of the run.
+    pub periods: u64,
+    /// Periods at whose end at least one running robot's command for it had not
+    /// arrived.
+    pub missed_periods: u64,
+    /// The start of the first missed period, s.
+    pub first_missed_at: Option<f64>,
+    /// Latency of the commands the world received.
+    pub command_latency: Option<LatencySummary>,
+    /// The robots that fell silent (the first time each did), with when.
+    pub failures: Vec<FailureSummary>,
+    /// Messages on the team's command keys that named no robot of the team
+    /// (dropped).
+    pub stray_messages: u64,
+    /// Per robot: 0 the leader, then the followers.
+    pub robots: Vec<RobotDeployment>,
+}
+
 /// `summary.json` (SPEC §12).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -163,6 +280,9 @@ pub struct Summary {
     /// The network (sampled-data runs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub network: Option<NetworkSummary>,
+    /// The agents' processes and their messages (deployed runs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deployment: Option<DeploymentSummary>,
     /// Smallest distance between two robots (leader and followers) over the output
     /// rows, m; `None` with fewer than two robots.
     pub min_separation: Option<f64>,
@@ -453,6 +573,7 @@ impl Metrics {
             per_follower,
             per_follower_distribution,
             network: None,
+            deployment: None,
             min_separation: self.min_separation,
             wall_time_s,
         }

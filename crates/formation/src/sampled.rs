@@ -20,11 +20,13 @@ use crate::agent::{
     FollowerAgent, FollowerConfig, LeaderAgent, Transport, follower_tick, leader_tick,
 };
 use crate::closed_loop::{Commands, VelocityProfile, layout};
-use crate::estimator::LeaderState;
+use crate::estimator::{LeaderEstimate, LeaderState};
+use crate::graph::CommunicationGraph;
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
 use crate::network::{NetworkSpec, SimNetwork};
 use crate::scenario::{ReferenceSpec, Scenario};
 use crate::simulation::{RunError, System};
+use crate::tracking::FilterState;
 use crate::unicycle::{Pose, Twist, kinematics};
 
 /// A robot's messages gathered at the start of a tick, handed to its agent as
@@ -50,164 +52,52 @@ fn pose_at(state: &[f64], at: usize) -> Pose {
     Pose::new(state[at], state[at + 1], state[at + 2])
 }
 
-/// Every robot's agent, the network between them, and the plant they drive.
-pub struct SampledLoop {
+/// What sampled-data agents drive: every robot's unicycle kinematics under the
+/// command it holds (zero-order hold), and the reference robot under its own
+/// velocity `(v_r(t), ω_r(t))` (SPEC §4).
+///
+/// The agents' internal states do not change between ticks: their rate is 0.
+pub struct Plant {
     reference: ReferenceSpec,
-    period_steps: usize,
-    leader: LeaderAgent,
-    followers: Vec<FollowerAgent>,
-    network: SimNetwork,
-    spec: NetworkSpec,
     commands: Commands,
-    /// Per robot (0 the leader), the messages collected at this tick.
-    arrived: Vec<Vec<Vec<u8>>>,
-    inbox: Vec<Vec<u8>>,
-    out: Vec<u8>,
 }
 
-impl SampledLoop {
-    /// The agents of `scenario` over the network `spec`.
-    pub fn new(scenario: &Scenario, spec: &NetworkSpec) -> Result<Self, RunError> {
-        let n = scenario.followers.len();
-        let period_steps = (spec.period / scenario.dt).round() as usize;
-        if period_steps == 0 {
-            return Err(RunError::TimeGrid);
-        }
-        let graph = match (&scenario.graph, n) {
-            (_, 0) => None,
-            (Some(g), _) if g.followers() == n => Some(g),
-            _ => return Err(RunError::MissingGraph),
-        };
-        let xi = scenario.xi();
-        let followers = scenario
-            .followers
-            .iter()
-            .enumerate()
-            .map(|(i, f)| {
-                let config = FollowerConfig {
-                    id: i,
-                    followers: n,
-                    offset: f.offset,
-                    controller: f.controller,
-                    shunting: scenario.shunting,
-                    xi: xi[i],
-                    speed: scenario.estimator.speed,
-                    heading: scenario.heading,
-                    neighbours: graph.map_or_else(Vec::new, |g| g.neighbours(i).to_vec()),
-                    leader_weight: graph.map_or(0.0, |g| g.leader_weight(i)),
-                    period: spec.period,
-                    timeout: spec.timeout,
-                };
-                FollowerAgent::new(config, f.estimate)
-            })
-            .collect();
-        // Who hears whom: the leader reaches the followers that hear it; each
-        // follower reaches its neighbours.
-        let mut audience = vec![Vec::new(); n + 1];
-        if let Some(g) = graph {
-            audience[0] = g.hears_leader().iter().map(|i| i + 1).collect();
-            for (i, heard_by) in audience.iter_mut().skip(1).enumerate() {
-                *heard_by = g.neighbours(i).iter().map(|&(j, _)| j + 1).collect();
-            }
-        }
-        Ok(Self {
-            reference: scenario.reference.clone(),
-            period_steps,
-            leader: LeaderAgent::new(scenario.leader.controller, scenario.shunting, spec.period),
-            followers,
-            network: SimNetwork::new(spec, audience),
-            spec: spec.clone(),
+impl Plant {
+    /// The plant of a team of `followers` followers tracking `reference`, every
+    /// robot holding a zero command.
+    pub fn new(reference: ReferenceSpec, followers: usize) -> Self {
+        Self {
+            reference,
             commands: Commands {
-                followers: vec![Twist::default(); n],
+                followers: vec![Twist::default(); followers],
                 ..Commands::default()
             },
-            arrived: vec![Vec::new(); n + 1],
-            inbox: Vec::new(),
-            out: Vec::new(),
-        })
-    }
-
-    /// One control tick at `now`: collect, tick every agent, mirror its states.
-    fn tick(&mut self, now: f64, state: &mut [f64]) {
-        for (robot, arrived) in self.arrived.iter_mut().enumerate() {
-            arrived.clear();
-            self.network.deliver(robot, now, arrived);
-        }
-        let leader_pose = pose_at(state, layout::LEADER);
-        self.commands.leader = if self.network.failed(0, now) {
-            Twist::default()
-        } else {
-            let sensed = self.network.sense(leader_pose);
-            let reference = pose_at(state, layout::REFERENCE);
-            let reference_twist = self.reference.at(now);
-            let mut transport = Prefetched {
-                inbox: &mut self.arrived[0],
-                network: &mut self.network,
-                id: 0,
-                now,
-            };
-            leader_tick(
-                &mut self.leader,
-                &mut transport,
-                now,
-                sensed,
-                reference,
-                reference_twist,
-                &mut self.out,
-            )
-        };
-        let filter = self.leader.filter();
-        state[layout::LEADER + 3] = filter.x;
-        state[layout::LEADER + 4] = filter.theta;
-        self.commands.leader_state = LeaderState::new(leader_pose, self.commands.leader);
-        let n = self.followers.len();
-        for (i, agent) in self.followers.iter_mut().enumerate() {
-            self.commands.followers[i] = if self.network.failed(i + 1, now) {
-                Twist::default()
-            } else {
-                let sensed = self.network.sense(layout::follower_pose(state, n, i));
-                let mut transport = Prefetched {
-                    inbox: &mut self.arrived[i + 1],
-                    network: &mut self.network,
-                    id: i + 1,
-                    now,
-                };
-                follower_tick(
-                    agent,
-                    &mut transport,
-                    now,
-                    sensed,
-                    &mut self.inbox,
-                    &mut self.out,
-                )
-            };
-            let filter = agent.filter();
-            let estimate = agent.estimate();
-            let e = estimate.pose;
-            for (c, value) in [
-                (layout::SX, filter.x),
-                (layout::STHETA, filter.theta),
-                (layout::ESTIMATE, e.x),
-                (layout::YHAT, e.y),
-                (layout::THETAHAT, e.theta),
-                (layout::VHAT, estimate.speed),
-            ] {
-                state[layout::at(n, c, i)] = value;
-            }
-        }
-    }
-}
-
-impl System for SampledLoop {
-    fn begin_step(&mut self, step: usize, t: f64, state: &mut [f64]) {
-        if step.is_multiple_of(self.period_steps) {
-            self.tick(t, state);
         }
     }
 
-    /// The plant: unicycle kinematics under the held commands; the agents'
-    /// internal states do not change between ticks.
-    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+    /// The reference robot's velocity at `t`.
+    pub fn reference_at(&self, t: f64) -> Twist {
+        self.reference.at(t)
+    }
+
+    /// The leader, at `pose`, holds `command` from now on.
+    pub fn hold_leader(&mut self, pose: Pose, command: Twist) {
+        self.commands.leader = command;
+        self.commands.leader_state = LeaderState::new(pose, command);
+    }
+
+    /// Follower `i` (0-based) holds `command` from now on.
+    pub fn hold_follower(&mut self, i: usize, command: Twist) {
+        self.commands.followers[i] = command;
+    }
+
+    /// The commands held, and the reference's velocity at the last evaluation.
+    pub fn commands(&self) -> &Commands {
+        &self.commands
+    }
+
+    /// The state's rate `dy = f(t, y)` (layout of [`layout`]).
+    pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         dy.fill(0.0);
         self.commands.reference = self.reference.at(t);
         for (at, twist) in [
@@ -229,9 +119,202 @@ impl System for SampledLoop {
             }
         }
     }
+}
+
+/// The leader's and the reference robot's poses in `state`.
+pub fn leader_and_reference(state: &[f64]) -> (Pose, Pose) {
+    (
+        pose_at(state, layout::LEADER),
+        pose_at(state, layout::REFERENCE),
+    )
+}
+
+/// Writes the leader agent's filter state `(s_x, s_θ)` into `state`, so that the
+/// outputs show it as in the continuous mode.
+pub fn mirror_leader(state: &mut [f64], filter: FilterState) {
+    state[layout::LEADER + 3] = filter.x;
+    state[layout::LEADER + 4] = filter.theta;
+}
+
+/// Writes follower `i`'s (0-based, of `n`) filter state and estimate into
+/// `state`.
+pub fn mirror_follower(
+    state: &mut [f64],
+    n: usize,
+    i: usize,
+    filter: FilterState,
+    estimate: LeaderEstimate,
+) {
+    let e = estimate.pose;
+    for (c, value) in [
+        (layout::SX, filter.x),
+        (layout::STHETA, filter.theta),
+        (layout::ESTIMATE, e.x),
+        (layout::YHAT, e.y),
+        (layout::THETAHAT, e.theta),
+        (layout::VHAT, estimate.speed),
+    ] {
+        state[layout::at(n, c, i)] = value;
+    }
+}
+
+/// The leader's agent of `scenario`, ticking every `period`.
+pub fn leader_agent(scenario: &Scenario, period: f64) -> LeaderAgent {
+    LeaderAgent::new(scenario.leader.controller, scenario.shunting, period)
+}
+
+/// Follower `i`'s (0-based) agent of `scenario` over `graph` (`None` only
+/// without followers), with `Ξ_i = diag(xi)` (from [`Scenario::xi`]), ticking
+/// every `period` and taking a source unheard for `timeout` as stale.
+pub fn follower_agent(
+    scenario: &Scenario,
+    graph: Option<&CommunicationGraph>,
+    i: usize,
+    xi: [f64; 3],
+    period: f64,
+    timeout: f64,
+) -> FollowerAgent {
+    let f = &scenario.followers[i];
+    let config = FollowerConfig {
+        id: i,
+        followers: scenario.followers.len(),
+        offset: f.offset,
+        controller: f.controller,
+        shunting: scenario.shunting,
+        xi,
+        speed: scenario.estimator.speed,
+        heading: scenario.heading,
+        neighbours: graph.map_or_else(Vec::new, |g| g.neighbours(i).to_vec()),
+        leader_weight: graph.map_or(0.0, |g| g.leader_weight(i)),
+        period,
+        timeout,
+    };
+    FollowerAgent::new(config, f.estimate)
+}
+
+/// Every robot's agent, the network between them, and the plant they drive.
+pub struct SampledLoop {
+    period_steps: usize,
+    leader: LeaderAgent,
+    followers: Vec<FollowerAgent>,
+    network: SimNetwork,
+    spec: NetworkSpec,
+    plant: Plant,
+    /// Per robot (0 the leader), the messages collected at this tick.
+    arrived: Vec<Vec<Vec<u8>>>,
+    inbox: Vec<Vec<u8>>,
+    out: Vec<u8>,
+}
+
+impl SampledLoop {
+    /// The agents of `scenario` over the network `spec`.
+    pub fn new(scenario: &Scenario, spec: &NetworkSpec) -> Result<Self, RunError> {
+        let n = scenario.followers.len();
+        let period_steps = (spec.period / scenario.dt).round() as usize;
+        if period_steps == 0 {
+            return Err(RunError::TimeGrid);
+        }
+        let graph = match (&scenario.graph, n) {
+            (_, 0) => None,
+            (Some(g), _) if g.followers() == n => Some(&**g),
+            _ => return Err(RunError::MissingGraph),
+        };
+        let xi = scenario.xi();
+        let followers = (0..n)
+            .map(|i| follower_agent(scenario, graph, i, xi[i], spec.period, spec.timeout))
+            .collect();
+        // Who hears whom: the leader reaches the followers that hear it; each
+        // follower reaches its neighbours.
+        let mut audience = vec![Vec::new(); n + 1];
+        if let Some(g) = graph {
+            audience[0] = g.hears_leader().iter().map(|i| i + 1).collect();
+            for (i, heard_by) in audience.iter_mut().skip(1).enumerate() {
+                *heard_by = g.neighbours(i).iter().map(|&(j, _)| j + 1).collect();
+            }
+        }
+        Ok(Self {
+            period_steps,
+            leader: leader_agent(scenario, spec.period),
+            followers,
+            network: SimNetwork::new(spec, audience),
+            spec: spec.clone(),
+            plant: Plant::new(scenario.reference.clone(), n),
+            arrived: vec![Vec::new(); n + 1],
+            inbox: Vec::new(),
+            out: Vec::new(),
+        })
+    }
+
+    /// One control tick at `now`: collect, tick every agent, mirror its states.
+    fn tick(&mut self, now: f64, state: &mut [f64]) {
+        for (robot, arrived) in self.arrived.iter_mut().enumerate() {
+            arrived.clear();
+            self.network.deliver(robot, now, arrived);
+        }
+        let (leader_pose, reference) = leader_and_reference(state);
+        let leader_command = if self.network.failed(0, now) {
+            Twist::default()
+        } else {
+            let sensed = self.network.sense(leader_pose);
+            let reference_twist = self.plant.reference_at(now);
+            let mut transport = Prefetched {
+                inbox: &mut self.arrived[0],
+                network: &mut self.network,
+                id: 0,
+                now,
+            };
+            leader_tick(
+                &mut self.leader,
+                &mut transport,
+                now,
+                sensed,
+                reference,
+                reference_twist,
+                &mut self.out,
+            )
+        };
+        self.plant.hold_leader(leader_pose, leader_command);
+        mirror_leader(state, self.leader.filter());
+        let n = self.followers.len();
+        for (i, agent) in self.followers.iter_mut().enumerate() {
+            let command = if self.network.failed(i + 1, now) {
+                Twist::default()
+            } else {
+                let sensed = self.network.sense(layout::follower_pose(state, n, i));
+                let mut transport = Prefetched {
+                    inbox: &mut self.arrived[i + 1],
+                    network: &mut self.network,
+                    id: i + 1,
+                    now,
+                };
+                follower_tick(
+                    agent,
+                    &mut transport,
+                    now,
+                    sensed,
+                    &mut self.inbox,
+                    &mut self.out,
+                )
+            };
+            self.plant.hold_follower(i, command);
+            mirror_follower(state, n, i, agent.filter(), agent.estimate());
+        }
+    }
+}
+
+impl System for SampledLoop {
+    fn begin_step(&mut self, step: usize, t: f64, state: &mut [f64]) {
+        if step.is_multiple_of(self.period_steps) {
+            self.tick(t, state);
+        }
+    }
+
+    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.plant.evaluate(t, y, dy);
+    }
 
     fn commands(&self) -> &Commands {
-        &self.commands
+        self.plant.commands()
     }
 
     fn is_global(&self) -> bool {

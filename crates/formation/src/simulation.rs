@@ -150,7 +150,6 @@ impl Simulation {
     /// The continuous-time closed loop of `scenario` (SPEC §9), even when it has a
     /// `[network]` section.
     pub fn new(scenario: &Scenario) -> Result<Self, RunError> {
-        check_time_grid(scenario)?;
         let n = scenario.followers.len();
         let information = match (scenario.estimator.mode, n) {
             (_, 0) | (Mode::Global, _) => Information::Global,
@@ -182,7 +181,7 @@ impl Simulation {
             information,
             scenario.heading,
         );
-        Ok(Self::with_system(scenario, Box::new(system)))
+        Self::with_system(scenario, Box::new(system))
     }
 
     /// The run of `scenario` as it asks: sampled-data agents over its simulated
@@ -191,17 +190,18 @@ impl Simulation {
     pub fn of(scenario: &Scenario, continuous: bool) -> Result<Self, RunError> {
         match &scenario.network {
             Some(network) if !continuous => {
-                check_time_grid(scenario)?;
                 let system = SampledLoop::new(scenario, network)?;
-                Ok(Self::with_system(scenario, Box::new(system)))
+                Self::with_system(scenario, Box::new(system))
             }
             _ => Self::new(scenario),
         }
     }
 
-    /// A run of `scenario`'s time grid, metrics and initial state with `system`.
-    fn with_system(scenario: &Scenario, system: Box<dyn System>) -> Self {
-        Self {
+    /// A run of `scenario`'s time grid, metrics and initial state with any
+    /// `system` — such as a deployment's world, whose agents run elsewhere.
+    pub fn with_system(scenario: &Scenario, system: Box<dyn System>) -> Result<Self, RunError> {
+        check_time_grid(scenario)?;
+        Ok(Self {
             name: scenario.name.clone(),
             duration: scenario.duration,
             dt: scenario.dt,
@@ -212,7 +212,7 @@ impl Simulation {
             state: initial_state(scenario),
             offsets: scenario.followers.iter().map(|f| f.offset).collect(),
             settle: scenario.settle,
-        }
+        })
     }
 
     /// Number of steps `N`.

@@ -316,7 +316,8 @@ impl FollowerAgent {
 
     /// A received message: decoded, checked (a follower message must come from
     /// one of its neighbours, a leader message counts only if it hears the
-    /// leader; others are ignored but still counted as received), kept if newer
+    /// leader; others, and the plant interface's kinds, are ignored but still
+    /// counted as received), kept if newer
     /// (seq) than the last one from that source; undecodable bytes are counted
     /// (`undecodable`) and dropped.
     ///
@@ -339,6 +340,11 @@ impl FollowerAgent {
                     n.source.offer(m, now);
                 }
             }
+            // The plant interface's kinds are not for agents to hear.
+            Message::Pose(_)
+            | Message::Reference(_)
+            | Message::Command(_)
+            | Message::End { .. } => {}
         }
     }
 
@@ -747,6 +753,27 @@ mod tests {
             clean.tick(0.05, pose, &mut out_b)
         );
         assert_eq!(out_a, out_b);
+    }
+
+    #[test]
+    fn plant_interface_messages_are_received_and_ignored() {
+        use super::super::message::tests::{command_message, pose_message};
+        let mut agent = busy_agent();
+        let mut expected = agent.clone();
+        let mut bytes = Vec::new();
+        for (k, m) in [
+            Message::Pose(pose_message()),
+            Message::Command(command_message()),
+            Message::End { stamp: 0.01 },
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            m.encode(&mut bytes);
+            agent.receive(&bytes, 0.04 + 1e-3 * k as f64);
+        }
+        expected.stats.received += 3;
+        assert_eq!(agent, expected);
     }
 
     #[test]

@@ -1,24 +1,34 @@
 //! The agents' wire format: one versioned binary codec (little endian).
 //!
 //! Every message starts with a 4-byte header — the magic `b"FM"`, the
-//! [`VERSION`] byte and a kind byte (0 leader, 1 follower) — followed by the
-//! fields of its kind, in this order:
+//! [`VERSION`] byte and a kind byte — followed by the fields of its kind, in
+//! this order:
 //!
 //! | kind | fields | bytes |
 //! |---|---|---|
 //! | leader (0) | `seq: u32`, `stamp: f64`, `ξ_0: 3×f64`, `ξ̇_0: 3×f64`, `v_0: f64` | [`LEADER_LEN`] = 72 |
 //! | follower (1) | `id: u16`, `seq: u32`, `stamp: f64`, `ξ_i: 3×f64`, `v̂_i: f64`, `ξ̇_i: 3×f64`, `hops: u8` | [`FOLLOWER_LEN`] = 75 |
+//! | pose (2) | `robot: u16`, `seq: u32`, `stamp: f64`, `(x, y, θ): 3×f64` | [`POSE_LEN`] = 42 |
+//! | reference (3) | `seq: u32`, `stamp: f64`, `(x_r, y_r, θ_r): 3×f64`, `v_r: f64`, `ω_r: f64` | [`REFERENCE_LEN`] = 56 |
+//! | command (4) | `robot: u16`, `seq: u32`, `stamp: f64`, `(v, ω): 2×f64`, `(s_x, s_θ): 2×f64`, `(ξ, v̂): 4×f64` | [`COMMAND_LEN`] = 82 |
+//! | end (5) | `stamp: f64` | [`END_LEN`] = 12 |
 //!
-//! (the leader's broadcast `(ξ_0, ξ̇_0, v_0)` and a follower's estimate
-//! `(ξ_i, v̂_i)` with its rate `ξ̇_i` of SPEC §6, eqs. 15–18). Poses are in the
-//! world frame (m, rad, headings unwrapped), rates in m/s and rad/s, stamps in s.
+//! Kinds 0 and 1 are what agents say to each other: the leader's broadcast
+//! `(ξ_0, ξ̇_0, v_0)` and a follower's estimate `(ξ_i, v̂_i)` with its rate
+//! `ξ̇_i` (SPEC §6, eqs. 15–18). Kinds 2–5 are the plant interface of a
+//! deployment: a robot's sensed pose (robots numbered 0 the leader, 1…n the
+//! followers), the reference robot's pose and velocity for the leader, the
+//! command an agent computed — with its filter state and estimate, so that a
+//! logger sees the whole agent — and the end of a run. Poses are in the world
+//! frame (m, rad, headings unwrapped), rates in m/s and rad/s, stamps in s.
 //!
 //! Decoding is strict: a message has exactly the length of its kind (trailing
 //! bytes are an error), and every `f64` must be finite. Anything else is a
 //! [`DecodeError`], never a panic; an agent drops and counts such bytes.
 
 use crate::estimator::{LeaderEstimate, LeaderState};
-use crate::unicycle::{Pose, PoseRate};
+use crate::tracking::FilterState;
+use crate::unicycle::{Pose, PoseRate, Twist};
 
 /// The first two bytes of every message.
 pub const MAGIC: [u8; 2] = *b"FM";
@@ -30,6 +40,14 @@ pub const HEADER_LEN: usize = 4;
 pub const LEADER_LEN: usize = HEADER_LEN + 4 + 8 + 3 * 8 + 3 * 8 + 8;
 /// Length of a whole follower message, header included.
 pub const FOLLOWER_LEN: usize = HEADER_LEN + 2 + 4 + 8 + 3 * 8 + 8 + 3 * 8 + 1;
+/// Length of a whole pose message, header included.
+pub const POSE_LEN: usize = HEADER_LEN + 2 + 4 + 8 + 3 * 8;
+/// Length of a whole reference message, header included.
+pub const REFERENCE_LEN: usize = HEADER_LEN + 4 + 8 + 3 * 8 + 2 * 8;
+/// Length of a whole command message, header included.
+pub const COMMAND_LEN: usize = HEADER_LEN + 2 + 4 + 8 + 2 * 8 + 2 * 8 + 4 * 8;
+/// Length of a whole end message, header included.
+pub const END_LEN: usize = HEADER_LEN + 8;
 /// The `hops` of a follower that has no path to the leader.
 pub const NO_PATH: u8 = u8::MAX;
 
@@ -37,6 +55,14 @@ pub const NO_PATH: u8 = u8::MAX;
 const KIND_LEADER: u8 = 0;
 /// Kind byte of a [`FollowerMessage`].
 const KIND_FOLLOWER: u8 = 1;
+/// Kind byte of a [`PoseMessage`].
+const KIND_POSE: u8 = 2;
+/// Kind byte of a [`ReferenceMessage`].
+const KIND_REFERENCE: u8 = 3;
+/// Kind byte of a [`CommandMessage`].
+const KIND_COMMAND: u8 = 4;
+/// Kind byte of [`Message::End`].
+const KIND_END: u8 = 5;
 
 /// One decoded message.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +71,17 @@ pub enum Message {
     Leader(LeaderMessage),
     /// A follower's estimate and rate.
     Follower(FollowerMessage),
+    /// A robot's sensed pose.
+    Pose(PoseMessage),
+    /// The reference robot's pose and velocity.
+    Reference(ReferenceMessage),
+    /// An agent's command, with its filter state and estimate.
+    Command(CommandMessage),
+    /// The run is over at `stamp`, s.
+    End {
+        /// The sender's time, s.
+        stamp: f64,
+    },
 }
 
 /// The leader's broadcast at `stamp`: its pose `ξ_0`, rate
@@ -77,6 +114,51 @@ pub struct FollowerMessage {
     /// Links between the sender and the leader: 0 = it hears the leader directly
     /// and freshly; [`NO_PATH`] (`u8::MAX`) = it has no path.
     pub hops: u8,
+}
+
+/// A robot's pose at `stamp`, as its localization (or a simulated world) senses it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseMessage {
+    /// 0 the leader, 1…n the followers.
+    pub robot: u16,
+    /// Sequence number, incremented by the sender at every message (wrapping).
+    pub seq: u32,
+    /// Time of the measurement, s.
+    pub stamp: f64,
+    /// `(x, y, θ)` in the world frame.
+    pub pose: Pose,
+}
+
+/// The reference robot (SPEC §4) at `stamp`: what the leader tracks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceMessage {
+    /// Sequence number, incremented by the sender at every message (wrapping).
+    pub seq: u32,
+    /// s
+    pub stamp: f64,
+    /// `(x_r, y_r, θ_r)`.
+    pub pose: Pose,
+    /// `(v_r, ω_r)`.
+    pub twist: Twist,
+}
+
+/// The command a robot's agent computed at `stamp`, to hold until its next one,
+/// with the agent's state after that tick (for logging).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandMessage {
+    /// 0 the leader, 1…n the followers.
+    pub robot: u16,
+    /// Sequence number, incremented by the sender at every message (wrapping).
+    pub seq: u32,
+    /// The tick the command was computed at, s.
+    pub stamp: f64,
+    /// `(v, ω)`.
+    pub twist: Twist,
+    /// `(s_x, s_θ)`, the agent's shunting-filter state.
+    pub filter: FilterState,
+    /// A follower's estimate `(ξ_i, v̂_i)` of the leader; the leader's own pose
+    /// and speed for the leader.
+    pub estimate: LeaderEstimate,
 }
 
 /// Why bytes are not a message.
@@ -149,6 +231,49 @@ impl Message {
                 put_rate(out, &m.rate);
                 out.push(m.hops);
             }
+            Message::Pose(m) => {
+                out.push(KIND_POSE);
+                out.extend_from_slice(&m.robot.to_le_bytes());
+                out.extend_from_slice(&m.seq.to_le_bytes());
+                put_f64(out, m.stamp);
+                put_pose(out, &m.pose);
+            }
+            Message::Reference(m) => {
+                out.push(KIND_REFERENCE);
+                out.extend_from_slice(&m.seq.to_le_bytes());
+                put_f64(out, m.stamp);
+                put_pose(out, &m.pose);
+                put_f64(out, m.twist.v);
+                put_f64(out, m.twist.omega);
+            }
+            Message::Command(m) => {
+                out.push(KIND_COMMAND);
+                out.extend_from_slice(&m.robot.to_le_bytes());
+                out.extend_from_slice(&m.seq.to_le_bytes());
+                put_f64(out, m.stamp);
+                put_f64(out, m.twist.v);
+                put_f64(out, m.twist.omega);
+                put_f64(out, m.filter.x);
+                put_f64(out, m.filter.theta);
+                put_pose(out, &m.estimate.pose);
+                put_f64(out, m.estimate.speed);
+            }
+            Message::End { stamp } => {
+                out.push(KIND_END);
+                put_f64(out, *stamp);
+            }
+        }
+    }
+
+    /// The sender's time of the message, s.
+    pub fn stamp(&self) -> f64 {
+        match self {
+            Message::Leader(m) => m.stamp,
+            Message::Follower(m) => m.stamp,
+            Message::Pose(m) => m.stamp,
+            Message::Reference(m) => m.stamp,
+            Message::Command(m) => m.stamp,
+            Message::End { stamp } => *stamp,
         }
     }
 
@@ -169,6 +294,10 @@ impl Message {
         let expected = match kind {
             KIND_LEADER => LEADER_LEN,
             KIND_FOLLOWER => FOLLOWER_LEN,
+            KIND_POSE => POSE_LEN,
+            KIND_REFERENCE => REFERENCE_LEN,
+            KIND_COMMAND => COMMAND_LEN,
+            KIND_END => END_LEN,
             other => return Err(DecodeError::UnknownKind(other)),
         };
         let wrong_length = DecodeError::WrongLength {
@@ -180,10 +309,13 @@ impl Message {
             return Err(wrong_length);
         }
         let mut r = Reader { rest: body };
-        let message = if kind == KIND_LEADER {
-            r.leader()
-        } else {
-            r.follower()
+        let message = match kind {
+            KIND_LEADER => r.leader(),
+            KIND_FOLLOWER => r.follower(),
+            KIND_POSE => r.pose_message(),
+            KIND_REFERENCE => r.reference(),
+            KIND_COMMAND => r.command(),
+            _ => r.f64().map(|stamp| Message::End { stamp }),
         };
         // The length was checked, so the reader cannot run out; `None` would
         // still be a length error, never a panic.
@@ -212,6 +344,27 @@ impl Message {
                     && m.estimate.speed.is_finite()
                     && rate(&m.rate)
             }
+            Message::Pose(m) => m.stamp.is_finite() && pose(&m.pose),
+            Message::Reference(m) => {
+                m.stamp.is_finite()
+                    && pose(&m.pose)
+                    && m.twist.v.is_finite()
+                    && m.twist.omega.is_finite()
+            }
+            Message::Command(m) => {
+                [
+                    m.stamp,
+                    m.twist.v,
+                    m.twist.omega,
+                    m.filter.x,
+                    m.filter.theta,
+                ]
+                .iter()
+                .all(|x| x.is_finite())
+                    && pose(&m.estimate.pose)
+                    && m.estimate.speed.is_finite()
+            }
+            Message::End { stamp } => stamp.is_finite(),
         }
     }
 }
@@ -299,6 +452,48 @@ impl Reader<'_> {
             estimate,
             rate,
             hops,
+        }))
+    }
+
+    fn pose_message(&mut self) -> Option<Message> {
+        Some(Message::Pose(PoseMessage {
+            robot: self.u16()?,
+            seq: self.u32()?,
+            stamp: self.f64()?,
+            pose: self.pose()?,
+        }))
+    }
+
+    fn twist(&mut self) -> Option<Twist> {
+        Some(Twist {
+            v: self.f64()?,
+            omega: self.f64()?,
+        })
+    }
+
+    fn reference(&mut self) -> Option<Message> {
+        Some(Message::Reference(ReferenceMessage {
+            seq: self.u32()?,
+            stamp: self.f64()?,
+            pose: self.pose()?,
+            twist: self.twist()?,
+        }))
+    }
+
+    fn command(&mut self) -> Option<Message> {
+        Some(Message::Command(CommandMessage {
+            robot: self.u16()?,
+            seq: self.u32()?,
+            stamp: self.f64()?,
+            twist: self.twist()?,
+            filter: FilterState {
+                x: self.f64()?,
+                theta: self.f64()?,
+            },
+            estimate: LeaderEstimate {
+                pose: self.pose()?,
+                speed: self.f64()?,
+            },
         }))
     }
 }
@@ -416,14 +611,100 @@ pub(super) mod tests {
         assert!(Message::decode(&out).is_ok());
     }
 
+    pub(crate) fn pose_message() -> PoseMessage {
+        PoseMessage {
+            robot: 0x0102,
+            seq: 9,
+            stamp: 0.1 + 0.2,
+            pose: Pose::new(-1e-320, 4.0e12, -std::f64::consts::FRAC_PI_3),
+        }
+    }
+
+    fn reference_message() -> ReferenceMessage {
+        ReferenceMessage {
+            seq: 1,
+            stamp: 2.0,
+            pose: Pose::new(0.5, 1.0, std::f64::consts::FRAC_PI_4),
+            twist: Twist {
+                v: 3.0,
+                omega: -0.0,
+            },
+        }
+    }
+
+    pub(crate) fn command_message() -> CommandMessage {
+        CommandMessage {
+            robot: 3,
+            seq: 77,
+            stamp: 10.0,
+            twist: Twist {
+                v: 1.0 / 3.0,
+                omega: -2.0,
+            },
+            filter: FilterState {
+                x: 0.25,
+                theta: -f64::MIN_POSITIVE,
+            },
+            estimate: LeaderEstimate {
+                pose: Pose::new(1.0, 2.0, 3.0),
+                speed: 4.0,
+            },
+        }
+    }
+
+    /// One message of every kind, with its kind byte, its length, the offset of
+    /// its first `f64` and its number of `f64` fields (counted by hand from the
+    /// table of the module's documentation).
+    fn every_kind() -> Vec<(Message, u8, usize, usize, usize)> {
+        vec![
+            (Message::Leader(leader_message()), 0, LEADER_LEN, 8, 8),
+            (
+                Message::Follower(follower_message()),
+                1,
+                FOLLOWER_LEN,
+                10,
+                8,
+            ),
+            (Message::Pose(pose_message()), 2, POSE_LEN, 10, 4),
+            (
+                Message::Reference(reference_message()),
+                3,
+                REFERENCE_LEN,
+                8,
+                6,
+            ),
+            (Message::Command(command_message()), 4, COMMAND_LEN, 10, 10),
+            (Message::End { stamp: -7.5 }, 5, END_LEN, 4, 1),
+        ]
+    }
+
+    #[test]
+    fn the_plant_interface_kinds_round_trip_bit_exactly() {
+        assert_eq!(
+            [POSE_LEN, REFERENCE_LEN, COMMAND_LEN, END_LEN],
+            [42, 56, 82, 12]
+        );
+        for (m, kind, len, first, fields) in every_kind() {
+            let bytes = encoded(m);
+            assert_eq!(bytes.len(), len);
+            assert_eq!(first + 8 * fields, len - usize::from(kind == 1));
+            assert_eq!(&bytes[..4], &[b'F', b'M', VERSION, kind]);
+            let decoded = Message::decode(&bytes).unwrap();
+            assert_eq!(decoded.stamp().to_bits(), m.stamp().to_bits());
+            // Bit-exact: the re-encoding of the decoded message is the same bytes.
+            assert_eq!(encoded(decoded), bytes);
+        }
+        let bytes = encoded(Message::Pose(pose_message()));
+        assert_eq!(&bytes[4..10], &[0x02, 0x01, 9, 0, 0, 0]);
+        let bytes = encoded(Message::Command(command_message()));
+        assert_eq!(&bytes[18..26], &(1.0f64 / 3.0).to_le_bytes());
+    }
+
     /// Bad inputs paired with the error they must give.
     pub(crate) fn bad_inputs() -> Vec<(Vec<u8>, DecodeError)> {
         let mut cases = Vec::new();
         cases.push((b"hello, world".to_vec(), DecodeError::BadMagic));
-        for (m, kind, len) in [
-            (Message::Leader(leader_message()), 0u8, LEADER_LEN),
-            (Message::Follower(follower_message()), 1, FOLLOWER_LEN),
-        ] {
+        for (m, kind, len, first, fields) in every_kind() {
             let good = encoded(m);
             for cut in 0..len {
                 let e = if cut < HEADER_LEN {
@@ -457,8 +738,7 @@ pub(super) mod tests {
             unknown[3] = 7;
             cases.push((unknown, DecodeError::UnknownKind(7)));
             // A NaN or an infinity in each f64 field in turn.
-            let first = if kind == 0 { 8 } else { 10 };
-            for field in 0..8 {
+            for field in 0..fields {
                 for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                     let mut b = good.clone();
                     let at = first + 8 * field;

@@ -1,0 +1,368 @@
+//! One robot's agent as a process of its own (`formation agent`).
+//!
+//! The agent is the library's sampled-data agent ([`formation::agent`]), the
+//! very code the simulator runs; this module only wires it to Zenoh:
+//!
+//! 1. It subscribes to its pose (`pose/<robot>`), to its sources — the leader's
+//!    state if it hears the leader, its neighbours' estimates — or, for the
+//!    leader, to the reference robot; and to the end of the run.
+//! 2. It declares its `alive` token, waits (at most `wait`) until it sees the
+//!    `alive` tokens of every robot it talks to, then declares `ready`; a peer
+//!    that does not show up is named, and the agent runs without it.
+//! 3. It **ticks on its pose**: at the first pose stamped at or after its next
+//!    tick (one control period after the last), with the pose's stamp as the
+//!    time — the leader also needs the reference of the same stamp. At a tick
+//!    it hands the agent the messages stamped before now, ticks, publishes its
+//!    message and its command (and, with ROS 2 enabled, the command as a
+//!    `Twist` on `cmd_vel`).
+//! 4. It keeps running whatever it hears: bytes that do not decode, or name the
+//!    wrong robot, are dropped and counted; silence is reported on its log
+//!    (no pose for a while, a source gone stale, no path to the leader).
+//! 5. At the end of the run it sends its [`AgentReport`] and returns it.
+
+use crate::deployment::Deployment;
+use crate::inbox::{Arrival, Topic, subscribe};
+use crate::keys::{Stage, robot_of};
+use crate::ros2;
+use crate::session::unix_ns;
+use crate::transport::{ZenohTransport, publisher, put};
+use anyhow::{Context, Result, anyhow, bail};
+use formation::agent::message::{CommandMessage, Message, PoseMessage, ReferenceMessage};
+use formation::agent::{FollowerAgent, LeaderAgent, follower_tick, leader_tick};
+use formation::estimator::LeaderEstimate;
+use formation::metrics::{AgentReport, LatencySummary};
+use formation::sampled::{follower_agent, leader_agent};
+use formation::scenario::Scenario;
+use formation::unicycle::Twist;
+use std::collections::BTreeSet;
+use std::io::Write;
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::time::{Duration, Instant};
+use zenoh::Wait;
+use zenoh::pubsub::Publisher;
+use zenoh::sample::SampleKind;
+
+/// Where to publish the commands for a ROS 2 robot driver.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Ros2Target {
+    /// `ROS_DOMAIN_ID`.
+    pub domain: u32,
+    /// The robot's namespace, such as `/robot3` (empty: the root).
+    pub namespace: String,
+}
+
+/// One agent process's own settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentSettings {
+    /// 0 the leader, 1…n a follower.
+    pub robot: usize,
+    /// Also publish the command as a ROS 2 `Twist`.
+    pub ros2: Option<Ros2Target>,
+    /// How long to wait for the robots it talks to before starting without them.
+    pub wait: Duration,
+    /// After this long without a pose, the agent says so on its log.
+    pub quiet_warning: Duration,
+}
+
+enum Role {
+    Leader(Box<LeaderAgent>),
+    Follower(Box<FollowerAgent>),
+}
+
+/// The ROS 2 side: a publisher on `cmd_vel` and its sequence number.
+struct Ros2Output {
+    publisher: Publisher<'static>,
+    gid: [u8; 16],
+    seq: i64,
+}
+
+impl Ros2Output {
+    fn publish(&mut self, twist: Twist) -> Result<()> {
+        self.seq += 1;
+        let stamp = i64::try_from(unix_ns()).unwrap_or(i64::MAX);
+        self.publisher
+            .put(ros2::encode_twist(twist).to_vec())
+            .attachment(ros2::attachment(self.seq, stamp, self.gid).to_vec())
+            .wait()
+            .map_err(|e| anyhow!("cannot publish the ROS 2 command: {e}"))
+    }
+}
+
+/// The robots `robot` talks to: its sources and its audience.
+fn peers(scenario: &Scenario, robot: usize) -> BTreeSet<usize> {
+    let Some(graph) = scenario.graph.as_deref() else {
+        return BTreeSet::new();
+    };
+    if robot == 0 {
+        return graph.hears_leader().iter().map(|i| i + 1).collect();
+    }
+    let i = robot - 1;
+    let mut peers: BTreeSet<usize> = graph.neighbours(i).iter().map(|&(j, _)| j + 1).collect();
+    if graph.leader_weight(i) > 0.0 {
+        peers.insert(0);
+    }
+    peers
+}
+
+/// Runs robot `settings.robot`'s agent of `scenario` on `session` until the end
+/// of the run; `log` gets what it has to say. Returns its report (also sent on
+/// `report/<robot>`).
+pub fn run_agent(
+    scenario: &Scenario,
+    deployment: &Deployment,
+    session: &zenoh::Session,
+    settings: &AgentSettings,
+    log: &mut dyn Write,
+) -> Result<AgentReport> {
+    let robot = settings.robot;
+    let n = scenario.followers.len();
+    if robot > n {
+        bail!(
+            "--robot {robot}: {} has robots 0 (the leader) to {n}",
+            scenario.name
+        );
+    }
+    let team = &deployment.team;
+    let (tx, rx) = mpsc::channel::<Arrival>();
+    let mut subscriptions = vec![
+        subscribe(session, &team.pose(robot), Topic::Pose, &tx)?,
+        subscribe(session, &team.end(), Topic::End, &tx)?,
+    ];
+    let peers = peers(scenario, robot);
+    let (mut role, own_key) = if robot == 0 {
+        subscriptions.push(subscribe(
+            session,
+            &team.reference(),
+            Topic::Reference,
+            &tx,
+        )?);
+        let agent = leader_agent(scenario, deployment.period);
+        (Role::Leader(Box::new(agent)), team.leader())
+    } else {
+        for &p in &peers {
+            let key = if p == 0 {
+                team.leader()
+            } else {
+                team.estimate(p)
+            };
+            subscriptions.push(subscribe(session, &key, Topic::Peer, &tx)?);
+        }
+        let i = robot - 1;
+        let xi = scenario.xi()[i];
+        let agent = follower_agent(
+            scenario,
+            scenario.graph.as_deref(),
+            i,
+            xi,
+            deployment.period,
+            deployment.timeout,
+        );
+        (Role::Follower(Box::new(agent)), team.estimate(robot))
+    };
+    let mut transport = ZenohTransport::new(session, &own_key, deployment.period)?;
+    let command_publisher = publisher(session, &team.command(robot))?;
+    let mut ros2 = match &settings.ros2 {
+        Some(target) => Some(Ros2Output {
+            publisher: publisher(
+                session,
+                &ros2::cmd_vel_key(target.domain, &target.namespace),
+            )?,
+            gid: session.zid().to_le_bytes(),
+            seq: 0,
+        }),
+        None => None,
+    };
+
+    let alive = session
+        .liveliness()
+        .declare_token(team.token(Stage::Alive, robot))
+        .wait()
+        .map_err(|e| anyhow!("cannot declare the alive token: {e}"))?;
+    wait_for_peers(session, deployment, robot, &peers, settings.wait, log)?;
+    let ready = session
+        .liveliness()
+        .declare_token(team.token(Stage::Ready, robot))
+        .wait()
+        .map_err(|e| anyhow!("cannot declare the ready token: {e}"))?;
+    let _ = writeln!(log, "robot {robot}: ready (team {team})");
+
+    let mut report = AgentReport::default();
+    let mut latencies = Vec::new();
+    let mut pose: Option<PoseMessage> = None;
+    let mut reference: Option<ReferenceMessage> = None;
+    let mut next_tick = f64::NEG_INFINITY;
+    let (mut inbox, mut out, mut command_bytes) = (Vec::new(), Vec::new(), Vec::new());
+    let mut seq = 0u32;
+    let mut last_heard = Instant::now();
+    let mut quiet_said = false;
+    let (mut stale_said, mut lost_said) = (0, 0);
+    loop {
+        let arrival = match rx.recv_timeout(settings.quiet_warning) {
+            Ok(a) => a,
+            Err(RecvTimeoutError::Timeout) => {
+                if !quiet_said {
+                    let _ = writeln!(
+                        log,
+                        "robot {robot}: no pose on {} for {:.1} s; still waiting",
+                        team.pose(robot),
+                        last_heard.elapsed().as_secs_f64()
+                    );
+                    quiet_said = true;
+                }
+                continue;
+            }
+            Err(RecvTimeoutError::Disconnected) => break,
+        };
+        latencies.extend(arrival.latency);
+        match (arrival.topic, Message::decode(&arrival.bytes)) {
+            (Topic::Pose, Ok(Message::Pose(m))) if usize::from(m.robot) == robot => {
+                pose = Some(m);
+                last_heard = Instant::now();
+                if quiet_said {
+                    let _ = writeln!(log, "robot {robot}: poses again at t = {} s", m.stamp);
+                    quiet_said = false;
+                }
+            }
+            (Topic::Reference, Ok(Message::Reference(m))) => reference = Some(m),
+            (Topic::Peer, _) => transport.hold(arrival.bytes),
+            (Topic::End, Ok(Message::End { .. })) => break,
+            _ => report.malformed += 1,
+        }
+        let Some(p) = pose else { continue };
+        let due = p.stamp >= next_tick - 1e-6 * deployment.period;
+        let reference_now = match (&role, reference) {
+            (Role::Leader(_), Some(r)) if r.stamp == p.stamp => Some(r),
+            (Role::Leader(_), _) => None,
+            (Role::Follower(_), _) => reference,
+        };
+        if !due || (robot == 0 && reference_now.is_none()) {
+            continue;
+        }
+        let now = p.stamp;
+        next_tick = now + deployment.period;
+        let (command, filter, estimate) = match &mut role {
+            Role::Leader(agent) => {
+                let r = reference_now.expect("checked above");
+                let command = leader_tick(
+                    agent,
+                    &mut transport,
+                    now,
+                    p.pose,
+                    r.pose,
+                    r.twist,
+                    &mut out,
+                );
+                let estimate = LeaderEstimate {
+                    pose: p.pose,
+                    speed: command.v,
+                };
+                (command, agent.filter(), estimate)
+            }
+            Role::Follower(agent) => {
+                transport.release_before(now);
+                let command =
+                    follower_tick(agent, &mut transport, now, p.pose, &mut inbox, &mut out);
+                let stats = agent.stats();
+                if stats.stale_events > stale_said {
+                    let _ = writeln!(
+                        log,
+                        "robot {robot}: t = {now} s: a source went stale ({} so far)",
+                        stats.stale_events
+                    );
+                    stale_said = stats.stale_events;
+                }
+                if stats.path_lost_at.len() > lost_said {
+                    let _ = writeln!(
+                        log,
+                        "robot {robot}: t = {now} s: no path to the leader; dead-reckoning its estimate"
+                    );
+                    lost_said = stats.path_lost_at.len();
+                }
+                (command, agent.filter(), agent.estimate())
+            }
+        };
+        report.ticks += 1;
+        seq = seq.wrapping_add(1);
+        Message::Command(CommandMessage {
+            robot: p.robot,
+            seq,
+            stamp: now,
+            twist: command,
+            filter,
+            estimate,
+        })
+        .encode(&mut command_bytes);
+        put(&command_publisher, command_bytes.clone())?;
+        if let Some(ros2) = &mut ros2 {
+            ros2.publish(command)?;
+        }
+    }
+    if let Role::Follower(agent) = &role {
+        let stats = agent.stats();
+        report.messages_received = stats.received;
+        report.malformed += stats.undecodable;
+        report.stale_events = stats.stale_events;
+        report.path_lost_at = stats.path_lost_at.clone();
+        report.path_regained_at = stats.path_regained_at.clone();
+    }
+    (report.late_messages, report.first_late_at) = transport.late();
+    report.publish_errors = transport.publish_errors();
+    report.latency = LatencySummary::of(&mut latencies);
+    let json = serde_json::to_vec(&report)?;
+    session
+        .put(team.report(robot), json)
+        .wait()
+        .map_err(|e| anyhow!("cannot send the report: {e}"))?;
+    drop((ready, alive, subscriptions));
+    Ok(report)
+}
+
+/// Waits until the `alive` tokens of every robot in `peers` are seen, at most
+/// `wait`; names those that did not show up.
+fn wait_for_peers(
+    session: &zenoh::Session,
+    deployment: &Deployment,
+    robot: usize,
+    peers: &BTreeSet<usize>,
+    wait: Duration,
+    log: &mut dyn Write,
+) -> Result<()> {
+    if peers.is_empty() {
+        return Ok(());
+    }
+    let (tx, rx) = mpsc::channel();
+    let _watch = session
+        .liveliness()
+        .declare_subscriber(deployment.team.every_token(Stage::Alive))
+        .history(true)
+        .callback(move |sample| {
+            if sample.kind() == SampleKind::Put {
+                let _ = tx.send(robot_of(sample.key_expr().as_str()));
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow!("cannot watch the team's tokens: {e}"))
+        .context("waiting for the robots it talks to")?;
+    let mut missing = peers.clone();
+    let deadline = Instant::now() + wait;
+    while !missing.is_empty() {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(Some(r)) => {
+                missing.remove(&r);
+            }
+            Ok(None) => {}
+            Err(_) => break,
+        }
+    }
+    if !missing.is_empty() {
+        let names: Vec<String> = missing.iter().map(usize::to_string).collect();
+        let _ = writeln!(
+            log,
+            "robot {robot}: cannot reach robots {} after {:.0} s; starting without them",
+            names.join(", "),
+            wait.as_secs_f64()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,64 @@
+//! What a process hears: every subscription pushes into one channel, so that a
+//! process waits on one queue and never blocks a publisher (the channel is
+//! unbounded; a Zenoh callback only moves the bytes).
+
+use crate::keys::robot_of;
+use crate::session::latency;
+use anyhow::{Result, anyhow};
+use std::sync::mpsc::Sender;
+use zenoh::Wait;
+use zenoh::pubsub::Subscriber;
+
+/// Which subscription a message came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Topic {
+    /// The agent's own pose.
+    Pose,
+    /// The reference robot.
+    Reference,
+    /// Another agent's message (the leader's or a neighbour's).
+    Peer,
+    /// The end of the run.
+    End,
+    /// A robot's command.
+    Command,
+    /// An agent's final report.
+    Report,
+}
+
+/// One received sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arrival {
+    /// The subscription it came through.
+    pub topic: Topic,
+    /// The robot number ending its key, if any.
+    pub robot: Option<usize>,
+    /// Its payload.
+    pub bytes: Vec<u8>,
+    /// Publish-to-receipt latency, s, when the sender stamped it.
+    pub latency: Option<f64>,
+}
+
+/// Subscribes to `key`; its samples arrive on `to` as `topic`.
+pub fn subscribe(
+    session: &zenoh::Session,
+    key: &str,
+    topic: Topic,
+    to: &Sender<Arrival>,
+) -> Result<Subscriber<()>> {
+    let to = to.clone();
+    session
+        .declare_subscriber(key.to_owned())
+        .callback(move |sample| {
+            let arrival = Arrival {
+                topic,
+                robot: robot_of(sample.key_expr().as_str()),
+                bytes: sample.payload().to_bytes().into_owned(),
+                latency: latency(sample.attachment()),
+            };
+            // A closed channel means the process is shutting down.
+            let _ = to.send(arrival);
+        })
+        .wait()
+        .map_err(|e| anyhow!("cannot subscribe to {key}: {e}"))
+}

@@ -1,0 +1,280 @@
+//! `formation launch`: the world and one agent process per robot on loopback,
+//! supervised until the run ends.
+//!
+//! The launcher picks a free loopback port for the world to listen on, starts
+//! the world, then the agents (each connecting to the world and listening on an
+//! ephemeral loopback port of its own, so that they talk to each other
+//! directly), and follows the run's clock on the `reference` key. It kills a
+//! robot's process (SIGKILL: no goodbye) when the run's time reaches the time
+//! asked by `--kill`. When the world exits, the agents have been told the run
+//! is over; any still running after a grace period is killed. Whatever happens
+//! — an error, a panic, Ctrl-C — every child is killed and reaped before the
+//! launcher returns: no orphans.
+//!
+//! Each agent's output goes to `<out>/agents/robot-<id>.log`; `<out>/launch.json`
+//! lists every process and how it ended.
+
+use crate::inbox::{Topic, subscribe};
+use crate::keys::Team;
+use crate::session::Network;
+use anyhow::{Context, Result, anyhow, bail};
+use formation::agent::message::Message;
+use formation::output::write_file;
+use serde::Serialize;
+use std::ffi::OsString;
+use std::fs::File;
+use std::net::{Ipv4Addr, TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::str::FromStr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// `ROBOT@T`: kill robot `ROBOT`'s process when the run reaches `T` s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kill {
+    /// 0 the leader, 1… a follower.
+    pub robot: usize,
+    /// Run time, s.
+    pub at: f64,
+}
+
+impl FromStr for Kill {
+    type Err = String;
+
+    /// ```
+    /// use formation_zenoh::launch::Kill;
+    /// assert_eq!("3@20".parse(), Ok(Kill { robot: 3, at: 20.0 }));
+    /// assert!("3".parse::<Kill>().is_err());
+    /// assert!("3@-1".parse::<Kill>().is_err());
+    /// ```
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("{s:?} is not ROBOT@TIME (such as 3@20: robot 3 at t = 20 s)");
+        let (robot, at) = s.split_once('@').ok_or_else(bad)?;
+        let robot = robot.trim().parse().map_err(|_| bad())?;
+        let at: f64 = at.trim().parse().map_err(|_| bad())?;
+        if !(at.is_finite() && at >= 0.0) {
+            return Err(bad());
+        }
+        Ok(Self { robot, at })
+    }
+}
+
+/// What to launch.
+#[derive(Debug, Clone)]
+pub struct LaunchPlan {
+    /// The `formation` program (with the deployment commands).
+    pub program: PathBuf,
+    /// The scenario, as the program takes it (a file or a preset name).
+    pub scenario: String,
+    /// Robots of the team, the leader included.
+    pub robots: usize,
+    /// The team (for the run's clock).
+    pub team: Team,
+    /// The run's output folder.
+    pub out: PathBuf,
+    /// Arguments for the world, after those of the launcher's making.
+    pub world_args: Vec<OsString>,
+    /// Arguments for every agent.
+    pub agent_args: Vec<OsString>,
+    /// Processes to kill during the run.
+    pub kills: Vec<Kill>,
+    /// Also publish every robot's commands for ROS 2 in this domain, robot `N`
+    /// under the namespace `/robotN`.
+    pub ros2_domain: Option<u32>,
+    /// How long the agents may take to exit after the world.
+    pub grace: Duration,
+}
+
+/// How one process ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProcessRecord {
+    /// `world`, or `robot N`.
+    pub name: String,
+    /// The process id it had.
+    pub pid: u32,
+    /// Its exit code, if it exited by itself.
+    pub exit_code: Option<i32>,
+    /// Run time at which the launcher killed it as asked (`--kill`), s.
+    pub killed_at: Option<f64>,
+    /// Whether the launcher had to kill it at the end (it did not exit).
+    pub killed_at_end: bool,
+}
+
+/// The processes of a launch; dropping it kills and reaps those still running.
+struct Processes {
+    children: Vec<(Child, ProcessRecord)>,
+}
+
+impl Processes {
+    fn spawn(&mut self, name: String, command: &mut Command) -> Result<usize> {
+        let child = command
+            .spawn()
+            .with_context(|| format!("cannot start {name} ({:?})", command.get_program()))?;
+        let record = ProcessRecord {
+            name,
+            pid: child.id(),
+            exit_code: None,
+            killed_at: None,
+            killed_at_end: false,
+        };
+        self.children.push((child, record));
+        Ok(self.children.len() - 1)
+    }
+
+    /// Whether process `k` is still running (reaping it if not).
+    fn running(&mut self, k: usize) -> bool {
+        let (child, record) = &mut self.children[k];
+        match child.try_wait() {
+            Ok(Some(status)) => {
+                record.exit_code = status.code();
+                false
+            }
+            Ok(None) => true,
+            Err(_) => false,
+        }
+    }
+
+    fn kill(&mut self, k: usize) -> Option<ExitStatus> {
+        let (child, _) = &mut self.children[k];
+        let _ = child.kill();
+        child.wait().ok()
+    }
+}
+
+impl Drop for Processes {
+    fn drop(&mut self) {
+        for k in 0..self.children.len() {
+            if self.running(k) {
+                self.children[k].1.killed_at_end = true;
+                self.kill(k);
+            }
+        }
+    }
+}
+
+/// A loopback port nobody listens on now.
+fn free_port() -> Result<u16> {
+    let listener =
+        TcpListener::bind((Ipv4Addr::LOCALHOST, 0)).context("cannot find a free loopback port")?;
+    Ok(listener.local_addr()?.port())
+}
+
+fn log_file(dir: &Path, robot: usize) -> Result<(File, File)> {
+    let path = dir.join(format!("robot-{robot}.log"));
+    let file = File::create(&path).with_context(|| format!("cannot create {}", path.display()))?;
+    Ok((file.try_clone()?, file))
+}
+
+/// Runs `plan`: returns how every process ended (also written to
+/// `<out>/launch.json`). Fails if the world does not finish its run.
+pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    // Only one handler per process: a second launch in the same process keeps
+    // the first's, which sets the same kind of flag.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+
+    let port = free_port()?;
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let agents_dir = plan.out.join("agents");
+    std::fs::create_dir_all(&agents_dir)
+        .with_context(|| format!("cannot create {}", agents_dir.display()))?;
+    let mut processes = Processes {
+        children: Vec::new(),
+    };
+    let world = processes.spawn(
+        "world".to_owned(),
+        Command::new(&plan.program)
+            .arg("world")
+            .arg(&plan.scenario)
+            .args(["--listen", &endpoint, "--out"])
+            .arg(&plan.out)
+            .args(&plan.world_args)
+            .stdin(Stdio::null()),
+    )?;
+    let listening = Instant::now() + Duration::from_secs(30);
+    while TcpStream::connect((Ipv4Addr::LOCALHOST, port)).is_err() {
+        if !processes.running(world) {
+            bail!("the world exited before listening on {endpoint}");
+        }
+        if Instant::now() > listening {
+            bail!("the world does not listen on {endpoint} after 30 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let mut agents = Vec::with_capacity(plan.robots);
+    for robot in 0..plan.robots {
+        let (out, err) = log_file(&agents_dir, robot)?;
+        let mut command = Command::new(&plan.program);
+        command
+            .arg("agent")
+            .arg(&plan.scenario)
+            .args(["--robot", &robot.to_string(), "--connect", &endpoint])
+            .args(&plan.agent_args)
+            .stdin(Stdio::null())
+            .stdout(out)
+            .stderr(err);
+        if let Some(domain) = plan.ros2_domain {
+            command.args([
+                "--ros2-domain".to_owned(),
+                domain.to_string(),
+                "--ros2-namespace".to_owned(),
+                format!("/robot{robot}"),
+            ]);
+        }
+        agents.push(processes.spawn(format!("robot {robot}"), &mut command)?);
+    }
+
+    // The run's clock, for the kills.
+    let clock = Network {
+        connect: vec![endpoint.clone()],
+        ..Network::default()
+    }
+    .open()?;
+    let (tx, rx) = mpsc::channel();
+    let _reference = subscribe(&clock, &plan.team.reference(), Topic::Reference, &tx)?;
+    let mut pending: Vec<Kill> = plan.kills.clone();
+    while processes.running(world) {
+        if interrupted.load(Ordering::SeqCst) {
+            bail!("interrupted: every process was stopped");
+        }
+        while let Ok(a) = rx.try_recv() {
+            let Ok(now) = Message::decode(&a.bytes).map(|m| m.stamp()) else {
+                continue;
+            };
+            for kill in pending.iter().filter(|k| k.at <= now) {
+                if let Some(&k) = agents.get(kill.robot) {
+                    processes.kill(k);
+                    processes.children[k].1.killed_at = Some(now);
+                }
+            }
+            pending.retain(|k| k.at > now);
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let grace = Instant::now() + plan.grace;
+    while agents.iter().any(|&k| processes.running(k)) && Instant::now() < grace {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    for &k in &agents {
+        if processes.running(k) {
+            processes.children[k].1.killed_at_end = true;
+            processes.kill(k);
+        }
+    }
+    let records: Vec<ProcessRecord> = processes.children.iter().map(|(_, r)| r.clone()).collect();
+    let json = serde_json::to_vec_pretty(&records)?;
+    write_file(&plan.out, "launch.json", &json)
+        .with_context(|| format!("cannot write to {}", plan.out.display()))?;
+    let world_record = &records[world];
+    if world_record.exit_code != Some(0) {
+        return Err(anyhow!(
+            "the world failed (exit code {:?}); see its messages above",
+            world_record.exit_code
+        ));
+    }
+    Ok(records)
+}

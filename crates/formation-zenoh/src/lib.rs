@@ -1,0 +1,23 @@
+//! Deploying formation's agents over [Zenoh](https://zenoh.io): every robot's
+//! agent in its own process, a plant-simulator world, and a launcher.
+//!
+//! - [`keys`]: the team's key expressions, all under `formation/<team>/`.
+//! - [`session`]: opening a session — loopback-only by default.
+//! - [`transport`]: [`transport::ZenohTransport`], the agents'
+//!   [`formation::agent::Transport`] over Zenoh.
+//! - [`agent`]: one robot's agent process.
+//! - [`world`]: the plant simulator, which integrates every robot's kinematics
+//!   in (scaled) real time and records the run like `formation run`.
+//! - [`launch`]: the world and one agent process per robot on loopback.
+//! - [`ros2`]: commands as ROS 2 `geometry_msgs/msg/Twist` for `rmw_zenoh`.
+
+pub mod agent;
+pub mod deployment;
+pub mod inbox;
+pub mod keys;
+pub mod launch;
+pub mod ros2;
+pub mod session;
+pub mod transport;
+pub mod world;
+pub use zenoh;

@@ -1,0 +1,175 @@
+//! One agent process's loop, in a thread, against a test that plays the world
+//! and its neighbours over a real loopback Zenoh session.
+
+use formation::agent::message::{
+    CommandMessage, FollowerMessage, Message, PoseMessage, ReferenceMessage,
+};
+use formation::estimator::LeaderEstimate;
+use formation::presets;
+use formation::unicycle::{Pose, PoseRate, Twist};
+use formation_zenoh::agent::{AgentSettings, Ros2Target, run_agent};
+use formation_zenoh::deployment::Deployment;
+use formation_zenoh::keys::Stage;
+use formation_zenoh::ros2;
+use formation_zenoh::session::Network;
+use formation_zenoh::zenoh::Wait;
+use formation_zenoh::zenoh::sample::SampleKind;
+use std::net::{Ipv4Addr, TcpListener};
+use std::sync::mpsc;
+use std::time::Duration;
+
+fn free_endpoint() -> String {
+    let l = TcpListener::bind((Ipv4Addr::LOCALHOST, 0)).unwrap();
+    format!("tcp/127.0.0.1:{}", l.local_addr().unwrap().port())
+}
+
+fn encode(m: Message) -> Vec<u8> {
+    let mut out = Vec::new();
+    m.encode(&mut out);
+    out
+}
+
+#[test]
+fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
+    let scenario = presets::find("paper-formation")
+        .unwrap()
+        .scenario()
+        .unwrap();
+    let endpoint = free_endpoint();
+    let deployment = Deployment::of(&scenario, Some("garbage-test"), None).unwrap();
+    let team = deployment.team.clone();
+    let world = Network {
+        listen: vec![endpoint.clone()],
+        ..Network::default()
+    }
+    .open()
+    .unwrap();
+
+    // Robot 2 (follower index 1) listens to robots 1 and 3, who never come.
+    let (ready_tx, ready_rx) = mpsc::channel();
+    let _ready = world
+        .liveliness()
+        .declare_subscriber(team.token(Stage::Ready, 2))
+        .history(true)
+        .callback(move |s| {
+            if s.kind() == SampleKind::Put {
+                let _ = ready_tx.send(());
+            }
+        })
+        .wait()
+        .unwrap();
+    let (cmd_tx, cmd_rx) = mpsc::channel();
+    let _commands = world
+        .declare_subscriber(team.command(2))
+        .callback(move |s| {
+            let _ = cmd_tx.send(s.payload().to_bytes().into_owned());
+        })
+        .wait()
+        .unwrap();
+    let (ros_tx, ros_rx) = mpsc::channel();
+    let _ros = world
+        .declare_subscriber(ros2::cmd_vel_key(5, "/robot2"))
+        .callback(move |s| {
+            let attachment = s.attachment().map(|a| a.to_bytes().into_owned());
+            let _ = ros_tx.send((s.payload().to_bytes().into_owned(), attachment));
+        })
+        .wait()
+        .unwrap();
+
+    let agent_deployment = deployment.clone();
+    let agent = std::thread::spawn(move || {
+        let session = Network {
+            connect: vec![endpoint],
+            ..Network::default()
+        }
+        .open()
+        .unwrap();
+        let settings = AgentSettings {
+            robot: 2,
+            ros2: Some(Ros2Target {
+                domain: 5,
+                namespace: "/robot2".into(),
+            }),
+            wait: Duration::from_millis(300),
+            quiet_warning: Duration::from_secs(5),
+        };
+        let mut log = Vec::new();
+        let report = run_agent(&scenario, &agent_deployment, &session, &settings, &mut log);
+        (report, String::from_utf8(log).unwrap())
+    });
+    ready_rx.recv_timeout(Duration::from_secs(20)).unwrap();
+
+    let put = |key: String, bytes: Vec<u8>| world.put(key, bytes).wait().unwrap();
+    let pose = |robot: u16, stamp: f64| {
+        encode(Message::Pose(PoseMessage {
+            robot,
+            seq: 1,
+            stamp,
+            pose: Pose::new(-3.0, 3.0, 0.5),
+        }))
+    };
+    // Garbage on each of its keys: 7 byte strings that it must drop and count.
+    put(team.pose(2), b"not a message".to_vec());
+    put(team.pose(2), pose(5, 0.0)); // a pose for another robot
+    put(
+        team.pose(2),
+        encode(Message::Reference(ReferenceMessage {
+            seq: 1,
+            stamp: 0.0,
+            pose: Pose::new(0.0, 0.0, 0.0),
+            twist: Twist::default(),
+        })),
+    );
+    put(team.estimate(1), vec![0xFF; 75]);
+    put(team.estimate(3), b"FM\x01\x01short".to_vec());
+    put(team.end(), b"the end?".to_vec());
+    let mut nan = pose(2, 0.0);
+    nan[18..26].copy_from_slice(&f64::NAN.to_le_bytes());
+    put(team.pose(2), nan);
+    // A good neighbour message, then three good poses: three ticks.
+    put(
+        team.estimate(1),
+        encode(Message::Follower(FollowerMessage {
+            id: 1,
+            seq: 1,
+            stamp: 0.0,
+            estimate: LeaderEstimate {
+                pose: Pose::new(2.0, 2.5, 0.6),
+                speed: 3.0,
+            },
+            rate: PoseRate::new(2.5, 1.7, 0.1),
+            hops: 0,
+        })),
+    );
+    let mut commands = Vec::new();
+    for k in 0..3 {
+        put(team.pose(2), pose(2, 0.02 * f64::from(k)));
+        let bytes = cmd_rx.recv_timeout(Duration::from_secs(10)).unwrap();
+        match Message::decode(&bytes) {
+            Ok(Message::Command(c)) => commands.push(c),
+            other => panic!("not a command: {other:?}"),
+        }
+    }
+    put(team.end(), encode(Message::End { stamp: 0.06 }));
+    let (report, log) = agent.join().unwrap();
+    let report = report.unwrap();
+    assert_eq!(report.malformed, 7, "{report:?}\n{log}");
+    assert_eq!(report.ticks, 3);
+    assert_eq!(report.messages_received, 1);
+    assert!(log.contains("cannot reach robots 1, 3"), "{log}");
+    let stamps: Vec<f64> = commands.iter().map(|c: &CommandMessage| c.stamp).collect();
+    assert_eq!(stamps, [0.0, 0.02, 0.04]);
+    assert!(
+        commands
+            .iter()
+            .all(|c| c.robot == 2 && c.twist.v.is_finite())
+    );
+    // Every command also went out as a ROS 2 Twist with an rmw_zenoh attachment.
+    for (k, c) in commands.iter().enumerate() {
+        let (twist, attachment) = ros_rx.recv_timeout(Duration::from_secs(5)).unwrap();
+        assert_eq!(twist, ros2::encode_twist(c.twist).to_vec());
+        let attachment = attachment.unwrap();
+        assert_eq!(attachment.len(), ros2::ATTACHMENT_LEN);
+        assert_eq!(attachment[..8], (k as i64 + 1).to_le_bytes());
+    }
+}
