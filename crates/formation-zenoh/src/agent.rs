@@ -219,7 +219,7 @@ pub fn run_agent(
                 pose = Some(m);
                 last_heard = Instant::now();
                 if quiet_said {
-                    let _ = writeln!(log, "robot {robot}: poses again at t = {} s", m.stamp);
+                    let _ = writeln!(log, "robot {robot}: poses again at t = {:.3} s", m.stamp);
                     quiet_said = false;
                 }
             }
@@ -266,7 +266,7 @@ pub fn run_agent(
                 if stats.stale_events > stale_said {
                     let _ = writeln!(
                         log,
-                        "robot {robot}: t = {now} s: a source went stale ({} so far)",
+                        "robot {robot}: t = {now:.3} s: a source went stale ({} so far)",
                         stats.stale_events
                     );
                     stale_said = stats.stale_events;
@@ -274,7 +274,7 @@ pub fn run_agent(
                 if stats.path_lost_at.len() > lost_said {
                     let _ = writeln!(
                         log,
-                        "robot {robot}: t = {now} s: no path to the leader; dead-reckoning its estimate"
+                        "robot {robot}: t = {now:.3} s: no path to the leader; dead-reckoning its estimate"
                     );
                     lost_said = stats.path_lost_at.len();
                 }

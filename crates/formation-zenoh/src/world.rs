@@ -231,7 +231,7 @@ impl World {
             failed |= put(&self.poses[robot], self.bytes.clone()).is_err();
         }
         if failed {
-            self.say(format_args!("t = {t} s: a pose could not be published"));
+            self.say(format_args!("t = {t:.3} s: a pose could not be published"));
         }
     }
 
@@ -300,12 +300,12 @@ impl World {
                     self.failures.push(FailureSummary { robot, at: t });
                 }
                 self.say(format_args!(
-                    "t = {t} s: robot {robot} sent no command for {silence} s; held at zero speed"
+                    "t = {t:.3} s: robot {robot} sent no command for {silence} s; held at zero speed"
                 ));
             } else if !quiet && view.silent {
                 view.silent = false;
                 view.record.resumed_at.push(t);
-                self.say(format_args!("t = {t} s: robot {robot} commands again"));
+                self.say(format_args!("t = {t:.3} s: robot {robot} commands again"));
             }
         }
         let command = |view: &RobotView| match view.latest {

@@ -1,0 +1,300 @@
+//! End-to-end tests of a deployed team (`formation launch`, feature `zenoh`):
+//! real processes talking over Zenoh on loopback.
+#![cfg(feature = "zenoh")]
+
+use serde_json::Value;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// The launches run one at a time: each is five processes on a small machine.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+const PRESET: &str = include_str!("../../formation/src/presets/paper-formation.toml");
+
+fn formation() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_formation"))
+}
+
+fn temp_dir(label: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("formation-deploy-{label}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `paper-formation` shortened to 30 s, with its agents' period given
+/// explicitly so that `formation run` simulates the same sampled-data agents.
+fn scenario(dir: &Path) -> PathBuf {
+    let text = PRESET.replace("duration = 300.0", "duration = 30.0");
+    assert_ne!(text, PRESET);
+    let path = dir.join("paper-formation-30s.toml");
+    fs::write(&path, format!("{text}\n[network]\nperiod = 0.02\n")).unwrap();
+    path
+}
+
+fn run_ok(command: &mut Command) -> Output {
+    let out = command.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{command:?}\nstdout:\n{}\nstderr:\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn json(path: &Path) -> Value {
+    serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Whether a process of this pid still runs the formation program.
+fn formation_process_alive(pid: u64) -> bool {
+    fs::read(format!("/proc/{pid}/cmdline"))
+        .is_ok_and(|c| String::from_utf8_lossy(&c).contains("formation"))
+}
+
+fn launch(dir: &Path, extra: &[&str]) -> (Value, Value) {
+    let out = dir.join("launch");
+    run_ok(
+        formation()
+            .arg("launch")
+            .arg(scenario(dir))
+            .args(["--rate", "10", "--quiet", "--out"])
+            .arg(&out)
+            .args(extra),
+    );
+    (
+        json(&out.join("summary.json")),
+        json(&out.join("launch.json")),
+    )
+}
+
+#[test]
+fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("converge");
+    let (summary, processes) = launch(&dir, &[]);
+    let rms = summary["formation"]["final_position_rms"].as_f64().unwrap();
+    assert!(rms < 0.2, "final position RMS {rms} m");
+
+    // Every process exited by itself, and none is left.
+    let processes = processes.as_array().unwrap();
+    assert_eq!(processes.len(), 5, "the world and 4 agents");
+    for p in processes {
+        assert_eq!(p["exit_code"], 0, "{p}");
+        assert_eq!(p["killed_at_end"], false, "{p}");
+        assert!(!formation_process_alive(p["pid"].as_u64().unwrap()), "{p}");
+    }
+
+    // Until the first period a message missed, the deployed run is the
+    // in-process simulation of the same agents, bit for bit.
+    let d = &summary["deployment"];
+    let mut cutoff = d["first_missed_at"].as_f64().unwrap_or(f64::INFINITY);
+    for r in d["robots"].as_array().unwrap() {
+        let agent = &r["agent"];
+        assert!(agent.is_object(), "robot {} sent its report", r["robot"]);
+        assert_eq!(agent["malformed"], 0);
+        if let Some(t) = agent["first_late_at"].as_f64() {
+            cutoff = cutoff.min(t);
+        }
+    }
+    run_ok(
+        formation()
+            .arg("run")
+            .arg(scenario(&dir))
+            .args(["--no-figures", "--quiet", "--out"])
+            .arg(dir.join("sim")),
+    );
+    let deployed = fs::read_to_string(dir.join("launch/timeseries.csv")).unwrap();
+    let simulated = fs::read_to_string(dir.join("sim/timeseries.csv")).unwrap();
+    let mut compared = 0;
+    for (a, b) in deployed.lines().zip(simulated.lines()) {
+        let t: f64 = a.split(',').next().unwrap().parse().unwrap_or(-1.0);
+        if t >= cutoff {
+            break;
+        }
+        assert_eq!(a, b, "t = {t} s (first miss at {cutoff} s)");
+        compared += 1;
+    }
+    assert!(compared >= 1, "the header at least");
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_killed_follower_is_noticed_and_the_others_keep_formation() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("kill");
+    let (summary, processes) = launch(&dir, &["--kill", "3@10"]);
+
+    let robot3 = processes
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "robot 3")
+        .unwrap();
+    let killed_at = robot3["killed_at"].as_f64().unwrap();
+    assert!((10.0..10.5).contains(&killed_at), "{robot3}");
+
+    let d = &summary["deployment"];
+    let failures = d["failures"].as_array().unwrap();
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    assert_eq!(failures[0]["robot"], 3);
+    let silent = failures[0]["at"].as_f64().unwrap();
+    assert!((10.0..12.5).contains(&silent), "silent from {silent} s");
+    let r3 = &d["robots"][3];
+    assert!(r3["agent"].is_null(), "a killed agent sends no report");
+    assert!(r3["resumed_at"].as_array().unwrap().is_empty());
+
+    let per = summary["per_follower"].as_array().unwrap();
+    for f in &per[..2] {
+        let e = f["final_position_error"].as_f64().unwrap();
+        assert!(e < 0.2, "follower {} ends {e} m from its place", f["id"]);
+    }
+    let stopped = per[2]["final_position_error"].as_f64().unwrap();
+    assert!(stopped > 10.0, "follower 3 stood still: {stopped} m behind");
+    // Follower 2 heard follower 3 go stale, and kept its path through follower 1.
+    let r2 = &d["robots"][2]["agent"];
+    assert!(r2["stale_events"].as_u64().unwrap() >= 1, "{r2}");
+    assert!(r2["path_lost_at"].as_array().unwrap().is_empty(), "{r2}");
+    let _ = fs::remove_dir_all(&dir);
+}
+
+/// The processes whose parent is `parent`.
+fn children_of(parent: u32) -> Vec<u64> {
+    let mut pids = Vec::new();
+    for entry in fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(stat) = fs::read_to_string(entry.path().join("stat")) else {
+            continue;
+        };
+        // `pid (comm) state ppid …`; comm may hold spaces and parentheses.
+        let Some((head, rest)) = stat.rsplit_once(')') else {
+            continue;
+        };
+        let ppid = rest
+            .split_whitespace()
+            .nth(1)
+            .and_then(|p| p.parse::<u32>().ok());
+        if ppid == Some(parent)
+            && let Some(pid) = head.split_whitespace().next().and_then(|p| p.parse().ok())
+        {
+            pids.push(pid);
+        }
+    }
+    pids
+}
+
+#[test]
+fn ctrl_c_stops_every_process() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("interrupt");
+    let out = dir.join("launch");
+    let mut launcher = formation()
+        .arg("launch")
+        .arg(scenario(&dir))
+        .args(["--rate", "1", "--quiet", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until every agent is running its loop.
+    let started = Instant::now();
+    let ready = |robot: usize| {
+        fs::read_to_string(out.join(format!("agents/robot-{robot}.log")))
+            .is_ok_and(|log| log.contains("ready"))
+    };
+    while !(0..4).all(ready) {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the agents never got ready"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let children = children_of(launcher.id());
+    assert_eq!(children.len(), 5, "the world and 4 agents: {children:?}");
+    let sent = Command::new("kill")
+        .args(["-INT", &launcher.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let status = loop {
+        if let Some(status) = launcher.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > Duration::from_secs(90) {
+            let _ = launcher.kill();
+            panic!("the launcher did not stop on SIGINT");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut launcher.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    for pid in children {
+        assert!(
+            !formation_process_alive(pid),
+            "process {pid} outlived the launcher"
+        );
+    }
+    let _ = fs::remove_dir_all(&dir);
+}
+
+fn fails_with(args: &[&str], expected: &str) {
+    let out = formation().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    assert!(stderr.contains(expected), "{args:?}: {stderr}");
+}
+
+#[test]
+fn bad_deployment_arguments_are_named() {
+    fails_with(
+        &["launch", "paper-formation", "--kill", "9@1"],
+        "--kill 9@1: paper-formation has robots 0 to 3",
+    );
+    fails_with(&["launch", "paper-formation", "--kill", "3"], "ROBOT@TIME");
+    fails_with(
+        &["world", "paper-formation", "--rate", "0"],
+        "--rate 0: the rate must be a positive number",
+    );
+    fails_with(
+        &["world", "paper-formation", "--period", "0.0015"],
+        "--period 0.0015: the control period must be a positive whole multiple",
+    );
+    fails_with(
+        &["agent", "paper-formation", "--robot", "9"],
+        "--robot 9: paper-formation has robots 0 (the leader) to 3",
+    );
+    fails_with(
+        &["agent", "paper-formation", "--robot", "1", "--team", "a/b"],
+        "team name \"a/b\"",
+    );
+    fails_with(
+        &[
+            "agent",
+            "paper-formation",
+            "--robot",
+            "1",
+            "--ros2-domain",
+            "0",
+            "--ros2-namespace",
+            "/3x",
+        ],
+        "--ros2-namespace \"/3x\"",
+    );
+    fails_with(
+        &[
+            "agent",
+            "paper-formation",
+            "--robot",
+            "1",
+            "--listen",
+            "nonsense",
+        ],
+        "--listen",
+    );
+}
