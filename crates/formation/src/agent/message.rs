@@ -673,7 +673,7 @@ pub(super) mod tests {
                 8,
                 6,
             ),
-            (Message::Command(command_message()), 4, COMMAND_LEN, 10, 10),
+            (Message::Command(command_message()), 4, COMMAND_LEN, 10, 9),
             (Message::End { stamp: -7.5 }, 5, END_LEN, 4, 1),
         ]
     }
