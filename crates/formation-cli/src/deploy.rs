@@ -6,7 +6,7 @@ use crate::{Failure, invalid, load};
 use anyhow::Context;
 use formation::output::Columns;
 use formation::simulation::Simulation;
-use formation_zenoh::agent::{AgentSettings, Ros2Target, run_agent};
+use formation_zenoh::agent::{AgentSettings, Ros2Target, check_robot, run_agent};
 use formation_zenoh::deployment::Deployment;
 use formation_zenoh::launch::{Kill, LaunchPlan, launch as launch_team};
 use formation_zenoh::ros2;
@@ -93,6 +93,7 @@ pub fn agent(
 ) -> Result<String, Failure> {
     let (scenario, _) = load(scenario)?;
     let deployment = deployment(&scenario, team)?;
+    check_robot(&scenario, robot).map_err(invalid)?;
     if !ros2::valid_namespace(&ros2_args.ros2_namespace) {
         return Err(invalid(anyhow::anyhow!(
             "--ros2-namespace {:?}: not a ROS 2 namespace (names of letters, digits and _, separated by /)",
@@ -111,7 +112,7 @@ pub fn agent(
     let session = net.network().open().map_err(invalid)?;
     let mut log = std::io::stderr();
     let report = run_agent(&scenario, &deployment, &session, &settings, &mut log)
-        .map_err(|e| invalid(e.context(format!("robot {robot}'s agent"))))?;
+        .map_err(|e| Failure::Run(e.context(format!("robot {robot}'s agent"))))?;
     let _ = session.close().wait();
     Ok(format!(
         "robot {robot}: {} ticks, {} messages received, {} malformed, {} stale events\n",

@@ -104,6 +104,18 @@ fn peers(scenario: &Scenario, robot: usize) -> BTreeSet<usize> {
     peers
 }
 
+/// Checks that `scenario` has a robot `robot`.
+pub fn check_robot(scenario: &Scenario, robot: usize) -> Result<()> {
+    let n = scenario.followers.len();
+    if robot > n {
+        bail!(
+            "--robot {robot}: {} has robots 0 (the leader) to {n}",
+            scenario.name
+        );
+    }
+    Ok(())
+}
+
 /// Runs robot `settings.robot`'s agent of `scenario` on `session` until the end
 /// of the run; `log` gets what it has to say. Returns its report (also sent on
 /// `report/<robot>`).
@@ -115,13 +127,7 @@ pub fn run_agent(
     log: &mut dyn Write,
 ) -> Result<AgentReport> {
     let robot = settings.robot;
-    let n = scenario.followers.len();
-    if robot > n {
-        bail!(
-            "--robot {robot}: {} has robots 0 (the leader) to {n}",
-            scenario.name
-        );
-    }
+    check_robot(scenario, robot)?;
     let team = &deployment.team;
     let (tx, rx) = mpsc::channel::<Arrival>();
     let mut subscriptions = vec![
@@ -229,20 +235,16 @@ pub fn run_agent(
             _ => report.malformed += 1,
         }
         let Some(p) = pose else { continue };
-        let due = p.stamp >= next_tick - 1e-6 * deployment.period;
-        let reference_now = match (&role, reference) {
-            (Role::Leader(_), Some(r)) if r.stamp == p.stamp => Some(r),
-            (Role::Leader(_), _) => None,
-            (Role::Follower(_), _) => reference,
-        };
-        if !due || (robot == 0 && reference_now.is_none()) {
+        if p.stamp < next_tick - 1e-6 * deployment.period {
             continue;
         }
         let now = p.stamp;
-        next_tick = now + deployment.period;
         let (command, filter, estimate) = match &mut role {
             Role::Leader(agent) => {
-                let r = reference_now.expect("checked above");
+                // The leader ticks once it has the reference of the same time.
+                let Some(r) = reference.filter(|r| r.stamp == now) else {
+                    continue;
+                };
                 let command = leader_tick(
                     agent,
                     &mut transport,
@@ -281,6 +283,7 @@ pub fn run_agent(
                 (command, agent.filter(), agent.estimate())
             }
         };
+        next_tick = now + deployment.period;
         report.ticks += 1;
         seq = seq.wrapping_add(1);
         Message::Command(CommandMessage {

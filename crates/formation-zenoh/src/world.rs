@@ -384,10 +384,6 @@ impl System for World {
         self.plant.commands()
     }
 
-    fn is_global(&self) -> bool {
-        false
-    }
-
     fn annotate(&self, summary: &mut Summary) {
         let mut latencies = self.latencies.clone();
         summary.deployment = Some(DeploymentSummary {

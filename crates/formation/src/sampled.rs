@@ -317,10 +317,6 @@ impl System for SampledLoop {
         self.plant.commands()
     }
 
-    fn is_global(&self) -> bool {
-        false
-    }
-
     fn annotate(&self, summary: &mut Summary) {
         let (mut sent, mut delivered, mut lost) = (0, 0, 0);
         for robot in 0..=self.followers.len() {

@@ -45,8 +45,10 @@ pub trait System {
     /// The commands of the last evaluation.
     fn commands(&self) -> &Commands;
 
-    /// Whether followers use the leader's true state.
-    fn is_global(&self) -> bool;
+    /// Whether followers use the leader's true state (agents never do).
+    fn is_global(&self) -> bool {
+        false
+    }
 
     /// Adds what this system knows to the finished run's summary.
     fn annotate(&self, summary: &mut Summary);
