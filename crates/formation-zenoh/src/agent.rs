@@ -295,9 +295,15 @@ pub fn run_agent(
             estimate,
         })
         .encode(&mut command_bytes);
-        put(&command_publisher, command_bytes.clone())?;
+        let mut sent = put(&command_publisher, command_bytes.clone());
         if let Some(ros2) = &mut ros2 {
-            ros2.publish(command)?;
+            sent = sent.and(ros2.publish(command));
+        }
+        if let Err(e) = sent {
+            if report.publish_errors == 0 {
+                let _ = writeln!(log, "robot {robot}: t = {now:.3} s: {e:#}; carrying on");
+            }
+            report.publish_errors += 1;
         }
     }
     if let Role::Follower(agent) = &role {
@@ -309,7 +315,7 @@ pub fn run_agent(
         report.path_regained_at = stats.path_regained_at.clone();
     }
     (report.late_messages, report.first_late_at) = transport.late();
-    report.publish_errors = transport.publish_errors();
+    report.publish_errors += transport.publish_errors();
     report.latency = LatencySummary::of(&mut latencies);
     let json = serde_json::to_vec(&report)?;
     session

@@ -194,7 +194,7 @@ pub struct AgentReport {
     pub late_messages: u64,
     /// The earliest tick such a message missed, s.
     pub first_late_at: Option<f64>,
-    /// Its own messages it could not publish.
+    /// Its own messages and commands it could not publish.
     pub publish_errors: u64,
     /// Latency of the messages it received (poses and other agents').
     pub latency: Option<LatencySummary>,
