@@ -1873,6 +1873,25 @@ fn a_run_that_blows_up_exits_1_and_writes_nothing() {
     assert_run_fails("a_run_that_blows_up_exits_1_and_writes_nothing", &text, 1.0);
 }
 
+/// Sampled-data agents at a 0.1 s period with the paper's gains diverge: the
+/// states stay finite (1e164 m) while `E` overflows. The run must stop rather
+/// than write a summary of infinities (which JSON cannot hold).
+#[test]
+fn a_formation_that_diverges_past_f64_exits_1_and_writes_nothing() {
+    let text = edit(BASE, "duration = 1.0", "duration = 30.0");
+    let text = format!("{text}\n[network]\nperiod = 0.1\n");
+    let scratch = Scratch::new("a_formation_that_diverges_past_f64");
+    let file = scratch.write("diverges.toml", &text);
+    let out = scratch.path("out");
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
+    run.assert_status(1)
+        .assert_no_panic()
+        .assert_stderr("E of the followers' formation is not finite");
+    let t = failure_time(&run.stderr).unwrap();
+    assert!(t > 1.0 && t < 30.0, "{}", run.describe());
+    assert_eq!(files_in(&out), BTreeSet::new());
+}
+
 #[test]
 fn a_run_that_fails_at_t_0_exits_1() {
     let text = edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"ln(t)\"");

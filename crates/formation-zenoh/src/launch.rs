@@ -197,6 +197,9 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
     )?;
     let listening = Instant::now() + Duration::from_secs(30);
     while TcpStream::connect((Ipv4Addr::LOCALHOST, port)).is_err() {
+        if interrupted.load(Ordering::SeqCst) {
+            bail!("interrupted: every process was stopped");
+        }
         if !processes.running(world) {
             bail!("the world exited before listening on {endpoint}");
         }

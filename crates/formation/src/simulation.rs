@@ -77,7 +77,7 @@ impl System for ClosedLoop {
 pub enum RunError {
     /// A state component or command became NaN or infinite.
     NonFinite {
-        /// "the reference robot", "the leader" or "follower N".
+        /// "the reference robot", "the leader", "follower N" or "the followers' formation".
         robot: String,
         /// The quantity, such as `theta` or `command v`.
         quantity: String,
@@ -244,6 +244,16 @@ impl Simulation {
                 global,
             };
             metrics.record(&snapshot);
+            // Every state can be finite while the formation error overflows (a
+            // team that diverged to 1e154 m): stop rather than summarize ∞.
+            if !metrics.formation_error().is_finite() {
+                return Err(RunError::NonFinite {
+                    robot: "the followers' formation".to_owned(),
+                    quantity: "E".to_owned(),
+                    t,
+                    step: k,
+                });
+            }
             if k % self.sample_every == 0 {
                 metrics.record_sample(&snapshot);
                 recorder
