@@ -1761,22 +1761,7 @@ fn run_without_followers_has_only_the_leader() {
     run.assert_stdout("leader only");
 
     let (header, rows) = read_csv(&out.join("timeseries.csv"));
-    assert_eq!(
-        header,
-        [
-            "t",
-            "ref_x",
-            "ref_y",
-            "ref_theta",
-            "ref_v",
-            "ref_omega",
-            "r0_x",
-            "r0_y",
-            "r0_theta",
-            "r0_v",
-            "r0_omega"
-        ]
-    );
+    assert_eq!(header, LEADING);
     assert_times(&rows, 11, 0.1);
 
     let s = read_json(&out.join("summary.json"));

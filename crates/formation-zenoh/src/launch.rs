@@ -142,16 +142,21 @@ impl Processes {
         let _ = child.kill();
         child.wait().ok()
     }
-}
 
-impl Drop for Processes {
-    fn drop(&mut self) {
+    /// Kills and reaps every process still running, recording that it had to.
+    fn stop(&mut self) {
         for k in 0..self.children.len() {
             if self.running(k) {
                 self.children[k].1.killed_at_end = true;
                 self.kill(k);
             }
         }
+    }
+}
+
+impl Drop for Processes {
+    fn drop(&mut self) {
+        self.stop();
     }
 }
 
@@ -262,12 +267,8 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
     while agents.iter().any(|&k| processes.running(k)) && Instant::now() < grace {
         std::thread::sleep(Duration::from_millis(20));
     }
-    for &k in &agents {
-        if processes.running(k) {
-            processes.children[k].1.killed_at_end = true;
-            processes.kill(k);
-        }
-    }
+    // The world has exited: only agents can still be running.
+    processes.stop();
     let records: Vec<ProcessRecord> = processes.children.iter().map(|(_, r)| r.clone()).collect();
     let json = serde_json::to_vec_pretty(&records)?;
     write_file(&plan.out, "launch.json", &json)
