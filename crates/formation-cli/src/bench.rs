@@ -1,9 +1,9 @@
 //! `formation bench`: robot-steps per second of generated swarms on path and
 //! grid graphs, on one or more threads, with the factorization time, the peak
-//! heap per robot and the hardware floor (see `formation::benchmark`).
+//! heap per robot and the hardware floor (see `formation::sim::benchmark`).
 
-use formation::benchmark::{self, Floor, Graph, HeapProbe, Measurement};
-use formation::simulation::RunError;
+use formation::sim::benchmark::{self, Floor, Graph, HeapProbe, Measurement};
+use formation::sim::simulation::RunError;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::fmt::Write as _;
 use std::sync::atomic::{AtomicUsize, Ordering};

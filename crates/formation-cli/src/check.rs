@@ -1,6 +1,6 @@
 //! `formation check`: the validation report.
 
-use formation::graph::DENSE_ANALYSIS_UP_TO;
+use formation::estimation::graph::DENSE_ANALYSIS_UP_TO;
 use formation::scenario::{Mode, Scenario};
 use std::fmt::Write as _;
 

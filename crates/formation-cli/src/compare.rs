@@ -2,7 +2,7 @@
 
 use crate::{Failure, invalid, load, run};
 use anyhow::Context;
-use formation::output::write_file;
+use formation::io::output::write_file;
 use formation_report::data::RunData;
 use formation_report::figures::{self, Format};
 use formation_report::{compare, report};

@@ -4,8 +4,8 @@
 use crate::run::{self, Options};
 use crate::{Failure, invalid, load};
 use anyhow::Context;
-use formation::output::Columns;
-use formation::simulation::Simulation;
+use formation::io::output::Columns;
+use formation::sim::simulation::Simulation;
 use formation_zenoh::agent::{AgentSettings, Ros2Target, check_robot, run_agent};
 use formation_zenoh::deployment::Deployment;
 use formation_zenoh::launch::{Kill, LaunchPlan, launch as launch_team};

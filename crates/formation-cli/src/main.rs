@@ -12,10 +12,10 @@ mod deploy;
 mod run;
 
 use clap::{Parser, Subcommand};
-use formation::benchmark::Graph;
-use formation::output::RobotSelection;
-use formation::presets::{self, PRESETS};
+use formation::io::output::RobotSelection;
 use formation::scenario::Scenario;
+use formation::scenario::presets::{self, PRESETS};
+use formation::sim::benchmark::Graph;
 use formation_report::figures::Format;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};

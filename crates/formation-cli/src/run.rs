@@ -2,13 +2,15 @@
 
 use crate::Failure;
 use anyhow::{Context, Result};
-use formation::closed_loop::Snapshot;
-use formation::distribution::{Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
-use formation::integrator::Method;
+use formation::dynamics::closed_loop::Snapshot;
+use formation::dynamics::integrator::Method;
+use formation::io::output::{Columns, RobotSelection, RunOutput, write_file};
+use formation::metrics::distribution::{
+    Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO,
+};
 use formation::metrics::{DeploymentSummary, Summary};
-use formation::output::{Columns, RobotSelection, RunOutput, write_file};
 use formation::scenario::{Mode, Scenario};
-use formation::simulation::{Recorder, Simulation};
+use formation::sim::simulation::{Recorder, Simulation};
 use formation_report::data::RunData;
 use formation_report::figures::{self, Format};
 use formation_report::report;
@@ -171,7 +173,7 @@ fn copy_inputs(scenario: &Scenario, dir: &Path) -> std::io::Result<()> {
         };
         std::fs::create_dir_all(parent)?;
         let bytes = std::fs::read(&input.path)?;
-        formation::output::write_file(parent, &name.to_string_lossy(), &bytes)?;
+        formation::io::output::write_file(parent, &name.to_string_lossy(), &bytes)?;
     }
     Ok(())
 }

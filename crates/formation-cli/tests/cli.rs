@@ -11,7 +11,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// `paper-formation` (crates/formation/src/presets/paper-formation.toml) made
+/// `paper-formation` (crates/formation/src/scenario/presets/paper-formation.toml) made
 /// instant: 1 s at dt = 0.01 s, a row every 0.1 s. Line numbers matter to
 /// `locations_point_at_the_bad_value`.
 const BASE: &str = r#"name = "cli-base"

@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 /// The launches run one at a time: each is five processes on a small machine.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
-const PRESET: &str = include_str!("../../formation/src/presets/paper-formation.toml");
+const PRESET: &str = include_str!("../../formation/src/scenario/presets/paper-formation.toml");
 
 fn formation() -> Command {
     Command::new(env!("CARGO_BIN_EXE_formation"))

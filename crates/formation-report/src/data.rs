@@ -12,11 +12,11 @@
 //! and its maximum (in time order). Paths and replay frames are decimated
 //! uniformly (they are smooth).
 
-use formation::angle::wrap;
+use formation::io::output::{AGGREGATE_COLUMNS, Columns, RobotSelection};
 use formation::metrics::Summary;
-use formation::output::{AGGREGATE_COLUMNS, Columns, RobotSelection};
+use formation::model::angle::wrap;
+use formation::model::unicycle::Pose;
 use formation::scenario::{Mode, Scenario, ScenarioError};
-use formation::unicycle::Pose;
 use std::path::{Path, PathBuf};
 
 /// Buckets per line: a line has at most twice as many points.
@@ -289,7 +289,7 @@ struct Layout {
 impl Layout {
     /// The layout of `header` for a team of `n`: full or aggregate.
     fn of(header: &csv::StringRecord, n: usize) -> Option<Layout> {
-        let columns = if header.iter().eq(formation::output::timeseries_header(n)
+        let columns = if header.iter().eq(formation::io::output::timeseries_header(n)
             .iter()
             .map(String::as_str))
         {

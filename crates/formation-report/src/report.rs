@@ -16,9 +16,11 @@
 
 use crate::compare::Table;
 use crate::data::{Frame, RunData};
-use formation::distribution::{Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
-use formation::integrator::Method;
+use formation::dynamics::integrator::Method;
 use formation::metrics::Summary;
+use formation::metrics::distribution::{
+    Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO,
+};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 

@@ -4,8 +4,8 @@
 mod common;
 mod team;
 
-use formation::distribution::FollowerDistribution;
-use formation::output::Columns;
+use formation::io::output::Columns;
+use formation::metrics::distribution::FollowerDistribution;
 use formation_report::compare::table;
 use formation_report::data::{Line, RunData};
 use formation_report::figures::{comparison_svgs, run_svgs};
@@ -254,7 +254,7 @@ fn aggregate_runs_compare_by_their_summaries() {
     let d = FollowerDistribution::of_summary(&agg.summary).unwrap();
     // The same run with its distribution turned back into a list of followers
     // that have the distribution's extremes.
-    let pick = |id: usize, at: fn(&formation::distribution::Distribution) -> f64| {
+    let pick = |id: usize, at: fn(&formation::metrics::distribution::Distribution) -> f64| {
         formation::metrics::FollowerSummary {
             id,
             final_position_error: at(&d.final_position_error),

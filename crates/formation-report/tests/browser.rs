@@ -6,7 +6,7 @@ mod common;
 mod team;
 
 use base64::Engine as _;
-use formation::output::Columns;
+use formation::io::output::Columns;
 use formation_report::compare::table;
 use formation_report::data::RunData;
 use formation_report::report::{comparison_report, escape, format_value, run_report};

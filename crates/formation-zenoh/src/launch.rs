@@ -19,7 +19,7 @@ use crate::keys::Team;
 use crate::session::Network;
 use anyhow::{Context, Result, anyhow, bail};
 use formation::agent::message::Message;
-use formation::output::write_file;
+use formation::io::output::write_file;
 use serde::Serialize;
 use std::ffi::OsString;
 use std::fs::File;

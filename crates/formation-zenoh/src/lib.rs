@@ -4,7 +4,7 @@
 //! - [`keys`]: the team's key expressions, all under `formation/<team>/`.
 //! - [`session`]: opening a session — loopback-only by default.
 //! - [`transport`]: [`transport::ZenohTransport`], the agents'
-//!   [`formation::agent::Transport`] over Zenoh.
+//!   [`formation::transport::Transport`] over Zenoh.
 //! - [`agent`]: one robot's agent process.
 //! - [`world`]: the plant simulator, which integrates every robot's kinematics
 //!   in (scaled) real time and records the run like `formation run`.

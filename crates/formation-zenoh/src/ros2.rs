@@ -18,7 +18,7 @@
 //! epoch, `i64`), the length of the publisher's GID (one byte, 16) and the GID
 //! (16 bytes): 33 bytes.
 
-use formation::unicycle::Twist;
+use formation::model::unicycle::Twist;
 
 /// The DDS type name of `geometry_msgs/msg/Twist`.
 pub const TWIST_TYPE: &str = "geometry_msgs::msg::dds_::Twist_";

@@ -2,8 +2,8 @@
 
 use crate::session::sent_now;
 use anyhow::{Result, anyhow};
-use formation::agent::Transport;
 use formation::agent::message::Message;
+use formation::transport::Transport;
 use zenoh::Wait;
 use zenoh::pubsub::Publisher;
 use zenoh::qos::CongestionControl;

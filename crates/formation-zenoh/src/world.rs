@@ -28,14 +28,14 @@ use crate::keys::{Stage, robot_of};
 use crate::transport::{publisher, put};
 use anyhow::{Result, anyhow};
 use formation::agent::message::{CommandMessage, Message, PoseMessage, ReferenceMessage};
-use formation::closed_loop::{Commands, layout};
+use formation::dynamics::closed_loop::{Commands, layout};
 use formation::metrics::{
     AgentReport, DeploymentSummary, FailureSummary, LatencySummary, RobotDeployment, Summary,
 };
-use formation::sampled::{Plant, leader_and_reference, mirror_follower, mirror_leader};
+use formation::model::unicycle::Twist;
 use formation::scenario::Scenario;
-use formation::simulation::System;
-use formation::unicycle::Twist;
+use formation::sim::sampled::{Plant, leader_and_reference, mirror_follower, mirror_leader};
+use formation::sim::simulation::System;
 use std::collections::BTreeSet;
 use std::io::Write;
 use std::sync::mpsc::{self, Receiver};

@@ -4,9 +4,9 @@
 use formation::agent::message::{
     CommandMessage, FollowerMessage, Message, PoseMessage, ReferenceMessage,
 };
-use formation::estimator::LeaderEstimate;
-use formation::presets;
-use formation::unicycle::{Pose, PoseRate, Twist};
+use formation::estimation::estimator::LeaderEstimate;
+use formation::model::unicycle::{Pose, PoseRate, Twist};
+use formation::scenario::presets;
 use formation_zenoh::agent::{AgentSettings, Ros2Target, run_agent};
 use formation_zenoh::deployment::Deployment;
 use formation_zenoh::keys::Stage;

@@ -3,9 +3,9 @@
 //! agent over a perfect network at period = dt.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use formation::presets;
 use formation::scenario::Scenario;
-use formation::simulation::{Discard, Simulation};
+use formation::scenario::presets;
+use formation::sim::simulation::{Discard, Simulation};
 use std::hint::black_box;
 
 fn paper_formation(c: &mut Criterion) {

@@ -1,13 +1,13 @@
 //! Scale: robot-steps of generated swarms on path and grid graphs (RK4,
 //! distributed estimator, bioinspired followers) on one thread, the sparse
-//! factorization of `H`, and the floor kernel (see `formation::benchmark`).
+//! factorization of `H`, and the floor kernel (see `formation::sim::benchmark`).
 //! `formation bench` prints the same workloads as robot-steps per second, on
 //! one and two threads, up to 10^6 followers.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use formation::benchmark::{self, Floor, Graph};
-use formation::cholesky::SparseCholesky;
-use formation::simulation::{Discard, Simulation};
+use formation::estimation::cholesky::SparseCholesky;
+use formation::sim::benchmark::{self, Floor, Graph};
+use formation::sim::simulation::{Discard, Simulation};
 use std::hint::black_box;
 
 fn one_thread() -> rayon::ThreadPool {

@@ -40,7 +40,7 @@
 //! local inputs, so the same code can run on a robot.
 //!
 //! ```
-//! use formation::{presets, simulation::{Discard, Simulation}};
+//! use formation::{scenario::presets, sim::simulation::{Discard, Simulation}};
 //! let mut scenario = presets::find("paper-formation").unwrap().scenario().unwrap();
 //! scenario.duration = 1.0;
 //! let summary = Simulation::new(&scenario).unwrap().run(&mut Discard).unwrap();
@@ -48,25 +48,13 @@
 //! ```
 
 pub mod agent;
-pub mod angle;
-pub mod benchmark;
-pub mod cholesky;
-pub mod closed_loop;
-pub mod distribution;
-pub mod estimator;
-pub mod formation_reference;
-pub mod graph;
-pub mod integrator;
+pub mod control;
+pub mod dynamics;
+pub mod estimation;
+pub mod io;
 pub mod metrics;
-pub mod network;
-pub mod output;
-pub mod parallel;
-pub mod per_follower;
-pub mod presets;
-pub mod sampled;
+pub mod model;
 pub mod scenario;
-pub mod separation;
-pub mod shunting;
-pub mod simulation;
-pub mod tracking;
-pub mod unicycle;
+pub mod sim;
+pub mod team;
+pub mod transport;

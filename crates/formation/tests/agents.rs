@@ -1,11 +1,11 @@
 //! Every robot as its own sampled-data agent over a simulated network: the
 //! continuous limit, robustness to delay and loss, failures, determinism.
 
+use formation::io::output::{TimeseriesWriter, write_summary};
 use formation::metrics::Summary;
-use formation::output::{TimeseriesWriter, write_summary};
-use formation::presets;
 use formation::scenario::Scenario;
-use formation::simulation::{Discard, Simulation};
+use formation::scenario::presets;
+use formation::sim::simulation::{Discard, Simulation};
 
 /// `paper-formation` with `network` appended as its `[network]` section and the
 /// duration replaced.

@@ -2,10 +2,10 @@
 //! nothing per row, in full or aggregate columns: a run's allocation count does
 //! not grow with its number of steps.
 
-use formation::output::{Columns, TimeseriesWriter};
-use formation::presets;
+use formation::io::output::{Columns, TimeseriesWriter};
 use formation::scenario::Scenario;
-use formation::simulation::{Discard, Recorder, Simulation};
+use formation::scenario::presets;
+use formation::sim::simulation::{Discard, Recorder, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 

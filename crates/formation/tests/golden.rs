@@ -3,9 +3,9 @@
 //! every column of `timeseries.csv` (angles as wrapped differences) and every
 //! metric of `summary.json` but the wall time.
 
-use formation::output::{TimeseriesWriter, write_summary};
+use formation::io::output::{TimeseriesWriter, write_summary};
 use formation::scenario::Scenario;
-use formation::simulation::Simulation;
+use formation::sim::simulation::Simulation;
 use serde_json::Value;
 use std::path::Path;
 

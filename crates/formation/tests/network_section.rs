@@ -1,13 +1,13 @@
 //! The scenario file's `[network]` section: defaults, overrides, and every
 //! rejection reported with its key path and position.
 
-use formation::network::LinkSpec;
 use formation::scenario::{Scenario, ScenarioError};
+use formation::transport::network::LinkSpec;
 
 /// Three followers; follower 1 hears the leader; edges 1–2 and 2–3.
-const FORMATION: &str = include_str!("../src/presets/paper-formation.toml");
+const FORMATION: &str = include_str!("../src/scenario/presets/paper-formation.toml");
 /// The leader alone.
-const LEADER_ONLY: &str = include_str!("../src/presets/paper-leader-tracking.toml");
+const LEADER_ONLY: &str = include_str!("../src/scenario/presets/paper-leader-tracking.toml");
 
 fn with(base: &str, extra: &str) -> String {
     format!("{base}\n{extra}\n")

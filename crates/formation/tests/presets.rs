@@ -2,9 +2,9 @@
 //! agree with the files under `scenarios/`, and show what the method promises.
 
 use formation::metrics::Summary;
-use formation::presets::{self, PRESETS};
 use formation::scenario::Scenario;
-use formation::simulation::{Discard, Simulation};
+use formation::scenario::presets::{self, PRESETS};
+use formation::sim::simulation::{Discard, Simulation};
 use std::path::Path;
 
 fn repo() -> &'static Path {
@@ -100,7 +100,7 @@ fn formation_estimates_converge_and_the_team_settles() {
 fn path_heading_rule_reduces_the_turning_error() {
     let leader_rule = preset("paper-comparison-distributed");
     let mut path_rule = leader_rule.clone();
-    path_rule.heading = formation::formation_reference::HeadingRule::Path;
+    path_rule.heading = formation::control::formation_reference::HeadingRule::Path;
     let (a, b) = (run(&leader_rule), run(&path_rule));
     let (a, b) = (a.formation.unwrap(), b.formation.unwrap());
     println!(
@@ -125,8 +125,8 @@ fn bioinspired_followers_jump_less_than_backstepping() {
     let bio = preset("paper-formation");
     let mut plain = bio.clone();
     for f in &mut plain.followers {
-        if let formation::tracking::Controller::Bioinspired(g) = f.controller {
-            f.controller = formation::tracking::Controller::Backstepping(g);
+        if let formation::control::tracking::Controller::Bioinspired(g) = f.controller {
+            f.controller = formation::control::tracking::Controller::Backstepping(g);
         }
     }
     let (b, p) = (run(&bio), run(&plain));

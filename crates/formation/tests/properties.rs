@@ -1,9 +1,9 @@
 //! Invariants of the closed loop that theory predicts, on random scenarios.
 
-use formation::closed_loop::Snapshot;
+use formation::control::tracking::TrackingError;
+use formation::dynamics::closed_loop::Snapshot;
 use formation::scenario::Scenario;
-use formation::simulation::{Recorder, Simulation};
-use formation::tracking::TrackingError;
+use formation::sim::simulation::{Recorder, Simulation};
 use proptest::prelude::*;
 
 /// Collects a value computed from every output row.

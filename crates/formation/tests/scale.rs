@@ -1,9 +1,9 @@
 //! The closed loop at scale: the sparse exact estimator against the closed form
 //! of SPEC §6, and results that do not depend on the number of threads.
 
-use formation::estimator::{Estimates, LeaderState, SpeedGains, TeamEstimator};
+use formation::estimation::estimator::{Estimates, LeaderState, SpeedGains, TeamEstimator};
+use formation::model::unicycle::{Pose, Twist};
 use formation::scenario::Scenario;
-use formation::unicycle::{Pose, Twist};
 
 /// A generated swarm (SPEC's `[swarm]` section) of `n` followers.
 fn swarm(n: usize, shape: &str, topology: &str, extra: &str) -> Scenario {
@@ -79,8 +79,12 @@ fn the_sparse_solve_meets_the_closed_form_on_large_graphs() {
 /// Digests every output row's state and commands, bit for bit.
 struct Digest(u64);
 
-impl formation::simulation::Recorder for Digest {
-    fn record(&mut self, s: &formation::closed_loop::Snapshot, e: f64) -> std::io::Result<()> {
+impl formation::sim::simulation::Recorder for Digest {
+    fn record(
+        &mut self,
+        s: &formation::dynamics::closed_loop::Snapshot,
+        e: f64,
+    ) -> std::io::Result<()> {
         let twists = s.commands.followers.iter().flat_map(|t| [t.v, t.omega]);
         for v in s.state.iter().copied().chain(twists).chain([e]) {
             // FNV-1a over the bits.
@@ -96,8 +100,8 @@ impl formation::simulation::Recorder for Digest {
 /// thread and on two: states, commands, E at every output row, and the summary.
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
-    use formation::simulation::Simulation;
-    let n = 2 * formation::parallel::PARALLEL_FROM + 123;
+    use formation::sim::simulation::Simulation;
+    let n = 2 * formation::team::parallel::PARALLEL_FROM + 123;
     let mut s = swarm(
         n,
         "grid",
@@ -112,7 +116,7 @@ fn one_and_two_threads_agree_bit_for_bit() {
             .build()
             .unwrap();
         pool.install(|| {
-            assert_eq!(formation::parallel::worth_it(n), threads > 1);
+            assert_eq!(formation::team::parallel::worth_it(n), threads > 1);
             let mut digest = Digest(0xcbf2_9ce4_8422_2325);
             let mut summary = Simulation::new(&s).unwrap().run(&mut digest).unwrap();
             summary.wall_time_s = 0.0;

@@ -1,11 +1,11 @@
 //! The scenario file's `[swarm]` section: generated followers and graphs, CSV
 //! tables, and every rejection reported with its key, position and reason.
 
-use formation::estimator::LeaderEstimate;
-use formation::graph::Topology;
+use formation::estimation::estimator::LeaderEstimate;
+use formation::estimation::graph::Topology;
+use formation::model::unicycle::Pose;
 use formation::scenario::swarm::{self, Links, Shape};
 use formation::scenario::{InputFile, Scenario, ScenarioError};
-use formation::unicycle::Pose;
 use std::path::{Path, PathBuf};
 
 /// Everything but the followers, in distributed mode.
@@ -238,7 +238,7 @@ fn estimates_and_per_swarm_xi() {
         assert_eq!(f.xi, Some([1.0, 2.0, 3.0]));
         assert!(matches!(
             f.controller,
-            formation::tracking::Controller::Backstepping(_)
+            formation::control::tracking::Controller::Backstepping(_)
         ));
     }
     let s = ok(&text(

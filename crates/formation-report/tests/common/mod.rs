@@ -1,9 +1,9 @@
 //! Shared test fixtures: run folders written the way `formation run` writes them.
 
-use formation::output::{Columns, RunOutput};
-use formation::presets;
+use formation::io::output::{Columns, RunOutput};
 use formation::scenario::Scenario;
-use formation::simulation::Simulation;
+use formation::scenario::presets;
+use formation::sim::simulation::Simulation;
 use std::path::PathBuf;
 
 /// A fresh, empty folder under the system's temporary directory.

@@ -1,9 +1,9 @@
 //! Large teams: a scenario of many followers written out, and its run folder
 //! in either time-series format.
 
-use formation::output::{Columns, RunOutput};
+use formation::io::output::{Columns, RunOutput};
 use formation::scenario::Scenario;
-use formation::simulation::Simulation;
+use formation::sim::simulation::Simulation;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

@@ -3,14 +3,14 @@
 //! shunting-filter step the leader's agent shares.
 
 use super::message::{FollowerMessage, LeaderMessage, Message, NO_PATH};
-use crate::estimator::{
+use crate::control::formation_reference::{HeadingRule, follower_reference};
+use crate::control::shunting::Shunting;
+use crate::control::tracking::{Controller, FilterState, TrackingError};
+use crate::estimation::estimator::{
     LeaderEstimate, LeaderEstimateRate, SpeedGains, pose_disagreement, pose_rate,
     speed_disagreement, speed_rate,
 };
-use crate::formation_reference::{HeadingRule, follower_reference};
-use crate::shunting::Shunting;
-use crate::tracking::{Controller, FilterState, TrackingError};
-use crate::unicycle::{Heading, Pose, PoseRate, Twist, kinematics};
+use crate::model::unicycle::{Heading, Pose, PoseRate, Twist, kinematics};
 
 /// A follower agent's fixed parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -614,8 +614,8 @@ pub(super) fn advance_filter(
 mod tests {
     use super::super::message::tests::bad_inputs;
     use super::*;
-    use crate::estimator::LeaderState;
-    use crate::tracking::Gains;
+    use crate::control::tracking::Gains;
+    use crate::estimation::estimator::LeaderState;
 
     const P: f64 = 0.01;
     const XI: [f64; 3] = [1.0, 2.0, 0.5];

@@ -9,10 +9,10 @@
 
 use super::follower::{advance_filter, advanced, held};
 use super::message::{LeaderMessage, Message};
-use crate::estimator::LeaderState;
-use crate::shunting::Shunting;
-use crate::tracking::{Controller, FilterState, TrackingError};
-use crate::unicycle::{Pose, Twist, kinematics};
+use crate::control::shunting::Shunting;
+use crate::control::tracking::{Controller, FilterState, TrackingError};
+use crate::estimation::estimator::LeaderState;
+use crate::model::unicycle::{Pose, Twist, kinematics};
 
 /// The leader's agent: its controller, its filter states and its message
 /// counter.
@@ -111,7 +111,7 @@ impl LeaderAgent {
 mod tests {
     use super::super::follower::shunting_step;
     use super::*;
-    use crate::tracking::Gains;
+    use crate::control::tracking::Gains;
 
     const G: Gains = Gains {
         k1: 0.5,

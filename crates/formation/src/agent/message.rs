@@ -26,9 +26,9 @@
 //! bytes are an error), and every `f64` must be finite. Anything else is a
 //! [`DecodeError`], never a panic; an agent drops and counts such bytes.
 
-use crate::estimator::{LeaderEstimate, LeaderState};
-use crate::tracking::FilterState;
-use crate::unicycle::{Pose, PoseRate, Twist};
+use crate::control::tracking::FilterState;
+use crate::estimation::estimator::{LeaderEstimate, LeaderState};
+use crate::model::unicycle::{Pose, PoseRate, Twist};
 
 /// The first two bytes of every message.
 pub const MAGIC: [u8; 2] = *b"FM";
@@ -201,7 +201,7 @@ impl Message {
     ///
     /// ```
     /// use formation::agent::message::{LeaderMessage, Message, LEADER_LEN};
-    /// use formation::estimator::LeaderState;
+    /// use formation::estimation::estimator::LeaderState;
     /// let m = Message::Leader(LeaderMessage { seq: 7, stamp: 0.5, state: LeaderState::default() });
     /// let mut out = vec![0xAA; 3];
     /// m.encode(&mut out);

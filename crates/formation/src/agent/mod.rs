@@ -11,19 +11,18 @@
 //! - A [`Transport`] carries them: a simulated network or a middleware.
 //!
 //! Every per-robot law is the library's own pure function
-//! ([`crate::estimator::pose_rate`], [`crate::tracking::Controller::control`], …),
+//! ([`crate::estimation::estimator::pose_rate`], [`crate::control::tracking::Controller::control`], …),
 //! the same code as in the continuous-time closed loop.
 
 mod follower;
 mod leader;
 pub mod message;
-mod transport;
 
 pub use follower::{AgentStats, FollowerAgent, FollowerConfig};
 pub use leader::LeaderAgent;
-pub use transport::Transport;
 
-use crate::unicycle::{Pose, Twist};
+use crate::model::unicycle::{Pose, Twist};
+use crate::transport::Transport;
 
 /// One control period of a follower over a transport: drain the inbox, hand each message to the agent, tick, publish.
 ///
@@ -72,10 +71,10 @@ pub fn leader_tick(
 mod tests {
     use super::message::{Message, NO_PATH};
     use super::*;
-    use crate::estimator::{LeaderEstimate, SpeedGains};
-    use crate::formation_reference::HeadingRule;
-    use crate::shunting::Shunting;
-    use crate::tracking::{Controller, Gains};
+    use crate::control::formation_reference::HeadingRule;
+    use crate::control::shunting::Shunting;
+    use crate::control::tracking::{Controller, Gains};
+    use crate::estimation::estimator::{LeaderEstimate, SpeedGains};
 
     /// A loopback: what is published is what the next drain returns.
     #[derive(Default)]

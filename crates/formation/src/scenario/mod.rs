@@ -7,19 +7,20 @@
 //! scenario file's directory and listed in [`Scenario::inputs`].
 
 pub mod expr;
+pub mod presets;
 mod raw;
 pub mod swarm;
 mod validate;
 
-use crate::closed_loop::VelocityProfile;
-use crate::estimator::{LeaderEstimate, SpeedGains};
-use crate::formation_reference::HeadingRule;
-use crate::graph::CommunicationGraph;
-use crate::integrator::Method;
-use crate::network::NetworkSpec;
-use crate::shunting::Shunting;
-use crate::tracking::Controller;
-use crate::unicycle::{Pose, Twist};
+use crate::control::formation_reference::HeadingRule;
+use crate::control::shunting::Shunting;
+use crate::control::tracking::Controller;
+use crate::dynamics::closed_loop::VelocityProfile;
+use crate::dynamics::integrator::Method;
+use crate::estimation::estimator::{LeaderEstimate, SpeedGains};
+use crate::estimation::graph::CommunicationGraph;
+use crate::model::unicycle::{Pose, Twist};
+use crate::transport::network::NetworkSpec;
 use expr::Expr;
 use std::fmt;
 use std::path::{Path, PathBuf};

@@ -16,7 +16,7 @@
 //! assert_eq!(links.len(), 5);
 //! ```
 
-use crate::unicycle::Pose;
+use crate::model::unicycle::Pose;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::cmp::Ordering;

@@ -3,13 +3,13 @@
 //! [`crate::scenario::swarm`].
 
 use super::{Checker, Rule};
-use crate::estimator::LeaderEstimate;
-use crate::graph::{CommunicationGraph, GraphError, List, Topology};
+use crate::control::tracking::Controller;
+use crate::estimation::estimator::LeaderEstimate;
+use crate::estimation::graph::{CommunicationGraph, GraphError, List, Topology};
+use crate::model::unicycle::Pose;
 use crate::scenario::raw::*;
 use crate::scenario::swarm::{self as generate, Clash, HearsLeader, LinkCount, Links, Shape};
 use crate::scenario::{FollowerSpec, InputFile, Mode};
-use crate::tracking::Controller;
-use crate::unicycle::Pose;
 use std::ops::Range;
 use std::path::Path;
 use toml::Spanned;

@@ -4,8 +4,8 @@
 //! evaluates the first stage `k1 = f(t_k, y_k)` itself (its commands are the ones
 //! the metrics and outputs report) and the integrator completes the step.
 
-use crate::closed_loop::layout::COMPONENTS;
-use crate::parallel::{self, for_each_chunk};
+use crate::dynamics::closed_loop::layout::COMPONENTS;
+use crate::team::parallel::{self, for_each_chunk};
 
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -3,7 +3,7 @@
 //! World frame: `x` east, `y` north, heading `θ` counter-clockwise from `x`, in
 //! radians and unwrapped. A robot's body frame has `x` forward and `y` to its left.
 
-use crate::angle::wrap;
+use crate::model::angle::wrap;
 
 /// A planar pose in the world frame: position in metres, heading in radians
 /// (continuous, not wrapped).
@@ -140,7 +140,7 @@ impl Heading {
 /// Unicycle kinematics (eqs. 8–9): `ẋ = v cos θ`, `ẏ = v sin θ`, `θ̇ = ω`.
 ///
 /// ```
-/// use formation::unicycle::{kinematics, Pose, Twist};
+/// use formation::model::unicycle::{kinematics, Pose, Twist};
 /// let rate = kinematics(&Pose::new(0.0, 0.0, 0.0), Twist { v: 2.0, omega: 0.5 });
 /// assert_eq!((rate.x, rate.y, rate.theta), (2.0, 0.0, 0.5));
 /// ```

@@ -16,18 +16,17 @@
 //! vector at each tick, so the metrics and outputs are those of the continuous
 //! mode.
 
-use crate::agent::{
-    FollowerAgent, FollowerConfig, LeaderAgent, Transport, follower_tick, leader_tick,
-};
-use crate::closed_loop::{Commands, VelocityProfile, layout};
-use crate::estimator::{LeaderEstimate, LeaderState};
-use crate::graph::CommunicationGraph;
+use crate::agent::{FollowerAgent, FollowerConfig, LeaderAgent, follower_tick, leader_tick};
+use crate::control::tracking::FilterState;
+use crate::dynamics::closed_loop::{Commands, VelocityProfile, layout};
+use crate::estimation::estimator::{LeaderEstimate, LeaderState};
+use crate::estimation::graph::CommunicationGraph;
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
-use crate::network::{NetworkSpec, SimNetwork};
+use crate::model::unicycle::{Pose, Twist, kinematics};
 use crate::scenario::{ReferenceSpec, Scenario};
-use crate::simulation::{RunError, System};
-use crate::tracking::FilterState;
-use crate::unicycle::{Pose, Twist, kinematics};
+use crate::sim::simulation::{RunError, System};
+use crate::transport::Transport;
+use crate::transport::network::{NetworkSpec, SimNetwork};
 
 /// A robot's messages gathered at the start of a tick, handed to its agent as
 /// its transport; what it publishes goes onto the network.

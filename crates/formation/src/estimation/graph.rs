@@ -6,7 +6,7 @@
 //! `a_i0 > 0` when follower `i` hears the leader. The matrix of the estimator is
 //! `H = L + diag(a_10 … a_n0)`: `H_ii = deg_i + a_i0`, `H_ij = −a_ij`.
 
-use crate::cholesky::{FactorError, Row, SparseCholesky};
+use crate::estimation::cholesky::{FactorError, Row, SparseCholesky};
 use std::fmt;
 
 /// Which list of a topology an item came from (for error messages).

@@ -9,7 +9,7 @@ use std::f64::consts::{PI, TAU};
 /// modulo (SPEC §2).
 ///
 /// ```
-/// use formation::angle::wrap;
+/// use formation::model::angle::wrap;
 /// use std::f64::consts::PI;
 /// assert_eq!(wrap(PI), -PI);
 /// assert_eq!(wrap(-PI), -PI);
@@ -31,7 +31,7 @@ pub fn wrap(a: f64) -> f64 {
 /// `|a| < 1e−8`, where it is exact to rounding (SPEC §2).
 ///
 /// ```
-/// use formation::angle::sinc;
+/// use formation::model::angle::sinc;
 /// assert_eq!(sinc(0.0), 1.0);
 /// assert!((sinc(std::f64::consts::FRAC_PI_2) - 2.0 / std::f64::consts::PI).abs() < 1e-15);
 /// ```

@@ -2,11 +2,11 @@
 //! `summary.json`. Files are written under a temporary name and renamed only when
 //! complete, so a failed run never leaves a half-written file under a final name.
 
-use crate::angle::wrap;
-use crate::closed_loop::Snapshot;
+use crate::dynamics::closed_loop::Snapshot;
 use crate::metrics::Summary;
-use crate::simulation::Recorder;
-use crate::unicycle::{Heading, Pose};
+use crate::model::angle::wrap;
+use crate::model::unicycle::{Heading, Pose};
+use crate::sim::simulation::Recorder;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};

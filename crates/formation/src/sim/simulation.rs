@@ -2,12 +2,14 @@
 //! feeds the metrics and streams output rows to a [`Recorder`] (SPEC §9–§10).
 //! Memory stays constant whatever the duration.
 
-use crate::closed_loop::{ClosedLoop, Commands, FollowerParams, Information, Snapshot, layout};
-use crate::estimator::TeamEstimator;
-use crate::integrator::{Integrator, Method};
+use crate::dynamics::closed_loop::{
+    ClosedLoop, Commands, FollowerParams, Information, Snapshot, layout,
+};
+use crate::dynamics::integrator::{Integrator, Method};
+use crate::estimation::estimator::TeamEstimator;
 use crate::metrics::{Metrics, Summary};
-use crate::sampled::SampledLoop;
 use crate::scenario::{Mode, Scenario};
+use crate::sim::sampled::SampledLoop;
 use std::fmt;
 use std::time::Instant;
 
@@ -31,7 +33,7 @@ impl Recorder for Discard {
 /// evaluation, and what happens at the start of each step.
 ///
 /// The continuous closed loop ([`ClosedLoop`]) and the sampled-data agents with
-/// their plant ([`crate::sampled::SampledLoop`]) both implement it, so both share
+/// their plant ([`crate::sim::sampled::SampledLoop`]) both implement it, so both share
 /// one run loop, one set of metrics and one output format.
 pub trait System {
     /// Called at the start of step `step` (time `t`), before its first evaluation;

@@ -4,12 +4,15 @@
 //! of the evaluation at that state, and the output rows for the minimum
 //! separation; it keeps O(robots) memory whatever the duration.
 
-use crate::angle::wrap;
-use crate::closed_loop::Snapshot;
-use crate::distribution::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
-use crate::parallel::{self, PerChunk, for_each_chunk};
-use crate::separation::ClosestPair;
-use crate::unicycle::{Heading, Pose, Twist};
+pub mod distribution;
+pub mod separation;
+
+use crate::dynamics::closed_loop::Snapshot;
+use crate::metrics::distribution::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
+use crate::metrics::separation::ClosestPair;
+use crate::model::angle::wrap;
+use crate::model::unicycle::{Heading, Pose, Twist};
+use crate::team::parallel::{self, PerChunk, for_each_chunk};
 use serde::{Deserialize, Serialize};
 
 /// The leader's part of the summary.

@@ -7,11 +7,11 @@
 //! solves the whole team's rates exactly, as the continuous-time system defines
 //! them.
 
-use crate::cholesky::{Row, Workspace};
-use crate::graph::CommunicationGraph;
-use crate::parallel::for_each_chunk;
-use crate::per_follower::PerFollower;
-use crate::unicycle::{Pose, PoseRate, Twist, kinematics};
+use crate::estimation::cholesky::{Row, Workspace};
+use crate::estimation::graph::CommunicationGraph;
+use crate::model::unicycle::{Pose, PoseRate, Twist, kinematics};
+use crate::team::parallel::for_each_chunk;
+use crate::team::per_follower::PerFollower;
 use std::sync::Arc;
 
 /// What a follower that hears the leader measures: the leader's pose `ξ_0`, its
@@ -136,7 +136,7 @@ pub fn smooth_sign(e: f64, width: f64) -> f64 {
 /// The speed-estimate rate, eq. 18: `v̂_i' = −α e_iv − β sgn_ε(e_iv)`.
 ///
 /// ```
-/// use formation::estimator::{speed_rate, SpeedGains};
+/// use formation::estimation::estimator::{speed_rate, SpeedGains};
 /// let g = SpeedGains { alpha: 20.0, beta: 5.0, sign_width: 0.0 };
 /// assert_eq!(speed_rate(0.1, &g), -7.0);
 /// assert_eq!(speed_rate(0.0, &g), 0.0);
@@ -269,7 +269,7 @@ impl TeamEstimator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::graph::Topology;
+    use crate::estimation::graph::Topology;
 
     fn team(xi: Vec<[f64; 3]>) -> TeamEstimator {
         let t = Topology {

@@ -50,7 +50,7 @@ impl Shunting {
     /// The rate `s'` of a filter in state `s` driven by input `u`.
     ///
     /// ```
-    /// use formation::shunting::Shunting;
+    /// use formation::control::shunting::Shunting;
     /// let f = Shunting::new(1.0, 2.0, 3.0).unwrap();
     /// // s' = −1·0.5 + (2 − 0.5)·1 = 1
     /// assert_eq!(f.rate(0.5, 1.0), 1.0);

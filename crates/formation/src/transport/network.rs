@@ -24,8 +24,8 @@
 //!   spec with zero position noise differs from that of a positive one; the
 //!   message stream is unaffected either way.
 
-use crate::agent::Transport;
-use crate::unicycle::Pose;
+use crate::model::unicycle::Pose;
+use crate::transport::Transport;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;

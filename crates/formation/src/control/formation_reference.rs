@@ -7,7 +7,7 @@
 //! estimated leader moving at `v̂_i` along `θ̂_i` and turning at `ω̂_i` moves at
 //! `u_f = v̂_i − ω̂_i o_iy` along `θ̂_i` and `u_l = ω̂_i o_ix` to its left.
 
-use crate::unicycle::{Heading, Pose, Twist};
+use crate::model::unicycle::{Heading, Pose, Twist};
 
 /// How the follower's reference heading and speed are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -38,8 +38,8 @@ pub struct Reference {
 /// `v̂_i` and turn rate `ω̂_i` (the heading part of `ξ̇_i`), and its offset.
 ///
 /// ```
-/// use formation::formation_reference::{follower_reference, HeadingRule};
-/// use formation::unicycle::Pose;
+/// use formation::control::formation_reference::{follower_reference, HeadingRule};
+/// use formation::model::unicycle::Pose;
 /// // Leader estimate at the origin facing +x, driving straight at 2 m/s.
 /// let r = follower_reference(&Pose::new(0.0, 0.0, 0.0), 2.0, 0.0, [-2.0, 2.0], HeadingRule::Leader);
 /// assert_eq!((r.pose.x, r.pose.y, r.pose.theta), (-2.0, 2.0, 0.0));

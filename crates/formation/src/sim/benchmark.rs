@@ -16,11 +16,11 @@
 //! nothing else: no estimator, no solve, no control law. Its rate bounds what the
 //! closed loop can reach on a machine.
 
-use crate::closed_loop::layout::{self, COMPONENTS};
-use crate::integrator::{Integrator, Method};
-use crate::parallel::{self, for_each_chunk};
+use crate::dynamics::closed_loop::layout::{self, COMPONENTS};
+use crate::dynamics::integrator::{Integrator, Method};
 use crate::scenario::Scenario;
-use crate::simulation::{Discard, RunError, Simulation};
+use crate::sim::simulation::{Discard, RunError, Simulation};
+use crate::team::parallel::{self, for_each_chunk};
 use std::time::{Duration, Instant};
 
 /// The communication graph of a benchmark swarm.

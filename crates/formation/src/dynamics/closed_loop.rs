@@ -15,13 +15,13 @@
 //! Filter states stay 0 for robots that are not bioinspired; estimator states stay
 //! constant in global-information mode.
 
-use crate::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
-use crate::formation_reference::{HeadingRule, follower_reference};
-use crate::parallel::{self, for_each_chunk};
-use crate::per_follower::PerFollower;
-use crate::shunting::Shunting;
-use crate::tracking::{Controller, FilterState, TrackingError};
-use crate::unicycle::{Heading, Pose, PoseRate, Twist};
+use crate::control::formation_reference::{HeadingRule, follower_reference};
+use crate::control::shunting::Shunting;
+use crate::control::tracking::{Controller, FilterState, TrackingError};
+use crate::estimation::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
+use crate::model::unicycle::{Heading, Pose, PoseRate, Twist};
+use crate::team::parallel::{self, for_each_chunk};
+use crate::team::per_follower::PerFollower;
 
 /// The virtual reference robot's velocity profiles `(v_r(t), ω_r(t))`.
 pub trait VelocityProfile: Send + Sync {
@@ -143,8 +143,8 @@ pub mod layout {
 
     /// Follower `i`'s pose.
     #[inline]
-    pub fn follower_pose(y: &[f64], n: usize, i: usize) -> crate::unicycle::Pose {
-        crate::unicycle::Pose::new(y[at(n, X, i)], y[at(n, Y, i)], y[at(n, THETA, i)])
+    pub fn follower_pose(y: &[f64], n: usize, i: usize) -> crate::model::unicycle::Pose {
+        crate::model::unicycle::Pose::new(y[at(n, X, i)], y[at(n, Y, i)], y[at(n, THETA, i)])
     }
 }
 

@@ -1,7 +1,9 @@
 //! How an agent's messages reach other agents.
 //!
 //! The agent code only ever sees this trait: the simulator gives it a simulated
-//! network ([`crate::network::SimNetwork`]); a deployment gives it a middleware.
+//! network ([`crate::transport::network::SimNetwork`]); a deployment gives it a middleware.
+
+pub mod network;
 
 /// One agent's connection to its team.
 pub trait Transport {

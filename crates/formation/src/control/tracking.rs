@@ -3,9 +3,9 @@
 //! Each law is a pure function of one robot's local inputs: its tracking errors,
 //! the reference velocities and its own filter states.
 
-use crate::angle::{sinc_given_sin, wrap};
-use crate::shunting::Shunting;
-use crate::unicycle::{Heading, Pose, Twist};
+use crate::control::shunting::Shunting;
+use crate::model::angle::{sinc_given_sin, wrap};
+use crate::model::unicycle::{Heading, Pose, Twist};
 
 /// Tracking errors of a robot against a reference pose, in the robot's own frame
 /// (SPEC §2, eqs. 10–11, 21–22):
@@ -28,8 +28,8 @@ impl TrackingError {
     /// The errors of `robot` against `reference`.
     ///
     /// ```
-    /// use formation::tracking::TrackingError;
-    /// use formation::unicycle::Pose;
+    /// use formation::control::tracking::TrackingError;
+    /// use formation::model::unicycle::Pose;
     /// // A robot facing north, 1 m east of its reference: the reference is to its right.
     /// let e = TrackingError::between(&Pose::new(1.0, 0.0, std::f64::consts::FRAC_PI_2), &Pose::new(0.0, 0.0, 0.0));
     /// assert!(e.x.abs() < 1e-15);
@@ -127,9 +127,9 @@ impl Controller {
     /// moving at `reference` = `(v*, ω*)`, given the robot's filter state.
     ///
     /// ```
-    /// use formation::tracking::{Controller, FilterState, Gains, TrackingError};
-    /// use formation::shunting::Shunting;
-    /// use formation::unicycle::Twist;
+    /// use formation::control::tracking::{Controller, FilterState, Gains, TrackingError};
+    /// use formation::control::shunting::Shunting;
+    /// use formation::model::unicycle::Twist;
     /// let c = Controller::Backstepping(Gains { k1: 1.0, k2: 2.0, k3: 3.0 });
     /// let e = TrackingError::new(0.5, 0.0, 0.0);
     /// let out = c.control(&e, Twist { v: 1.0, omega: 0.25 }, FilterState::default(), &Shunting::default());
