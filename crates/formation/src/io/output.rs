@@ -4,8 +4,8 @@
 
 use crate::dynamics::closed_loop::Snapshot;
 use crate::metrics::Summary;
-use crate::model::angle::wrap;
-use crate::model::unicycle::{Heading, Pose};
+use crate::metrics::formation_error::FollowerErrors;
+use crate::model::unicycle::Heading;
 use crate::sim::simulation::Recorder;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -315,15 +315,21 @@ fn aggregate_row<W: Write>(
     let mut worst = [0.0f64; 4];
     let mut sum = 0.0;
     for (i, &offset) in offsets.iter().enumerate() {
-        let [fx, fy] = leader.body_to_world_with(heading, offset);
-        let rho = s.follower_pose(i).distance(&Pose::new(fx, fy, 0.0));
         // In global mode the estimate is the leader's true state: errors 0.
-        let e = s.estimate(i);
+        let e = FollowerErrors::of(
+            &s.follower_pose(i),
+            offset,
+            &s.estimate(i),
+            &leader,
+            heading,
+            v0,
+        );
+        let rho = e.position;
         let errors = [
             rho,
-            e.pose.distance(&leader),
-            wrap(e.pose.theta - leader.theta).abs(),
-            (e.speed - v0).abs(),
+            e.estimate_position,
+            e.estimate_heading,
+            e.estimate_speed,
         ];
         for (w, x) in worst.iter_mut().zip(errors) {
             *w = w.max(x);

@@ -5,13 +5,15 @@
 //! separation; it keeps O(robots) memory whatever the duration.
 
 pub mod distribution;
+pub mod formation_error;
 pub mod separation;
 
 use crate::dynamics::closed_loop::Snapshot;
 use crate::metrics::distribution::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
+use crate::metrics::formation_error::{FollowerErrors, formation_error};
 use crate::metrics::separation::ClosestPair;
 use crate::model::angle::wrap;
-use crate::model::unicycle::{Heading, Pose, Twist};
+use crate::model::unicycle::{Heading, Twist};
 use crate::team::parallel::{self, PerChunk, for_each_chunk};
 use serde::{Deserialize, Serialize};
 
@@ -320,50 +322,6 @@ impl CommandStats {
     }
 }
 
-/// The errors of one follower at one step.
-#[derive(Debug, Clone, Copy, Default)]
-struct FollowerErrors {
-    position: f64,
-    heading: f64,
-    estimate_position: f64,
-    estimate_heading: f64,
-    estimate_speed: f64,
-}
-
-/// Follower `i`'s position error `ρ_i` and heading error `wrap(θ_i − θ_0)` at
-/// `s`, against the leader's pose `leader` with its heading, for a follower with
-/// formation offset `offset`.
-#[inline]
-fn formation_errors(
-    s: &Snapshot,
-    i: usize,
-    leader: &Pose,
-    heading: Heading,
-    offset: [f64; 2],
-) -> (f64, f64) {
-    let pose = s.follower_pose(i);
-    let [fx, fy] = leader.body_to_world_with(heading, offset);
-    (
-        pose.distance(&Pose::new(fx, fy, 0.0)),
-        wrap(pose.theta - leader.theta),
-    )
-}
-
-impl FollowerErrors {
-    /// Follower `i`'s errors at `s` (see [`formation_errors`]).
-    fn of(s: &Snapshot, i: usize, leader: &Pose, heading: Heading, offset: [f64; 2]) -> Self {
-        let (position, heading_error) = formation_errors(s, i, leader, heading, offset);
-        let estimate = s.estimate(i);
-        Self {
-            position,
-            heading: heading_error,
-            estimate_position: estimate.pose.distance(leader),
-            estimate_heading: wrap(estimate.pose.theta - leader.theta).abs(),
-            estimate_speed: (estimate.speed - s.commands.leader.v).abs(),
-        }
-    }
-}
-
 /// One chunk's part of a step's formation error: `Σ ρ_i² + wrap(θ_i − θ_0)²` and
 /// `max ρ_i`.
 #[derive(Debug, Clone, Copy, Default)]
@@ -451,7 +409,8 @@ impl Metrics {
                 let mut p = Partial::default();
                 for (i, stats) in robots.zip(stats) {
                     stats.record(k, s.commands.followers[i], dt);
-                    let (rho, theta) = formation_errors(s, i, &leader, heading, offsets[i]);
+                    let (rho, theta) =
+                        formation_error(&s.follower_pose(i), &leader, heading, offsets[i]);
                     p.sum += rho * rho + theta * theta;
                     p.worst = p.worst.max(rho);
                 }
@@ -513,7 +472,17 @@ impl Metrics {
         let has_followers = n > 0;
         let leader_pose = last.leader_pose();
         let heading = Heading::of(leader_pose.theta);
-        let errors = |i: usize| FollowerErrors::of(last, i, &leader_pose, heading, self.offsets[i]);
+        let v0 = last.commands.leader.v;
+        let errors = |i: usize| {
+            FollowerErrors::of(
+                &last.follower_pose(i),
+                self.offsets[i],
+                &last.estimate(i),
+                &leader_pose,
+                heading,
+                v0,
+            )
+        };
         let (mut squares, mut worst) = (0.0, [0.0f64; 3]);
         for e in (0..n).map(errors) {
             squares += e.position * e.position;

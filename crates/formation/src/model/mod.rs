@@ -1,4 +1,5 @@
 //! The robots themselves: angles and the unicycle model (docs/method.md §1–§2).
 
 pub mod angle;
+pub mod robot;
 pub mod unicycle;
