@@ -2,14 +2,19 @@
 //! [`FollowerAgent`], its configuration and its statistics, and the exact
 //! shunting-filter step the leader's agent shares.
 
+use super::hold::held;
 use super::message::{FollowerMessage, LeaderMessage, Message, NO_PATH};
-use crate::control::formation_reference::{HeadingRule, follower_reference};
+use super::source::{Neighbour, Source};
+use crate::control::formation_reference::HeadingRule;
+use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
-use crate::control::tracking::{Controller, FilterState, TrackingError};
+use crate::control::tracking::{Controller, FilterState};
 use crate::estimation::estimator::{
     LeaderEstimate, LeaderEstimateRate, SpeedGains, pose_disagreement, pose_rate,
     speed_disagreement, speed_rate,
 };
+use crate::model::arc::along_arc;
+use crate::model::robot::Robot;
 use crate::model::unicycle::{Heading, Pose, PoseRate, Twist, kinematics};
 
 /// A follower agent's fixed parameters.
@@ -56,153 +61,6 @@ pub struct AgentStats {
     pub path_lost_at: Vec<f64>,
     /// Ticks at which it found a path again, s.
     pub path_regained_at: Vec<f64>,
-}
-
-/// What the agent needs of a message: its sequence number, stamp, pose and rate.
-trait Broadcast: Copy {
-    fn seq(&self) -> u32;
-    fn stamp(&self) -> f64;
-    fn pose(&self) -> Pose;
-    fn rate(&self) -> PoseRate;
-}
-
-impl Broadcast for LeaderMessage {
-    fn seq(&self) -> u32 {
-        self.seq
-    }
-    fn stamp(&self) -> f64 {
-        self.stamp
-    }
-    fn pose(&self) -> Pose {
-        self.state.pose
-    }
-    fn rate(&self) -> PoseRate {
-        self.state.rate
-    }
-}
-
-impl Broadcast for FollowerMessage {
-    fn seq(&self) -> u32 {
-        self.seq
-    }
-    fn stamp(&self) -> f64 {
-        self.stamp
-    }
-    fn pose(&self) -> Pose {
-        self.estimate.pose
-    }
-    fn rate(&self) -> PoseRate {
-        self.rate
-    }
-}
-
-/// `seq` is newer than `last` in serial-number arithmetic (RFC 1982): less than
-/// half the `u32` range ahead, so that the counter may wrap.
-#[inline]
-fn is_newer(seq: u32, last: u32) -> bool {
-    let ahead = seq.wrapping_sub(last);
-    ahead != 0 && ahead < 1 << 31
-}
-
-/// `p + dt·r` component-wise (the heading stays unwrapped).
-#[inline]
-pub(super) fn advanced(p: Pose, r: PoseRate, dt: f64) -> Pose {
-    Pose::new(p.x + dt * r.x, p.y + dt * r.y, p.theta + dt * r.theta)
-}
-
-/// The most a command held over one control period may turn the robot, rad.
-pub const MAX_TURN_PER_PERIOD: f64 = 0.5;
-
-/// A command as held over one period `P`: its turn rate limited to
-/// `±MAX_TURN_PER_PERIOD / P`. A sampled-data loop cannot follow a faster turn
-/// (the heading would jump by radians between two ticks and the heading loop
-/// alias); the paper's gains ask for hundreds of rad/s in the first instants
-/// after a large initial error, which only the continuous-time loop can carry
-/// out. At `P = 1 ms` the limit is 500 rad/s.
-#[inline]
-pub(super) fn held(command: Twist, period: f64) -> Twist {
-    let limit = MAX_TURN_PER_PERIOD / period;
-    Twist {
-        v: command.v,
-        omega: command.omega.clamp(-limit, limit),
-    }
-}
-
-/// A rate `r = (ẋ, ẏ, θ̇)` of something turning at `θ̇`, `dt` later: its velocity
-/// `(ẋ, ẏ)` rotated by `θ̇·dt` (constant speed and turn rate).
-#[inline]
-fn turned(r: PoseRate, dt: f64) -> PoseRate {
-    let (s, c) = (r.theta * dt).sin_cos();
-    PoseRate::new(c * r.x - s * r.y, s * r.x + c * r.y, r.theta)
-}
-
-/// `p` moved for `dt` along the arc of constant speed and turn rate that starts
-/// with rate `r` (the midpoint rule on the arc: the chord direction is the
-/// velocity turned half-way).
-#[inline]
-fn along_arc(p: Pose, r: PoseRate, dt: f64) -> Pose {
-    advanced(p, turned(r, 0.5 * dt), dt)
-}
-
-/// What the agent keeps of one source: its newest message with the local time it
-/// arrived, and, as of the last tick, whether it is fresh and its extrapolated
-/// pose.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Source<M> {
-    last: Option<(M, f64)>,
-    fresh: bool,
-    pose: Pose,
-    rate: PoseRate,
-}
-
-impl<M: Broadcast> Source<M> {
-    const fn unheard() -> Self {
-        Self {
-            last: None,
-            fresh: false,
-            pose: Pose::new(0.0, 0.0, 0.0),
-            rate: PoseRate::new(0.0, 0.0, 0.0),
-        }
-    }
-
-    /// Keeps `message` if it is newer (by `seq`) than the last one.
-    fn offer(&mut self, message: M, now: f64) {
-        if self
-            .last
-            .is_none_or(|(last, _)| is_newer(message.seq(), last.seq()))
-        {
-            self.last = Some((message, now));
-        }
-    }
-
-    /// Tick steps 1–2: freshness and the pose extrapolated to `now`. Returns
-    /// whether the source went from fresh to stale.
-    fn refresh(&mut self, now: f64, timeout: f64) -> bool {
-        let was_fresh = self.fresh;
-        self.fresh = false;
-        if let Some((m, heard_at)) = self.last
-            && now - heard_at <= timeout
-        {
-            self.fresh = true;
-            let age = now - m.stamp();
-            self.pose = along_arc(m.pose(), m.rate(), age);
-            self.rate = turned(m.rate(), age);
-        }
-        was_fresh && !self.fresh
-    }
-
-    /// The last message, if the source is fresh.
-    fn fresh_message(&self) -> Option<&M> {
-        self.last.as_ref().filter(|_| self.fresh).map(|(m, _)| m)
-    }
-}
-
-/// One neighbour `j` with its weight `a_ij`.
-#[derive(Debug, Clone, PartialEq)]
-struct Neighbour {
-    index: usize,
-    weight: f64,
-    source: Source<FollowerMessage>,
 }
 
 /// A follower's agent.
@@ -291,9 +149,8 @@ impl FollowerAgent {
         }
         let a0 = config.leader_weight;
         Self {
-            wire_id: config
-                .id
-                .checked_add(1)
+            wire_id: Robot::Follower(config.id)
+                .number()
                 .and_then(|id| u16::try_from(id).ok())
                 .unwrap_or(0),
             leader_weight: (a0.is_finite() && a0 > 0.0).then_some(a0),
@@ -335,7 +192,7 @@ impl FollowerAgent {
                 }
             }
             Message::Follower(m) => {
-                let from = usize::from(m.id).checked_sub(1);
+                let from = Robot::numbered(usize::from(m.id)).follower();
                 if let Some(n) = self.neighbours.iter_mut().find(|n| Some(n.index) == from) {
                     n.source.offer(m, now);
                 }
@@ -421,23 +278,19 @@ impl FollowerAgent {
             pose: along_arc(own.pose, rate.pose, half),
             speed: own.speed + half * rate.speed,
         };
-        let reference = follower_reference(
+        let tracking = Tracking::follower(
+            &pose_mid,
+            Heading::of(pose_mid.theta),
             &estimate_mid.pose,
             estimate_mid.speed,
             rate.pose.theta,
             c.offset,
             c.heading,
         );
-        let error = TrackingError::in_frame(
-            &pose_mid,
-            Heading::of(pose_mid.theta),
-            &reference.pose,
-            reference.heading,
-        );
-        let filter_mid = advance_filter(&c.controller, &c.shunting, self.filter, &error, half);
+        let filter_mid = tracking.advance_filters(&c.controller, &c.shunting, self.filter, half);
         let command = held(
-            c.controller
-                .control(&error, reference.twist, filter_mid, &c.shunting)
+            tracking
+                .command(&c.controller, filter_mid, &c.shunting)
                 .twist,
             c.period,
         );
@@ -445,7 +298,7 @@ impl FollowerAgent {
         // 6. Its own states over one period.
         self.at_tick = (own, self.filter);
         let p = c.period;
-        self.filter = advance_filter(&c.controller, &c.shunting, self.filter, &error, p);
+        self.filter = tracking.advance_filters(&c.controller, &c.shunting, self.filter, p);
         self.estimate = LeaderEstimate {
             pose: along_arc(own.pose, rate.pose, p),
             speed: own.speed + p * rate.speed,
@@ -559,63 +412,16 @@ impl FollowerAgent {
     }
 }
 
-/// The shunting filter (SPEC §3, eq. 26) stepped exactly over `dt` with its
-/// input `u` held constant.
-///
-/// With `u` fixed the equation is linear,
-/// `s' = −(A + |u|)·s + (B·max(u, 0) − D·max(−u, 0))`, so
-/// `s(dt) = s∞ + (s − s∞)·exp(−(A + |u|)·dt)` with
-/// `s∞ = (B·max(u, 0) − D·max(−u, 0)) / (A + |u|)`; the state is constant when
-/// `A + |u| = 0`. `s∞ ∈ [−D, B]` and the step is a convex combination of `s`
-/// and `s∞`, so a state in `[−D, B]` stays there for any input and period
-/// (infinite ones included).
-pub(super) fn shunting_step(shunting: &Shunting, s: f64, u: f64, dt: f64) -> f64 {
-    let rate = shunting.a() + u.abs();
-    if !(rate > 0.0 && dt > 0.0) {
-        return s;
-    }
-    // |u| / (A + |u|) ∈ [0, 1], written so that no product overflows.
-    let share = if rate.is_finite() {
-        u.abs() / rate
-    } else {
-        1.0
-    };
-    let target = if u > 0.0 {
-        shunting.b() * share
-    } else if u < 0.0 {
-        -shunting.d() * share
-    } else {
-        0.0
-    };
-    target + (s - target) * (-rate * dt).exp()
-}
-
-/// Both filter states of a robot (SPEC §4, eqs. 27–31) over one period: the
-/// bioinspired controller's `s_x` driven by `k1 x̃` and `s_θ` by `k2 θ̃`, each by
-/// [`shunting_step`]; the other controllers have none (their states stay as
-/// they are, 0).
-pub(super) fn advance_filter(
-    controller: &Controller,
-    shunting: &Shunting,
-    filter: FilterState,
-    error: &TrackingError,
-    dt: f64,
-) -> FilterState {
-    match controller {
-        Controller::Bioinspired(g) => FilterState {
-            x: shunting_step(shunting, filter.x, g.k1 * error.x, dt),
-            theta: shunting_step(shunting, filter.theta, g.k2 * error.theta, dt),
-        },
-        Controller::Backstepping(_) | Controller::OpenLoop => filter,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::super::message::tests::bad_inputs;
+    use super::super::source::is_newer;
     use super::*;
+    use crate::control::formation_reference::follower_reference;
     use crate::control::tracking::Gains;
+    use crate::control::tracking::TrackingError;
     use crate::estimation::estimator::LeaderState;
+    use crate::model::arc::advanced;
 
     const P: f64 = 0.01;
     const XI: [f64; 3] = [1.0, 2.0, 0.5];
@@ -805,76 +611,6 @@ mod tests {
             Some((11, 0.02))
         );
         assert!(is_newer(3, u32::MAX - 2) && !is_newer(u32::MAX - 2, 3));
-    }
-
-    /// `ds/dt = rate(s, u)` by RK4 with `steps` steps.
-    fn rk4(sh: &Shunting, mut s: f64, u: f64, dt: f64, steps: usize) -> f64 {
-        let h = dt / steps as f64;
-        for _ in 0..steps {
-            let k1 = sh.rate(s, u);
-            let k2 = sh.rate(s + 0.5 * h * k1, u);
-            let k3 = sh.rate(s + 0.5 * h * k2, u);
-            let k4 = sh.rate(s + h * k3, u);
-            s += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        }
-        s
-    }
-
-    #[test]
-    fn exact_shunting_step_matches_fine_rk4() {
-        let filters = [
-            Shunting::default(),
-            Shunting::new(0.0, 2.0, 0.5).unwrap(),
-            Shunting::new(3.0, 0.5, 4.0).unwrap(),
-        ];
-        let mut checked = 0;
-        for sh in &filters {
-            for s in [-0.4, 0.0, 0.3] {
-                for u in [-7.0, -0.3, 0.0, 1e-3, 0.8, 5.0] {
-                    for dt in [1e-3, 0.01, 0.1, 1.5] {
-                        let exact = shunting_step(sh, s, u, dt);
-                        let fine = rk4(sh, s, u, dt, 20_000);
-                        assert!(
-                            close(exact, fine, 1e-9),
-                            "{sh:?} s={s} u={u} dt={dt}: {exact} vs {fine}"
-                        );
-                        checked += 1;
-                    }
-                }
-            }
-        }
-        assert_eq!(checked, 3 * 3 * 6 * 4);
-        // No decay, no input: constant.
-        let still = Shunting::new(0.0, 1.0, 1.0).unwrap();
-        assert_eq!(shunting_step(&still, 0.25, 0.0, 10.0), 0.25);
-    }
-
-    #[test]
-    fn exact_shunting_step_stays_in_bounds_for_any_input_and_period() {
-        let sh = Shunting::new(0.5, 2.0, 3.0).unwrap();
-        let inputs = [
-            1e3,
-            -1e3,
-            1e12,
-            -1e12,
-            1e300,
-            -1e300,
-            f64::MAX,
-            -f64::MAX,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        for s in [-3.0, -1.0, 0.0, 2.0] {
-            for u in inputs {
-                for dt in [1e-6, 0.01, 1.0, 1e9, f64::MAX] {
-                    let next = shunting_step(&sh, s, u, dt);
-                    assert!((-3.0..=2.0).contains(&next), "s={s} u={u} dt={dt}: {next}");
-                }
-            }
-        }
-        // A huge input over a long period saturates at the bound.
-        assert!(close(shunting_step(&sh, 0.0, 1e300, 1.0), 2.0, 1e-15));
-        assert!(close(shunting_step(&sh, 0.0, -1e300, 1.0), -3.0, 1e-15));
     }
 
     /// With only a static leader: `e = a_i0 (ξ − ξ_0)`, `ξ̇ = −Ξ (ξ − ξ_0)`. The
@@ -1319,8 +1055,8 @@ mod tests {
             // The filters a half or whole period on, by hand.
             let step = |f: FilterState, e: &TrackingError, dt: f64| match controller {
                 Controller::Bioinspired(g) => FilterState {
-                    x: shunting_step(&shunting, f.x, g.k1 * e.x, dt),
-                    theta: shunting_step(&shunting, f.theta, g.k2 * e.theta, dt),
+                    x: shunting.step(f.x, g.k1 * e.x, dt),
+                    theta: shunting.step(f.theta, g.k2 * e.theta, dt),
                 },
                 _ => f,
             };
@@ -1391,54 +1127,11 @@ mod tests {
         }
     }
 
+    /// An agent's tick holds its command (see [`held`]): a heading error of
+    /// ±1 rad with `k2 = 10⁴` asks for about ∓10⁴ rad/s and gets exactly ∓50
+    /// (P = 0.01); one of 1 mrad asks for about −10 rad/s and gets it.
     #[test]
-    fn held_limits_the_turn_rate_to_half_a_radian_per_period() {
-        assert_eq!(MAX_TURN_PER_PERIOD, 0.5);
-        let next_up = |x: f64| f64::from_bits(x.to_bits() + 1);
-        let next_down = |x: f64| f64::from_bits(x.to_bits() - 1);
-        for period in [1e-3, 0.01, 0.02, 0.1, 1.0, 3.0] {
-            let limit = 0.5 / period;
-            for v in [-1.5, 0.0, 2.0] {
-                // Past the limit: exactly ±0.5/P, the speed untouched.
-                for omega in [
-                    next_up(limit),
-                    1.5 * limit,
-                    1e9 * limit,
-                    f64::MAX,
-                    f64::INFINITY,
-                ] {
-                    for (omega, want) in [(omega, limit), (-omega, -limit)] {
-                        let got = held(Twist { v, omega }, period);
-                        assert_eq!(
-                            (got.v.to_bits(), got.omega.to_bits()),
-                            (v.to_bits(), want.to_bits()),
-                            "P = {period}, ω = {omega}"
-                        );
-                    }
-                }
-                // Up to the limit: bit for bit.
-                for omega in [
-                    0.0,
-                    1e-300,
-                    0.3 * limit,
-                    0.5 * limit,
-                    next_down(limit),
-                    limit,
-                ] {
-                    for omega in [omega, -omega] {
-                        let got = held(Twist { v, omega }, period);
-                        assert_eq!(
-                            (got.v.to_bits(), got.omega.to_bits()),
-                            (v.to_bits(), omega.to_bits()),
-                            "P = {period}, ω = {omega}"
-                        );
-                    }
-                }
-            }
-        }
-        // An agent's tick holds its command so: a heading error of ±1 rad with
-        // `k2 = 10⁴` asks for about ∓10⁴ rad/s and gets exactly ∓50 (P = 0.01);
-        // one of 1 mrad asks for about −10 rad/s and gets it.
+    fn a_tick_holds_its_command_within_the_turn_limit() {
         let mut cfg = config(0, vec![], 1.0);
         cfg.followers = 1;
         cfg.controller = Controller::Backstepping(Gains {
@@ -1454,66 +1147,6 @@ mod tests {
             let twist = agent.tick(0.0, Pose::new(-2.0, 2.0, theta), &mut out);
             assert!(close(twist.omega, want, tol), "θ = {theta}: {twist:?}");
         }
-    }
-
-    /// `turned` and `along_arc` on a unicycle at constant `v`, `ω`, whose pose
-    /// is on the circle of radius `v/ω`: the rate turned by `ω·dt` is the
-    /// circle's, and the arc step has the circle's heading and chord direction
-    /// but the arc's length `v·dt` for the chord's `2(v/ω) sin(ω dt/2)`, so that
-    /// it is within `v·dt·(ω dt)²/24` of the circle: to 1e-12 for a short step.
-    #[test]
-    fn turned_and_along_arc_follow_a_circle() {
-        let (v, w, th0, x0, y0): (f64, f64, f64, f64, f64) = (1.5, -0.8, 2.0, 0.3, -1.2);
-        let at = |t: f64| {
-            let th = th0 + w * t;
-            let pose = Pose::new(
-                x0 + v / w * (th.sin() - th0.sin()),
-                y0 - v / w * (th.cos() - th0.cos()),
-                th,
-            );
-            (pose, PoseRate::new(v * th.cos(), v * th.sin(), w))
-        };
-        let (p0, r0) = at(0.0);
-        let mut exact_steps = 0;
-        for dt in [1e-5, 1e-4, 1e-3, 0.01, 0.1, 0.5, 2.0] {
-            let (p, r) = at(dt);
-            let t = turned(r0, dt);
-            assert!(
-                close(t.x, r.x, 1e-12) && close(t.y, r.y, 1e-12) && t.theta == w,
-                "dt = {dt}: {t:?} vs {r:?}"
-            );
-            let q = along_arc(p0, r0, dt);
-            assert!(close(q.theta, p.theta, 1e-12), "dt = {dt}");
-            // Along the chord, stretched to the arc's length.
-            let h = 0.5 * w * dt;
-            let stretch = h / h.sin();
-            let (cx, cy) = (p.x - p0.x, p.y - p0.y);
-            assert!(
-                close(q.x - p0.x, stretch * cx, 1e-12) && close(q.y - p0.y, stretch * cy, 1e-12),
-                "dt = {dt}: {q:?} vs {p:?}"
-            );
-            let gap = q.distance(&p);
-            assert!(close(gap, v * dt * (1.0 - h.sin() / h), 1e-12), "dt = {dt}");
-            let bound = v * dt * (w * dt).powi(2) / 24.0;
-            assert!(gap <= bound + 1e-15, "dt = {dt}: {gap} > {bound}");
-            if bound < 1e-13 {
-                assert!(
-                    close(q.x, p.x, 1e-12) && close(q.y, p.y, 1e-12),
-                    "dt = {dt}: {q:?} vs {p:?}"
-                );
-                exact_steps += 1;
-            }
-        }
-        assert_eq!(exact_steps, 2);
-        // Without a turn both are exactly Euler.
-        let straight = PoseRate::new(0.7, -1.1, 0.0);
-        let p = Pose::new(0.3, -1.2, 2.0);
-        assert_eq!(turned(straight, 0.25), straight);
-        assert_eq!(
-            along_arc(p, straight, 0.25),
-            Pose::new(p.x + 0.25 * 0.7, p.y + 0.25 * -1.1, 2.0)
-        );
-        assert_eq!(along_arc(p, straight, 0.25), advanced(p, straight, 0.25));
     }
 
     #[test]

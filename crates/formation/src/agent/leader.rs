@@ -7,12 +7,14 @@
 //! for the inputs held over it, and broadcasts `(ξ_0, ξ̇_0, v_0)` with
 //! `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` (SPEC §6). It receives nothing.
 
-use super::follower::{advance_filter, advanced, held};
+use super::hold::held;
 use super::message::{LeaderMessage, Message};
+use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
-use crate::control::tracking::{Controller, FilterState, TrackingError};
+use crate::control::tracking::{Controller, FilterState};
 use crate::estimation::estimator::LeaderState;
-use crate::model::unicycle::{Pose, Twist, kinematics};
+use crate::model::arc::advanced;
+use crate::model::unicycle::{Heading, Pose, Twist, kinematics};
 
 /// The leader's agent: its controller, its filter states and its message
 /// counter.
@@ -63,32 +65,27 @@ impl LeaderAgent {
         // reference's by its velocities, half a period.
         let half = 0.5 * self.period;
         let ahead = |p: Pose, twist: Twist| advanced(p, kinematics(&p, twist), half);
-        let error = TrackingError::between(
-            &ahead(pose, self.command),
-            &ahead(reference, reference_twist),
+        let (pose_mid, reference_mid) =
+            (ahead(pose, self.command), ahead(reference, reference_twist));
+        let tracking = Tracking::leader(
+            &pose_mid,
+            Heading::of(pose_mid.theta),
+            &reference_mid,
+            Heading::of(reference_mid.theta),
+            reference_twist,
         );
-        let filter_mid = advance_filter(
-            &self.controller,
-            &self.shunting,
-            self.next_filter,
-            &error,
-            half,
-        );
+        let filter_mid =
+            tracking.advance_filters(&self.controller, &self.shunting, self.next_filter, half);
         let command = held(
-            self.controller
-                .control(&error, reference_twist, filter_mid, &self.shunting)
+            tracking
+                .command(&self.controller, filter_mid, &self.shunting)
                 .twist,
             self.period,
         );
         self.command = command;
         self.filter = self.next_filter;
-        self.next_filter = advance_filter(
-            &self.controller,
-            &self.shunting,
-            self.filter,
-            &error,
-            self.period,
-        );
+        self.next_filter =
+            tracking.advance_filters(&self.controller, &self.shunting, self.filter, self.period);
         self.seq = self.seq.wrapping_add(1);
         Message::Leader(LeaderMessage {
             seq: self.seq,
@@ -109,9 +106,9 @@ impl LeaderAgent {
 
 #[cfg(test)]
 mod tests {
-    use super::super::follower::shunting_step;
     use super::*;
     use crate::control::tracking::Gains;
+    use crate::control::tracking::TrackingError;
 
     const G: Gains = Gains {
         k1: 0.5,
@@ -144,8 +141,8 @@ mod tests {
             };
             let step = |f: FilterState, e: &TrackingError, dt: f64| match controller {
                 Controller::Bioinspired(g) => FilterState {
-                    x: shunting_step(&shunting, f.x, g.k1 * e.x, dt),
-                    theta: shunting_step(&shunting, f.theta, g.k2 * e.theta, dt),
+                    x: shunting.step(f.x, g.k1 * e.x, dt),
+                    theta: shunting.step(f.theta, g.k2 * e.theta, dt),
                 },
                 _ => f,
             };

@@ -15,8 +15,10 @@
 //! the same code as in the continuous-time closed loop.
 
 mod follower;
+pub mod hold;
 mod leader;
 pub mod message;
+mod source;
 
 pub use follower::{AgentStats, FollowerAgent, FollowerConfig};
 pub use leader::LeaderAgent;

@@ -2,5 +2,6 @@
 //! laws, the shunting filter, and each follower's formation point.
 
 pub mod formation_reference;
+pub mod law;
 pub mod shunting;
 pub mod tracking;

@@ -1,4 +1,4 @@
-//! Grossberg's shunting neural model (SPEC §3, paper eqs. 26–30, with the
+//! Grossberg's shunting neural model (docs/method.md §4, paper eqs. 26–30, with the
 //! erratum of eq. 26: the inhibitory term is `−(D + s)·S⁻`).
 
 /// The parameters of a shunting filter, shared by every robot of a scenario.
@@ -15,7 +15,7 @@ pub struct Shunting {
 }
 
 impl Default for Shunting {
-    /// `A = B = D = 1` (SPEC §3).
+    /// `A = B = D = 1` (docs/method.md §4).
     fn default() -> Self {
         Self {
             a: 1.0,
@@ -63,6 +63,37 @@ impl Shunting {
         let inhibit = (-u).max(0.0);
         -self.a * s + (self.b - s) * excite - (self.d + s) * inhibit
     }
+
+    /// The state `s` stepped exactly (eq. 26) over `dt` with its
+    /// input `u` held constant.
+    ///
+    /// With `u` fixed the equation is linear,
+    /// `s' = −(A + |u|)·s + (B·max(u, 0) − D·max(−u, 0))`, so
+    /// `s(dt) = s∞ + (s − s∞)·exp(−(A + |u|)·dt)` with
+    /// `s∞ = (B·max(u, 0) − D·max(−u, 0)) / (A + |u|)`; the state is constant when
+    /// `A + |u| = 0`. `s∞ ∈ [−D, B]` and the step is a convex combination of `s`
+    /// and `s∞`, so a state in `[−D, B]` stays there for any input and period
+    /// (infinite ones included).
+    pub fn step(&self, s: f64, u: f64, dt: f64) -> f64 {
+        let rate = self.a + u.abs();
+        if !(rate > 0.0 && dt > 0.0) {
+            return s;
+        }
+        // |u| / (A + |u|) ∈ [0, 1], written so that no product overflows.
+        let share = if rate.is_finite() {
+            u.abs() / rate
+        } else {
+            1.0
+        };
+        let target = if u > 0.0 {
+            self.b * share
+        } else if u < 0.0 {
+            -self.d * share
+        } else {
+            0.0
+        };
+        target + (s - target) * (-rate * dt).exp()
+    }
 }
 
 #[cfg(test)]
@@ -100,6 +131,80 @@ mod tests {
         assert!(Shunting::new(0.0, 1.0, -1.0).is_none());
         assert!(Shunting::new(f64::NAN, 1.0, 1.0).is_none());
         assert!(Shunting::new(0.0, 1.0, 1.0).is_some());
+    }
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol
+    }
+
+    /// `ds/dt = rate(s, u)` by RK4 with `steps` steps.
+    fn rk4(sh: &Shunting, mut s: f64, u: f64, dt: f64, steps: usize) -> f64 {
+        let h = dt / steps as f64;
+        for _ in 0..steps {
+            let k1 = sh.rate(s, u);
+            let k2 = sh.rate(s + 0.5 * h * k1, u);
+            let k3 = sh.rate(s + 0.5 * h * k2, u);
+            let k4 = sh.rate(s + h * k3, u);
+            s += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        s
+    }
+
+    #[test]
+    fn exact_shunting_step_matches_fine_rk4() {
+        let filters = [
+            Shunting::default(),
+            Shunting::new(0.0, 2.0, 0.5).unwrap(),
+            Shunting::new(3.0, 0.5, 4.0).unwrap(),
+        ];
+        let mut checked = 0;
+        for sh in &filters {
+            for s in [-0.4, 0.0, 0.3] {
+                for u in [-7.0, -0.3, 0.0, 1e-3, 0.8, 5.0] {
+                    for dt in [1e-3, 0.01, 0.1, 1.5] {
+                        let exact = sh.step(s, u, dt);
+                        let fine = rk4(sh, s, u, dt, 20_000);
+                        assert!(
+                            close(exact, fine, 1e-9),
+                            "{sh:?} s={s} u={u} dt={dt}: {exact} vs {fine}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 3 * 3 * 6 * 4);
+        // No decay, no input: constant.
+        let still = Shunting::new(0.0, 1.0, 1.0).unwrap();
+        assert_eq!(still.step(0.25, 0.0, 10.0), 0.25);
+    }
+
+    #[test]
+    fn exact_shunting_step_stays_in_bounds_for_any_input_and_period() {
+        let sh = Shunting::new(0.5, 2.0, 3.0).unwrap();
+        let inputs = [
+            1e3,
+            -1e3,
+            1e12,
+            -1e12,
+            1e300,
+            -1e300,
+            f64::MAX,
+            -f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for s in [-3.0, -1.0, 0.0, 2.0] {
+            for u in inputs {
+                for dt in [1e-6, 0.01, 1.0, 1e9, f64::MAX] {
+                    let next = sh.step(s, u, dt);
+                    assert!((-3.0..=2.0).contains(&next), "s={s} u={u} dt={dt}: {next}");
+                }
+            }
+        }
+        // A huge input over a long period saturates at the bound.
+        assert!(close(sh.step(0.0, 1e300, 1.0), 2.0, 1e-15));
+        assert!(close(sh.step(0.0, -1e300, 1.0), -3.0, 1e-15));
     }
 
     proptest! {

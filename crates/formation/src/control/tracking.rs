@@ -152,14 +152,53 @@ impl Controller {
                 twist: backstepping_law(&g, error, reference, error.x, error.theta),
                 filter_rate: FilterState::default(),
             },
-            Controller::Bioinspired(g) => ControlOutput {
-                twist: backstepping_law(&g, error, reference, filter.x, filter.theta),
-                filter_rate: FilterState {
-                    x: shunting.rate(filter.x, g.k1 * error.x),
-                    theta: shunting.rate(filter.theta, g.k2 * error.theta),
-                },
-            },
+            Controller::Bioinspired(g) => {
+                let u = filter_input(&g, error);
+                ControlOutput {
+                    twist: backstepping_law(&g, error, reference, filter.x, filter.theta),
+                    filter_rate: FilterState {
+                        x: shunting.rate(filter.x, u.x),
+                        theta: shunting.rate(filter.theta, u.theta),
+                    },
+                }
+            }
         }
+    }
+
+    /// The robot's filter states `dt` later, their inputs held at those of
+    /// `error` (eqs. 27–31): each stepped exactly by [`Shunting::step`]. The
+    /// other controllers have no filters: their states stay as they are (0).
+    ///
+    /// This is how a sampled-data agent integrates its filters over a control
+    /// period; the continuous loop integrates the rates of
+    /// [`control`](Self::control) instead.
+    pub fn advance_filters(
+        &self,
+        shunting: &Shunting,
+        filter: FilterState,
+        error: &TrackingError,
+        dt: f64,
+    ) -> FilterState {
+        match self {
+            Controller::Bioinspired(g) => {
+                let u = filter_input(g, error);
+                FilterState {
+                    x: shunting.step(filter.x, u.x, dt),
+                    theta: shunting.step(filter.theta, u.theta, dt),
+                }
+            }
+            Controller::Backstepping(_) | Controller::OpenLoop => filter,
+        }
+    }
+}
+
+/// The inputs of a bioinspired robot's shunting filters (eqs. 27–31):
+/// `u_x = k1·x̃` drives `s_x`, `u_θ = k2·θ̃` drives `s_θ`.
+#[inline]
+fn filter_input(g: &Gains, e: &TrackingError) -> FilterState {
+    FilterState {
+        x: g.k1 * e.x,
+        theta: g.k2 * e.theta,
     }
 }
 

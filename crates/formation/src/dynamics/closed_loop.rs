@@ -15,9 +15,10 @@
 //! Filter states stay 0 for robots that are not bioinspired; estimator states stay
 //! constant in global-information mode.
 
-use crate::control::formation_reference::{HeadingRule, follower_reference};
+use crate::control::formation_reference::HeadingRule;
+use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
-use crate::control::tracking::{Controller, FilterState, TrackingError};
+use crate::control::tracking::{Controller, FilterState};
 use crate::estimation::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
 use crate::model::unicycle::{Heading, Pose, PoseRate, Twist};
 use crate::team::parallel::{self, for_each_chunk};
@@ -262,18 +263,14 @@ impl ClosedLoop {
         let leader_pose = pose_at(y, LEADER);
         let leader_heading = Heading::of(leader_pose.theta);
         let reference_heading = Heading::of(reference_pose.theta);
-        let leader_error = TrackingError::in_frame(
+        let leader_out = Tracking::leader(
             &leader_pose,
             leader_heading,
             &reference_pose,
             reference_heading,
-        );
-        let leader_out = self.leader.control(
-            &leader_error,
             reference_twist,
-            filter_at(y, LEADER),
-            &self.shunting,
-        );
+        )
+        .command(&self.leader, filter_at(y, LEADER), &self.shunting);
         let leader_state = LeaderState {
             pose: leader_pose,
             rate: leader_heading.velocity(leader_out.twist),
@@ -351,19 +348,16 @@ impl ClosedLoop {
                             )
                         }
                     };
-                    let reference =
-                        follower_reference(&estimate, speed, turn_rate, offsets[i], heading);
                     let pose = Pose::new(state[X][i], state[Y][i], state[THETA][i]);
                     let own = Heading::of(pose.theta);
-                    let error =
-                        TrackingError::in_frame(&pose, own, &reference.pose, reference.heading);
                     let filter = FilterState {
                         x: state[SX][i],
                         theta: state[STHETA][i],
                     };
-                    let out = controllers
-                        .get(i)
-                        .control(&error, reference.twist, filter, shunting);
+                    let out = Tracking::follower(
+                        &pose, own, &estimate, speed, turn_rate, offsets[i], heading,
+                    )
+                    .command(controllers.get(i), filter, shunting);
                     let v = own.velocity(out.twist);
                     for (c, value) in [
                         v.x,
