@@ -9,6 +9,7 @@ use formation::metrics::distribution::{
     Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO,
 };
 use formation::metrics::{DeploymentSummary, Summary};
+use formation::model::robot::Robot;
 use formation::scenario::{Mode, Scenario};
 use formation::sim::simulation::{Recorder, Simulation};
 use formation_report::data::RunData;
@@ -259,7 +260,7 @@ fn summary_report(s: &Scenario, r: &Summary) -> String {
             let _ = writeln!(
                 o,
                 "  failure                 {} at t = {} s",
-                robot_name(f.robot),
+                Robot::numbered(f.robot),
                 f.at
             );
         }
@@ -297,14 +298,6 @@ fn summary_report(s: &Scenario, r: &Summary) -> String {
     o
 }
 
-fn robot_name(robot: usize) -> String {
-    if robot == 0 {
-        "the leader".to_owned()
-    } else {
-        format!("follower {robot}")
-    }
-}
-
 /// A deployed run: its processes' timing and silences.
 fn deployment_report(o: &mut String, d: &DeploymentSummary) {
     let _ = writeln!(
@@ -323,7 +316,7 @@ fn deployment_report(o: &mut String, d: &DeploymentSummary) {
         let _ = writeln!(
             o,
             "  silent                  {} from t = {} s (held at zero speed)",
-            robot_name(f.robot),
+            Robot::numbered(f.robot),
             f.at
         );
     }

@@ -28,13 +28,15 @@ use crate::keys::{Stage, robot_of};
 use crate::transport::{publisher, put};
 use anyhow::{Result, anyhow};
 use formation::agent::message::{CommandMessage, Message, PoseMessage, ReferenceMessage};
-use formation::dynamics::closed_loop::{Commands, layout};
+use formation::dynamics::closed_loop::Commands;
+use formation::dynamics::layout::{self, mirror_follower, mirror_leader};
 use formation::metrics::{
     AgentReport, DeploymentSummary, FailureSummary, LatencySummary, RobotDeployment, Summary,
 };
+use formation::model::robot::Robot;
 use formation::model::unicycle::Twist;
 use formation::scenario::Scenario;
-use formation::sim::sampled::{Plant, leader_and_reference, mirror_follower, mirror_leader};
+use formation::sim::sampled::Plant;
 use formation::sim::simulation::System;
 use std::collections::BTreeSet;
 use std::io::Write;
@@ -205,7 +207,7 @@ impl World {
 
     fn publish_poses(&mut self, t: f64, state: &[f64]) {
         let n = self.robots.len() - 1;
-        let (leader, reference) = leader_and_reference(state);
+        let reference = layout::reference_pose(state);
         self.seq = self.seq.wrapping_add(1);
         Message::Reference(ReferenceMessage {
             seq: self.seq,
@@ -216,11 +218,7 @@ impl World {
         .encode(&mut self.bytes);
         let mut failed = put(&self.reference, self.bytes.clone()).is_err();
         for robot in 0..=n {
-            let pose = if robot == 0 {
-                leader
-            } else {
-                layout::follower_pose(state, n, robot - 1)
-            };
+            let pose = layout::robot_pose(state, n, Robot::numbered(robot));
             Message::Pose(PoseMessage {
                 robot: u16::try_from(robot).unwrap_or(u16::MAX),
                 seq: self.seq,
@@ -312,14 +310,14 @@ impl World {
             Some(m) if !view.silent => m.twist,
             _ => Twist::default(),
         };
-        let (leader_pose, _) = leader_and_reference(state);
+        let leader_pose = layout::leader_pose(state);
         self.plant
             .hold_leader(leader_pose, command(&self.robots[0]));
         if let Some(m) = self.robots[0].latest {
             mirror_leader(state, m.filter);
         }
         for i in 0..n {
-            let view = &self.robots[i + 1];
+            let view = &self.robots[Robot::Follower(i).team_number()];
             self.plant.hold_follower(i, command(view));
             if let Some(m) = view.latest {
                 mirror_follower(state, n, i, m.filter, m.estimate);

@@ -1,24 +1,13 @@
 //! The closed loop: reference robot, leader, estimator and followers wired together
 //! into one ODE (SPEC §9).
 //!
-//! # State layout
-//! One flat vector, so that integrators work on plain slices. The followers'
-//! part is a structure of arrays: one column of `n` values per component, so that
-//! a chunk of followers is a contiguous range of every column.
-//!
-//! | slots | components |
-//! |---|---|
-//! | `0…3` | the reference robot: `x_r, y_r, θ_r` |
-//! | `3…8` | the leader: `x_0, y_0, θ_0, s_x, s_θ` |
-//! | `8 + c·n + i` | component `c` of follower `i`: `x_i, y_i, θ_i, s_x, s_θ, x̂_i, ŷ_i, θ̂_i, v̂_i` |
-//!
-//! Filter states stay 0 for robots that are not bioinspired; estimator states stay
-//! constant in global-information mode.
+//! The state vector's layout is [`crate::dynamics::layout`]'s.
 
 use crate::control::formation_reference::HeadingRule;
 use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
+use crate::dynamics::layout;
 use crate::estimation::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
 use crate::model::unicycle::{Heading, Pose, PoseRate, Twist};
 use crate::team::parallel::{self, for_each_chunk};
@@ -52,123 +41,6 @@ pub struct FollowerParams {
     pub offset: [f64; 2],
     /// Backstepping or bioinspired.
     pub controller: Controller,
-}
-
-/// Offsets into the flat state vector.
-pub mod layout {
-    /// Components of the reference robot's slot.
-    pub const REFERENCE: usize = 0;
-    /// First component of the leader's slot.
-    pub const LEADER: usize = 3;
-    /// First slot of the followers' columns.
-    pub const FOLLOWERS: usize = 8;
-    /// Components (columns) per follower.
-    pub const COMPONENTS: usize = 9;
-    /// Column of `x_i`.
-    pub const X: usize = 0;
-    /// Column of `y_i`.
-    pub const Y: usize = 1;
-    /// Column of `θ_i`.
-    pub const THETA: usize = 2;
-    /// Column of the filter state `s_x`.
-    pub const SX: usize = 3;
-    /// Column of the filter state `s_θ`.
-    pub const STHETA: usize = 4;
-    /// Column of `x̂_i`; `ŷ_i`, `θ̂_i`, `v̂_i` follow.
-    pub const ESTIMATE: usize = 5;
-    /// Column of `ŷ_i`.
-    pub const YHAT: usize = 6;
-    /// Column of `θ̂_i`.
-    pub const THETAHAT: usize = 7;
-    /// Column of `v̂_i`.
-    pub const VHAT: usize = 8;
-
-    /// Slot of component `c` of follower `i` (0-based) in a team of `n`.
-    #[inline]
-    pub const fn at(n: usize, c: usize, i: usize) -> usize {
-        FOLLOWERS + c * n + i
-    }
-
-    /// State length for `n` followers.
-    pub const fn len(n: usize) -> usize {
-        FOLLOWERS + COMPONENTS * n
-    }
-
-    /// The followers' columns of a state (or rate) vector of a team of `n`.
-    pub fn columns(y: &[f64], n: usize) -> [&[f64]; COMPONENTS] {
-        split(&y[FOLLOWERS..len(n)], n)
-    }
-
-    /// The followers' columns, mutable.
-    pub fn columns_mut(y: &mut [f64], n: usize) -> [&mut [f64]; COMPONENTS] {
-        split_mut(&mut y[FOLLOWERS..len(n)], n)
-    }
-
-    /// `COMPONENTS · n` values cut into their columns of `n`.
-    pub fn split(values: &[f64], n: usize) -> [&[f64]; COMPONENTS] {
-        let mut c = values.chunks_exact(n.max(1));
-        std::array::from_fn(|_| c.next().unwrap_or(&[]))
-    }
-
-    /// [`split`], mutable.
-    pub fn split_mut(values: &mut [f64], n: usize) -> [&mut [f64]; COMPONENTS] {
-        let mut c = values.chunks_exact_mut(n.max(1));
-        std::array::from_fn(|_| c.next().unwrap_or_default())
-    }
-
-    /// `(robot, quantity)` of component `index` in a team of `n`, for messages:
-    /// robot `None` is the reference robot, `Some(0)` the leader, `Some(i)`
-    /// follower `i` (1-based).
-    pub fn describe(index: usize, n: usize) -> (Option<usize>, &'static str) {
-        const ROBOT: [&str; 5] = ["x", "y", "theta", "filter s_x", "filter s_theta"];
-        const FOLLOWER: [&str; COMPONENTS] = [
-            "x",
-            "y",
-            "theta",
-            "filter s_x",
-            "filter s_theta",
-            "estimate x_hat",
-            "estimate y_hat",
-            "estimate theta_hat",
-            "estimate v_hat",
-        ];
-        match index {
-            0..=2 => (None, ROBOT[index]),
-            3..=7 => (Some(0), ROBOT[index - LEADER]),
-            _ => {
-                let k = index - FOLLOWERS;
-                (Some(k % n + 1), FOLLOWER[k / n])
-            }
-        }
-    }
-
-    /// Follower `i`'s pose.
-    #[inline]
-    pub fn follower_pose(y: &[f64], n: usize, i: usize) -> crate::model::unicycle::Pose {
-        crate::model::unicycle::Pose::new(y[at(n, X, i)], y[at(n, Y, i)], y[at(n, THETA, i)])
-    }
-}
-
-#[inline]
-fn pose_at(y: &[f64], at: usize) -> Pose {
-    Pose::new(y[at], y[at + 1], y[at + 2])
-}
-
-#[inline]
-fn filter_at(y: &[f64], at: usize) -> FilterState {
-    FilterState {
-        x: y[at + 3],
-        theta: y[at + 4],
-    }
-}
-
-#[inline]
-fn write_robot(dy: &mut [f64], at: usize, rate: PoseRate, filter: FilterState) {
-    dy[at] = rate.x;
-    dy[at + 1] = rate.y;
-    dy[at + 2] = rate.theta;
-    dy[at + 3] = filter.x;
-    dy[at + 4] = filter.theta;
 }
 
 /// The commands of one evaluation, and the leader broadcast they imply.
@@ -248,7 +120,7 @@ impl ClosedLoop {
     /// The rate `dy = f(t, y)` of the closed loop (SPEC §9 steps 1–4); the commands
     /// are kept for [`commands`](Self::commands).
     pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        use layout::*;
+        use crate::dynamics::layout::*;
         // 1. The reference and the leader.
         // RK4's two midpoint stages share their time: evaluate the profile once.
         let reference_twist = match self.profile_cache {
@@ -259,8 +131,8 @@ impl ClosedLoop {
                 twist
             }
         };
-        let reference_pose = pose_at(y, REFERENCE);
-        let leader_pose = pose_at(y, LEADER);
+        let reference_pose = pose(y, REFERENCE);
+        let leader_pose = pose(y, LEADER);
         let leader_heading = Heading::of(leader_pose.theta);
         let reference_heading = Heading::of(reference_pose.theta);
         let leader_out = Tracking::leader(
@@ -270,7 +142,7 @@ impl ClosedLoop {
             reference_heading,
             reference_twist,
         )
-        .command(&self.leader, filter_at(y, LEADER), &self.shunting);
+        .command(&self.leader, filter(y, LEADER), &self.shunting);
         let leader_state = LeaderState {
             pose: leader_pose,
             rate: leader_heading.velocity(leader_out.twist),
@@ -401,12 +273,12 @@ pub struct Snapshot<'a> {
 impl Snapshot<'_> {
     /// The reference robot's pose.
     pub fn reference_pose(&self) -> Pose {
-        pose_at(self.state, layout::REFERENCE)
+        layout::pose(self.state, layout::REFERENCE)
     }
 
     /// The leader's pose.
     pub fn leader_pose(&self) -> Pose {
-        pose_at(self.state, layout::LEADER)
+        layout::pose(self.state, layout::LEADER)
     }
 
     /// Number of followers.

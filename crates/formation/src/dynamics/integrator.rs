@@ -4,7 +4,7 @@
 //! evaluates the first stage `k1 = f(t_k, y_k)` itself (its commands are the ones
 //! the metrics and outputs report) and the integrator completes the step.
 
-use crate::dynamics::closed_loop::layout::COMPONENTS;
+use crate::dynamics::layout::COMPONENTS;
 use crate::team::parallel::{self, for_each_chunk};
 
 /// The integration method.

@@ -16,8 +16,8 @@
 //! nothing else: no estimator, no solve, no control law. Its rate bounds what the
 //! closed loop can reach on a machine.
 
-use crate::dynamics::closed_loop::layout::{self, COMPONENTS};
 use crate::dynamics::integrator::{Integrator, Method};
+use crate::dynamics::layout::{self, COMPONENTS};
 use crate::scenario::Scenario;
 use crate::sim::simulation::{Discard, RunError, Simulation};
 use crate::team::parallel::{self, for_each_chunk};

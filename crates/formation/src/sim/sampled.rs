@@ -17,9 +17,9 @@
 //! mode.
 
 use crate::agent::{FollowerAgent, FollowerConfig, LeaderAgent, follower_tick, leader_tick};
-use crate::control::tracking::FilterState;
-use crate::dynamics::closed_loop::{Commands, VelocityProfile, layout};
-use crate::estimation::estimator::{LeaderEstimate, LeaderState};
+use crate::dynamics::closed_loop::{Commands, VelocityProfile};
+use crate::dynamics::layout::{self, mirror_follower, mirror_leader};
+use crate::estimation::estimator::LeaderState;
 use crate::estimation::graph::CommunicationGraph;
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
 use crate::model::unicycle::{Pose, Twist, kinematics};
@@ -45,10 +45,6 @@ impl Transport for Prefetched<'_> {
     fn drain(&mut self, inbox: &mut Vec<Vec<u8>>) {
         inbox.append(self.inbox);
     }
-}
-
-fn pose_at(state: &[f64], at: usize) -> Pose {
-    Pose::new(state[at], state[at + 1], state[at + 2])
 }
 
 /// What sampled-data agents drive: every robot's unicycle kinematics under the
@@ -103,7 +99,7 @@ impl Plant {
             (layout::REFERENCE, self.commands.reference),
             (layout::LEADER, self.commands.leader),
         ] {
-            let rate = kinematics(&pose_at(y, at), twist);
+            let rate = kinematics(&layout::pose(y, at), twist);
             dy[at..at + 3].copy_from_slice(&[rate.x, rate.y, rate.theta]);
         }
         let n = self.commands.followers.len();
@@ -117,43 +113,6 @@ impl Plant {
                 dy[layout::at(n, c, i)] = value;
             }
         }
-    }
-}
-
-/// The leader's and the reference robot's poses in `state`.
-pub fn leader_and_reference(state: &[f64]) -> (Pose, Pose) {
-    (
-        pose_at(state, layout::LEADER),
-        pose_at(state, layout::REFERENCE),
-    )
-}
-
-/// Writes the leader agent's filter state `(s_x, s_θ)` into `state`, so that the
-/// outputs show it as in the continuous mode.
-pub fn mirror_leader(state: &mut [f64], filter: FilterState) {
-    state[layout::LEADER + 3] = filter.x;
-    state[layout::LEADER + 4] = filter.theta;
-}
-
-/// Writes follower `i`'s (0-based, of `n`) filter state and estimate into
-/// `state`.
-pub fn mirror_follower(
-    state: &mut [f64],
-    n: usize,
-    i: usize,
-    filter: FilterState,
-    estimate: LeaderEstimate,
-) {
-    let e = estimate.pose;
-    for (c, value) in [
-        (layout::SX, filter.x),
-        (layout::STHETA, filter.theta),
-        (layout::ESTIMATE, e.x),
-        (layout::YHAT, e.y),
-        (layout::THETAHAT, e.theta),
-        (layout::VHAT, estimate.speed),
-    ] {
-        state[layout::at(n, c, i)] = value;
     }
 }
 
@@ -250,7 +209,7 @@ impl SampledLoop {
             arrived.clear();
             self.network.deliver(robot, now, arrived);
         }
-        let (leader_pose, reference) = leader_and_reference(state);
+        let (leader_pose, reference) = (layout::leader_pose(state), layout::reference_pose(state));
         let leader_command = if self.network.failed(0, now) {
             Twist::default()
         } else {

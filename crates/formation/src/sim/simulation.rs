@@ -2,12 +2,12 @@
 //! feeds the metrics and streams output rows to a [`Recorder`] (SPEC §9–§10).
 //! Memory stays constant whatever the duration.
 
-use crate::dynamics::closed_loop::{
-    ClosedLoop, Commands, FollowerParams, Information, Snapshot, layout,
-};
+use crate::dynamics::closed_loop::{ClosedLoop, Commands, FollowerParams, Information, Snapshot};
 use crate::dynamics::integrator::{Integrator, Method};
+use crate::dynamics::layout;
 use crate::estimation::estimator::TeamEstimator;
 use crate::metrics::{Metrics, Summary};
+use crate::model::robot::Robot;
 use crate::scenario::{Mode, Scenario};
 use crate::sim::sampled::SampledLoop;
 use std::fmt;
@@ -125,14 +125,6 @@ impl fmt::Display for RunError {
 }
 
 impl std::error::Error for RunError {}
-
-fn robot_name(robot: Option<usize>) -> String {
-    match robot {
-        None => "the reference robot".to_owned(),
-        Some(0) => "the leader".to_owned(),
-        Some(i) => format!("follower {i}"),
-    }
-}
 
 /// A scenario ready to run: the closed loop and its initial state. The
 /// integrator's and the metrics' buffers are allocated when the run starts (once:
@@ -287,20 +279,20 @@ impl Simulation {
     }
 
     fn check_finite(&self, step: usize, t: f64) -> Result<(), RunError> {
-        let fail = |robot: Option<usize>, quantity: &str| RunError::NonFinite {
-            robot: robot_name(robot),
+        let fail = |robot: Robot, quantity: &str| RunError::NonFinite {
+            robot: robot.to_string(),
             quantity: quantity.to_owned(),
             t,
             step,
         };
         let c = self.system.commands();
-        let twists = [(None, c.reference), (Some(0), c.leader)]
+        let twists = [(Robot::Reference, c.reference), (Robot::Leader, c.leader)]
             .into_iter()
             .chain(
                 c.followers
                     .iter()
                     .enumerate()
-                    .map(|(i, &tw)| (Some(i + 1), tw)),
+                    .map(|(i, &tw)| (Robot::Follower(i), tw)),
             );
         for (robot, twist) in twists {
             if !twist.v.is_finite() {
@@ -332,7 +324,7 @@ fn check_time_grid(scenario: &Scenario) -> Result<(), RunError> {
 /// The state at `t = 0` (layout of [`layout`]): initial poses and estimates,
 /// filter states 0.
 pub(crate) fn initial_state(scenario: &Scenario) -> Vec<f64> {
-    use layout::*;
+    use crate::dynamics::layout::*;
     let n = scenario.followers.len();
     let mut state = vec![0.0; len(n)];
     let r = scenario.reference.pose;
