@@ -3,7 +3,7 @@
 //! heap per robot and the hardware floor (see `formation::sim::benchmark`).
 
 use formation::sim::benchmark::{self, Floor, Graph, HeapProbe, Measurement};
-use formation::sim::simulation::RunError;
+use formation::sim::system::RunError;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::fmt::Write as _;
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -1,6 +1,7 @@
 //! `formation check`: the validation report.
 
 use formation::estimation::graph::DENSE_ANALYSIS_UP_TO;
+use formation::model::robot::Robot;
 use formation::scenario::{Mode, Scenario};
 use std::fmt::Write as _;
 
@@ -33,14 +34,14 @@ pub fn check(s: &Scenario) -> String {
     let links: Vec<String> = g
         .edges()
         .take(LISTED)
-        .map(|(i, j, w)| weighted(format!("{}-{}", i + 1, j + 1), w))
+        .map(|(i, j, w)| weighted(format!("{}-{}", number(i), number(j)), w))
         .collect();
     let _ = writeln!(o, "  links: {} ({})", g.links(), listed(links, g.links()));
     let hearing = g.hears_leader();
     let hears: Vec<String> = hearing
         .iter()
         .take(LISTED)
-        .map(|&i| weighted((i + 1).to_string(), g.leader_weight(i)))
+        .map(|&i| weighted(number(i).to_string(), g.leader_weight(i)))
         .collect();
     let _ = writeln!(o, "  hears the leader: {}", listed(hears, hearing.len()));
     match g.eigenvalue_range() {
@@ -89,4 +90,9 @@ fn weighted(label: String, w: f64) -> String {
     } else {
         format!("{label} (weight {w})")
     }
+}
+
+/// Follower `i`'s number, as scenario files write it.
+fn number(i: usize) -> usize {
+    Robot::Follower(i).team_number()
 }

@@ -31,6 +31,7 @@ use formation::agent::message::{CommandMessage, Message, PoseMessage, ReferenceM
 use formation::agent::{FollowerAgent, LeaderAgent, follower_tick, leader_tick};
 use formation::estimation::estimator::LeaderEstimate;
 use formation::metrics::{AgentReport, LatencySummary};
+use formation::model::robot::Robot;
 use formation::model::unicycle::Twist;
 use formation::scenario::Scenario;
 use formation::sim::sampled::{follower_agent, leader_agent};
@@ -93,11 +94,15 @@ fn peers(scenario: &Scenario, robot: usize) -> BTreeSet<usize> {
     let Some(graph) = scenario.graph.as_deref() else {
         return BTreeSet::new();
     };
-    if robot == 0 {
-        return graph.hears_leader().iter().map(|i| i + 1).collect();
-    }
-    let i = robot - 1;
-    let mut peers: BTreeSet<usize> = graph.neighbours(i).iter().map(|&(j, _)| j + 1).collect();
+    let number = |i: usize| Robot::Follower(i).team_number();
+    let Some(i) = Robot::numbered(robot).follower() else {
+        return graph.hears_leader().iter().map(|&i| number(i)).collect();
+    };
+    let mut peers: BTreeSet<usize> = graph
+        .neighbours(i)
+        .iter()
+        .map(|&(j, _)| number(j))
+        .collect();
     if graph.leader_weight(i) > 0.0 {
         peers.insert(0);
     }

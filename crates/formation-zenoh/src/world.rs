@@ -37,7 +37,7 @@ use formation::model::robot::Robot;
 use formation::model::unicycle::Twist;
 use formation::scenario::Scenario;
 use formation::sim::sampled::Plant;
-use formation::sim::simulation::System;
+use formation::sim::system::System;
 use std::collections::BTreeSet;
 use std::io::Write;
 use std::sync::mpsc::{self, Receiver};

@@ -13,6 +13,7 @@ use crate::metrics::distribution::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO
 use crate::metrics::formation_error::{FollowerErrors, formation_error};
 use crate::metrics::separation::ClosestPair;
 use crate::model::angle::wrap;
+use crate::model::robot::Robot;
 use crate::model::unicycle::{Heading, Twist};
 use crate::team::parallel::{self, PerChunk, for_each_chunk};
 use serde::{Deserialize, Serialize};
@@ -513,7 +514,7 @@ impl Metrics {
         let follower = |i: usize| {
             let (c, e) = (&self.followers[i], errors(i));
             FollowerSummary {
-                id: i + 1,
+                id: Robot::Follower(i).team_number(),
                 final_position_error: e.position,
                 final_heading_error: e.heading.abs(),
                 final_estimation_error: if global { 0.0 } else { e.estimate_position },

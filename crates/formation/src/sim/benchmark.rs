@@ -19,7 +19,8 @@
 use crate::dynamics::integrator::{Integrator, Method};
 use crate::dynamics::layout::{self, COMPONENTS};
 use crate::scenario::Scenario;
-use crate::sim::simulation::{Discard, RunError, Simulation};
+use crate::sim::simulation::{Discard, Simulation};
+use crate::sim::system::RunError;
 use crate::team::parallel::{self, for_each_chunk};
 use std::time::{Duration, Instant};
 

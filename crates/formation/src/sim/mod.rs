@@ -4,3 +4,4 @@
 pub mod benchmark;
 pub mod sampled;
 pub mod simulation;
+pub mod system;

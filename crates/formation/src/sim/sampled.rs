@@ -22,30 +22,11 @@ use crate::dynamics::layout::{self, mirror_follower, mirror_leader};
 use crate::estimation::estimator::LeaderState;
 use crate::estimation::graph::CommunicationGraph;
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
+use crate::model::robot::Robot;
 use crate::model::unicycle::{Pose, Twist, kinematics};
 use crate::scenario::{ReferenceSpec, Scenario};
-use crate::sim::simulation::{RunError, System};
-use crate::transport::Transport;
-use crate::transport::network::{NetworkSpec, SimNetwork};
-
-/// A robot's messages gathered at the start of a tick, handed to its agent as
-/// its transport; what it publishes goes onto the network.
-struct Prefetched<'a> {
-    inbox: &'a mut Vec<Vec<u8>>,
-    network: &'a mut SimNetwork,
-    id: usize,
-    now: f64,
-}
-
-impl Transport for Prefetched<'_> {
-    fn publish(&mut self, message: &[u8]) {
-        self.network.send(self.id, self.now, message);
-    }
-
-    fn drain(&mut self, inbox: &mut Vec<Vec<u8>>) {
-        inbox.append(self.inbox);
-    }
-}
+use crate::sim::system::{RunError, System};
+use crate::transport::network::{Endpoint, NetworkSpec, SimNetwork};
 
 /// What sampled-data agents drive: every robot's unicycle kinematics under the
 /// command it holds (zero-order hold), and the reference robot under its own
@@ -185,9 +166,11 @@ impl SampledLoop {
         // follower reaches its neighbours.
         let mut audience = vec![Vec::new(); n + 1];
         if let Some(g) = graph {
-            audience[0] = g.hears_leader().iter().map(|i| i + 1).collect();
-            for (i, heard_by) in audience.iter_mut().skip(1).enumerate() {
-                *heard_by = g.neighbours(i).iter().map(|&(j, _)| j + 1).collect();
+            let number = |i: usize| Robot::Follower(i).team_number();
+            audience[Robot::Leader.team_number()] =
+                g.hears_leader().iter().map(|&i| number(i)).collect();
+            for i in 0..n {
+                audience[number(i)] = g.neighbours(i).iter().map(|&(j, _)| number(j)).collect();
             }
         }
         Ok(Self {
@@ -210,17 +193,14 @@ impl SampledLoop {
             self.network.deliver(robot, now, arrived);
         }
         let (leader_pose, reference) = (layout::leader_pose(state), layout::reference_pose(state));
-        let leader_command = if self.network.failed(0, now) {
+        let leader = Robot::Leader.team_number();
+        let leader_command = if self.network.failed(leader, now) {
             Twist::default()
         } else {
             let sensed = self.network.sense(leader_pose);
             let reference_twist = self.plant.reference_at(now);
-            let mut transport = Prefetched {
-                inbox: &mut self.arrived[0],
-                network: &mut self.network,
-                id: 0,
-                now,
-            };
+            let mut transport =
+                Endpoint::new(&mut self.network, &mut self.arrived[leader], leader, now);
             leader_tick(
                 &mut self.leader,
                 &mut transport,
@@ -235,16 +215,13 @@ impl SampledLoop {
         mirror_leader(state, self.leader.filter());
         let n = self.followers.len();
         for (i, agent) in self.followers.iter_mut().enumerate() {
-            let command = if self.network.failed(i + 1, now) {
+            let robot = Robot::Follower(i).team_number();
+            let command = if self.network.failed(robot, now) {
                 Twist::default()
             } else {
                 let sensed = self.network.sense(layout::follower_pose(state, n, i));
-                let mut transport = Prefetched {
-                    inbox: &mut self.arrived[i + 1],
-                    network: &mut self.network,
-                    id: i + 1,
-                    now,
-                };
+                let mut transport =
+                    Endpoint::new(&mut self.network, &mut self.arrived[robot], robot, now);
                 follower_tick(
                     agent,
                     &mut transport,
@@ -297,7 +274,8 @@ impl System for SampledLoop {
         });
         if let Some(per) = &mut summary.per_follower {
             for (f, (i, agent)) in per.iter_mut().zip(self.followers.iter().enumerate()) {
-                let received = self.network.received_stats(i + 1);
+                let robot = Robot::Follower(i).team_number();
+                let received = self.network.received_stats(robot);
                 let stats = agent.stats();
                 f.network = Some(FollowerNetworkSummary {
                     messages_received: received.delivered,
@@ -306,7 +284,7 @@ impl System for SampledLoop {
                     stale_events: stats.stale_events,
                     path_lost_at: stats.path_lost_at.clone(),
                     path_regained_at: stats.path_regained_at.clone(),
-                    failed_at: self.spec.failure_time(i + 1),
+                    failed_at: self.spec.failure_time(robot),
                 });
             }
         }

@@ -1,7 +1,8 @@
 //! A simulated network for sampled-data agents: per-message latency, jitter and
 //! loss, robots that fail, and noisy pose sensing, all from one seed.
 //!
-//! Robots are numbered `0` (the leader) and `1…n` (the followers). A message
+//! Robots are addressed by their number ([`crate::model::robot::Robot::number`]):
+//! `0` (the leader) and `1…n` (the followers). A message
 //! published by a robot is copied to each robot of its audience; each copy is lost
 //! with its link's probability or arrives `latency + U(0, jitter)` later. Every
 //! random number comes from ChaCha8 generators seeded with
@@ -294,30 +295,46 @@ impl SimNetwork {
         }
         sensed
     }
-
-    /// A transport endpoint for robot `id` at time `now`, borrowing the network
-    /// (implements [`Transport`]: publish → [`send`](Self::send), drain →
-    /// [`deliver`](Self::deliver)).
-    pub fn endpoint(&mut self, id: usize, now: f64) -> Endpoint<'_> {
-        Endpoint { net: self, id, now }
-    }
 }
 
-/// One robot's connection to a [`SimNetwork`] at one instant.
+/// One robot's connection to a [`SimNetwork`] for one tick: the messages
+/// gathered for it at the start of the tick (by [`SimNetwork::deliver`]) are
+/// what it drains, and what it publishes is sent at `now`. Gathering every
+/// robot's messages before any robot publishes keeps a message sent at a tick
+/// from reaching anyone in that same tick.
 #[derive(Debug)]
 pub struct Endpoint<'a> {
-    net: &'a mut SimNetwork,
-    id: usize,
+    network: &'a mut SimNetwork,
+    inbox: &'a mut Vec<Vec<u8>>,
+    robot: usize,
     now: f64,
+}
+
+impl<'a> Endpoint<'a> {
+    /// Robot number `robot`'s endpoint at `now`, with the messages gathered for
+    /// it in `inbox`.
+    pub fn new(
+        network: &'a mut SimNetwork,
+        inbox: &'a mut Vec<Vec<u8>>,
+        robot: usize,
+        now: f64,
+    ) -> Self {
+        Self {
+            network,
+            inbox,
+            robot,
+            now,
+        }
+    }
 }
 
 impl Transport for Endpoint<'_> {
     fn publish(&mut self, message: &[u8]) {
-        self.net.send(self.id, self.now, message);
+        self.network.send(self.robot, self.now, message);
     }
 
     fn drain(&mut self, inbox: &mut Vec<Vec<u8>>) {
-        self.net.deliver(self.id, self.now, inbox);
+        inbox.append(self.inbox);
     }
 }
 
@@ -565,12 +582,16 @@ mod tests {
     #[test]
     fn endpoint_is_a_transport() {
         let mut net = SimNetwork::new(&spec(link(0.1, 0.0, 0.0)), audience());
-        net.endpoint(0, 0.0).publish(b"x");
+        let mut gathered = Vec::new();
+        Endpoint::new(&mut net, &mut gathered, 0, 0.0).publish(b"x");
         let mut inbox = Vec::new();
-        net.endpoint(1, 0.05).drain(&mut inbox);
+        net.deliver(1, 0.05, &mut gathered);
+        Endpoint::new(&mut net, &mut gathered, 1, 0.05).drain(&mut inbox);
         assert!(inbox.is_empty());
-        net.endpoint(1, 0.1).drain(&mut inbox);
+        net.deliver(1, 0.1, &mut gathered);
+        Endpoint::new(&mut net, &mut gathered, 1, 0.1).drain(&mut inbox);
         assert_eq!(inbox, vec![b"x".to_vec()]);
+        assert!(gathered.is_empty(), "drained messages are handed over once");
     }
 
     #[test]

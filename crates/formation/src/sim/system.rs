@@ -1,0 +1,104 @@
+//! What the run loop steps, and why a run stops early (docs/method.md §8,
+//! §9): the [`System`] trait, which the continuous closed loop and the
+//! sampled-data agents with their plant both implement, and [`RunError`].
+
+use crate::dynamics::closed_loop::{ClosedLoop, Commands};
+use crate::metrics::Summary;
+use std::fmt;
+
+/// What the run loop steps: the state's rate, the commands of the last
+/// evaluation, and what happens at the start of each step.
+///
+/// The continuous closed loop ([`ClosedLoop`]) and the sampled-data agents with
+/// their plant ([`crate::sim::sampled::SampledLoop`]) both implement it, so both share
+/// one run loop, one set of metrics and one output format.
+pub trait System {
+    /// Called at the start of step `step` (time `t`), before its first evaluation;
+    /// may update the state (sampled-data agents tick here and mirror their
+    /// internal states into it).
+    fn begin_step(&mut self, step: usize, t: f64, state: &mut [f64]);
+
+    /// The rate `dy = f(t, y)`; keeps the commands for [`commands`](Self::commands).
+    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+
+    /// The commands of the last evaluation.
+    fn commands(&self) -> &Commands;
+
+    /// Whether followers use the leader's true state (agents never do).
+    fn is_global(&self) -> bool {
+        false
+    }
+
+    /// Adds what this system knows to the finished run's summary.
+    fn annotate(&self, summary: &mut Summary);
+}
+
+impl System for ClosedLoop {
+    fn begin_step(&mut self, _: usize, _: f64, _: &mut [f64]) {}
+
+    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        ClosedLoop::evaluate(self, t, y, dy);
+    }
+
+    fn commands(&self) -> &Commands {
+        ClosedLoop::commands(self)
+    }
+
+    fn is_global(&self) -> bool {
+        ClosedLoop::is_global(self)
+    }
+
+    fn annotate(&self, _: &mut Summary) {}
+}
+
+/// Why a run stopped early.
+#[derive(Debug)]
+pub enum RunError {
+    /// A state component or command became NaN or infinite.
+    NonFinite {
+        /// "the reference robot", "the leader", "follower N" or "the followers' formation".
+        robot: String,
+        /// The quantity, such as `theta` or `command v`.
+        quantity: String,
+        /// `t_k` where it was found, s.
+        t: f64,
+        /// `k`.
+        step: usize,
+    },
+    /// The recorder failed.
+    Output(std::io::Error),
+    /// A distributed scenario without a communication graph over all its
+    /// followers (one built by hand rather than loaded).
+    MissingGraph,
+    /// A time grid that cannot be stepped: `dt`, `sample` or `duration` not
+    /// positive and finite, or `sample` shorter than `dt` (a scenario built by
+    /// hand rather than loaded).
+    TimeGrid,
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::NonFinite {
+                robot,
+                quantity,
+                t,
+                step,
+            } => write!(
+                f,
+                "{quantity} of {robot} is not finite at t = {t} s (step {step}); the run stopped there"
+            ),
+            RunError::Output(e) => write!(f, "cannot write the output: {e}"),
+            RunError::TimeGrid => write!(
+                f,
+                "the time grid needs positive finite dt, sample and duration, with dt <= sample"
+            ),
+            RunError::MissingGraph => write!(
+                f,
+                "distributed mode needs a communication graph over every follower"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
