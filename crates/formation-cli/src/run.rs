@@ -5,9 +5,8 @@ use anyhow::{Context, Result};
 use formation::dynamics::closed_loop::Snapshot;
 use formation::dynamics::integrator::Method;
 use formation::io::output::{Columns, RobotSelection, RunOutput, write_file};
-use formation::metrics::distribution::{
-    Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO,
-};
+use formation::metrics::distribution::Distribution;
+use formation::metrics::summary::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use formation::metrics::{DeploymentSummary, Summary};
 use formation::model::robot::Robot;
 use formation::scenario::{Mode, Scenario};

@@ -2,7 +2,7 @@
 
 use crate::data::RunData;
 use crate::report::format_value;
-use formation::metrics::distribution::FollowerDistribution;
+use formation::metrics::summary::FollowerDistribution;
 use formation::metrics::{EstimationSummary, FollowerSummary, FormationSummary};
 
 /// One row of the table: a metric, its unit, and how to read it from a run.

@@ -18,9 +18,8 @@ use crate::compare::Table;
 use crate::data::{Frame, RunData};
 use formation::dynamics::integrator::Method;
 use formation::metrics::Summary;
-use formation::metrics::distribution::{
-    Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO,
-};
+use formation::metrics::distribution::Distribution;
+use formation::metrics::summary::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 

@@ -5,7 +5,7 @@ mod common;
 mod team;
 
 use formation::io::output::Columns;
-use formation::metrics::distribution::FollowerDistribution;
+use formation::metrics::summary::FollowerDistribution;
 use formation_report::compare::table;
 use formation_report::data::{Line, RunData};
 use formation_report::figures::{comparison_svgs, run_svgs};

@@ -1,17 +1,9 @@
-//! Distributions of per-follower quantities, for summaries of large teams: the
-//! minimum, three percentiles and the maximum of each quantity of
-//! [`FollowerSummary`], in O(n).
-//!
-//! A summary lists every follower up to [`PER_FOLLOWER_LIST_UP_TO`] of them;
-//! above, it gives the [`FollowerDistribution`] instead.
+//! The distribution of a set of values (docs/method.md §13): the minimum,
+//! three percentiles and the maximum, in O(n), for summaries of large teams
+//! ([`crate::metrics::summary::FollowerDistribution`]).
 
-use crate::metrics::{FollowerSummary, Summary};
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;
-
-/// Summaries list every follower up to this many followers; larger teams get a
-/// [`FollowerDistribution`] instead.
-pub const PER_FOLLOWER_LIST_UP_TO: usize = 50;
 
 /// The minimum, median, 90th and 99th percentiles and maximum of a set of
 /// values.
@@ -77,98 +69,14 @@ impl Distribution {
     }
 }
 
-/// The distribution over the followers of each quantity of
-/// [`FollowerSummary`] (same names, same units).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FollowerDistribution {
-    /// `ρ_i(t_N)`, m.
-    pub final_position_error: Distribution,
-    /// `|wrap(θ_i − θ_0)|` at `t_N`, rad.
-    pub final_heading_error: Distribution,
-    /// `‖(x̂_i, ŷ_i) − p_0‖` at `t_N` (0 in global mode), m.
-    pub final_estimation_error: Distribution,
-    /// Peak linear accelerations, m/s².
-    pub peak_linear_accel: Distribution,
-    /// Peak angular accelerations, rad/s².
-    pub peak_angular_accel: Distribution,
-    /// `v` at `t = 0`, m/s.
-    pub initial_v: Distribution,
-    /// `ω` at `t = 0`, rad/s.
-    pub initial_omega: Distribution,
-    /// Largest `|v_i|`, m/s.
-    pub max_abs_v: Distribution,
-    /// Largest `|ω_i|`, rad/s.
-    pub max_abs_omega: Distribution,
-}
-
-impl FollowerDistribution {
-    /// The distributions of `followers`' quantities, `None` when there are no
-    /// followers. O(n) per quantity, with one scratch buffer of `n` values.
-    pub fn of(followers: &[FollowerSummary]) -> Option<Self> {
-        Self::from_fn(followers.len(), |i| followers[i].clone())
-    }
-
-    /// The distributions over `n` followers whose summaries `follower(i)` gives
-    /// (`i` from 0), without holding them all: `follower` is called once per
-    /// follower and quantity. `None` when `n = 0`.
-    pub fn from_fn(n: usize, follower: impl Fn(usize) -> FollowerSummary) -> Option<Self> {
-        if n == 0 {
-            return None;
-        }
-        let mut scratch = Vec::with_capacity(n);
-        let mut of = |quantity: fn(&FollowerSummary) -> f64| {
-            scratch.clear();
-            scratch.extend((0..n).map(|i| quantity(&follower(i))));
-            Distribution::of(&mut scratch)
-        };
-        Some(Self {
-            final_position_error: of(|f| f.final_position_error)?,
-            final_heading_error: of(|f| f.final_heading_error)?,
-            final_estimation_error: of(|f| f.final_estimation_error)?,
-            peak_linear_accel: of(|f| f.peak_linear_accel)?,
-            peak_angular_accel: of(|f| f.peak_angular_accel)?,
-            initial_v: of(|f| f.initial_v)?,
-            initial_omega: of(|f| f.initial_omega)?,
-            max_abs_v: of(|f| f.max_abs_v)?,
-            max_abs_omega: of(|f| f.max_abs_omega)?,
-        })
-    }
-
-    /// The per-follower distribution of `summary`: the one it holds, or else
-    /// the one of its per-follower list; `None` without followers.
-    pub fn of_summary(summary: &Summary) -> Option<Self> {
-        summary
-            .per_follower_distribution
-            .clone()
-            .or_else(|| Self::of(summary.per_follower.as_deref()?))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn follower(id: usize, x: f64) -> FollowerSummary {
-        FollowerSummary {
-            id,
-            final_position_error: x,
-            final_heading_error: 2.0 * x,
-            final_estimation_error: -x,
-            peak_linear_accel: x + 1.0,
-            peak_angular_accel: x * x,
-            initial_v: 3.0,
-            initial_omega: x - 10.0,
-            max_abs_v: 100.0 - x,
-            max_abs_omega: x / 4.0,
-            network: None,
-        }
-    }
-
     #[test]
     fn nothing_has_no_distribution() {
         assert_eq!(Distribution::of(&mut []), None);
-        assert_eq!(FollowerDistribution::of(&[]), None);
     }
 
     #[test]
@@ -230,32 +138,6 @@ mod tests {
     }
 
     #[test]
-    fn every_follower_quantity_has_its_distribution() {
-        // x = 1..=20, listed out of order.
-        let followers: Vec<FollowerSummary> = (1..=20)
-            .map(|k| follower(k, f64::from(((k * 7) % 20 + 1) as u32)))
-            .collect();
-        let d = FollowerDistribution::of(&followers).unwrap();
-        // Ranks 10, 18, 20 of 20.
-        let stats = |d: Distribution| (d.min, d.p50, d.p90, d.p99, d.max);
-        assert_eq!(stats(d.final_position_error), (1.0, 10.0, 18.0, 20.0, 20.0));
-        assert_eq!(stats(d.final_heading_error), (2.0, 20.0, 36.0, 40.0, 40.0));
-        assert_eq!(
-            stats(d.final_estimation_error),
-            (-20.0, -11.0, -3.0, -1.0, -1.0)
-        );
-        assert_eq!(stats(d.peak_linear_accel), (2.0, 11.0, 19.0, 21.0, 21.0));
-        assert_eq!(
-            stats(d.peak_angular_accel),
-            (1.0, 100.0, 324.0, 400.0, 400.0)
-        );
-        assert_eq!(stats(d.initial_v), (3.0, 3.0, 3.0, 3.0, 3.0));
-        assert_eq!(stats(d.initial_omega), (-9.0, 0.0, 8.0, 10.0, 10.0));
-        assert_eq!(stats(d.max_abs_v), (80.0, 89.0, 97.0, 99.0, 99.0));
-        assert_eq!(stats(d.max_abs_omega), (0.25, 2.5, 4.5, 5.0, 5.0));
-    }
-
-    #[test]
     fn it_serializes_under_the_field_names() {
         let d = Distribution::of(&mut [1.0, 2.0]).unwrap();
         let json = serde_json::to_value(d).unwrap();
@@ -263,11 +145,6 @@ mod tests {
             json,
             serde_json::json!({"min": 1.0, "p50": 1.0, "p90": 2.0, "p99": 2.0, "max": 2.0})
         );
-        let followers = [follower(1, 1.0), follower(2, 2.0)];
-        let all = FollowerDistribution::of(&followers).unwrap();
-        let back: FollowerDistribution =
-            serde_json::from_value(serde_json::to_value(&all).unwrap()).unwrap();
-        assert_eq!(back, all);
     }
 
     /// The statistics of a full sort by `total_cmp`, by the nearest rank.
