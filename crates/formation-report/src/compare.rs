@@ -1,7 +1,7 @@
 //! The metrics of several runs side by side, as Markdown and CSV.
 
 use crate::data::RunData;
-use crate::report::format_value;
+use crate::numbers::format_value;
 use formation::metrics::distribution::FollowerDistribution;
 use formation::metrics::{EstimationSummary, FollowerSummary, FormationSummary};
 
@@ -53,14 +53,6 @@ const METRICS: [Metric; 20] = [
     ("wall time", "s", |r| Some(r.summary.wall_time_s)),
 ];
 
-fn mode(r: &RunData) -> &'static str {
-    match (r.followers, r.global) {
-        (0, _) => "leader only",
-        (_, true) => "global",
-        (_, false) => "distributed",
-    }
-}
-
 /// One metric of every run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TableRow {
@@ -86,7 +78,7 @@ pub struct Table {
 
 /// The table of `runs`.
 pub fn table(runs: &[RunData]) -> Table {
-    let modes: Vec<String> = runs.iter().map(|r| mode(r).to_owned()).collect();
+    let modes: Vec<String> = runs.iter().map(|r| r.mode().name().to_owned()).collect();
     let mut rows = vec![TableRow {
         metric: "mode",
         unit: "",

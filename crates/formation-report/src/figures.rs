@@ -7,7 +7,7 @@
 //! from the same code. Files are written atomically: into a hidden `.partial`
 //! file of the output folder, then renamed.
 
-use crate::data::{Line, Path2, RunData};
+use crate::data::{Line, Path2, RunData, finite_bounds as bounds};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
@@ -1132,16 +1132,6 @@ fn render<DB: DrawingBackend>(
         draw_panel(area, panel, raster)?;
     }
     Ok(())
-}
-
-/// Smallest and largest finite value, `None` when there is none.
-fn bounds(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    values
-        .filter(|v| v.is_finite())
-        .fold(None, |acc, v| match acc {
-            None => Some((v, v)),
-            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
-        })
 }
 
 /// `range` widened by `margin` of its width on each side, never of zero width.

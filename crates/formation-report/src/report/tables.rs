@@ -1,0 +1,261 @@
+//! The metrics as HTML tables: one run's summary (leader, formation,
+//! estimation, run, per follower or their distribution) and the comparison's
+//! table of several runs.
+
+use super::html::escape;
+use crate::compare::Table;
+use crate::data::RunData;
+use crate::numbers::format_value;
+use crate::palette::robot_color;
+use formation::metrics::Summary;
+use formation::metrics::distribution::{
+    Distribution, FollowerDistribution, PER_FOLLOWER_LIST_UP_TO,
+};
+use formation::model::robot::Robot;
+use std::fmt::Write as _;
+
+/// A table cell with a value: the short form shown, the full one on hover.
+fn value_cell(x: Option<f64>, absent: &str) -> String {
+    match x {
+        Some(x) => format!(
+            "<td class=\"num\" title=\"{x:?}\">{}</td>",
+            escape(&format_value(x))
+        ),
+        None => format!("<td class=\"num na\">{}</td>", escape(absent)),
+    }
+}
+
+/// A table of `(quantity, value, unit)` rows.
+fn metric_table(id: &str, caption: &str, rows: &[(&str, Option<f64>, &str)]) -> String {
+    let mut out = format!(
+        "<table class=\"metrics\" id=\"{id}\">\n<caption>{}</caption>\n\
+         <thead><tr><th>quantity</th><th class=\"num\">value</th><th>unit</th></tr></thead>\n<tbody>\n",
+        escape(caption)
+    );
+    for (name, value, unit) in rows {
+        let _ = writeln!(
+            out,
+            "<tr><th scope=\"row\">{}</th>{}<td class=\"unit\">{}</td></tr>",
+            escape(name),
+            value_cell(*value, "not settled"),
+            escape(unit)
+        );
+    }
+    out.push_str("</tbody>\n</table>\n");
+    out
+}
+
+/// The summary of one run as tables.
+pub(super) fn summary_tables(run: &RunData) -> String {
+    let s: &Summary = &run.summary;
+    let l = &s.leader;
+    let mut out = String::from("<div class=\"tables\">\n");
+    out.push_str(&metric_table(
+        "metrics-leader",
+        "Leader",
+        &[
+            (
+                "final position error ‖p₀ − pᵣ‖",
+                Some(l.final_position_error),
+                "m",
+            ),
+            (
+                "final heading error |θ₀ − θᵣ|",
+                Some(l.final_heading_error),
+                "rad",
+            ),
+            ("max position error", Some(l.max_position_error), "m"),
+            (
+                "peak linear acceleration",
+                Some(l.peak_linear_accel),
+                "m/s²",
+            ),
+            (
+                "peak angular acceleration",
+                Some(l.peak_angular_accel),
+                "rad/s²",
+            ),
+            ("initial v", Some(l.initial_v), "m/s"),
+            ("initial ω", Some(l.initial_omega), "rad/s"),
+        ],
+    ));
+    if let Some(f) = &s.formation {
+        out.push_str(&metric_table(
+            "metrics-formation",
+            "Formation",
+            &[
+                ("final E", Some(f.final_e), "—"),
+                ("max E", Some(f.max_e), "—"),
+                ("IAE of E (∫E dt)", Some(f.iae_e), "s"),
+                ("final position RMS", Some(f.final_position_rms), "m"),
+                (
+                    &format!("convergence time (all ρᵢ ≤ {} m)", run.scenario.settle),
+                    f.convergence_time,
+                    "s",
+                ),
+            ],
+        ));
+    }
+    if let Some(e) = &s.estimation {
+        out.push_str(&metric_table(
+            "metrics-estimation",
+            "Estimation (worst follower, at the end)",
+            &[
+                (
+                    "position error ‖(x̂ᵢ, ŷᵢ) − p₀‖",
+                    Some(e.final_max_position_error),
+                    "m",
+                ),
+                (
+                    "heading error |θ̂ᵢ − θ₀|",
+                    Some(e.final_max_heading_error),
+                    "rad",
+                ),
+                (
+                    "speed error |v̂ᵢ − v₀|",
+                    Some(e.final_max_speed_error),
+                    "m/s",
+                ),
+            ],
+        ));
+    } else if run.followers > 0 {
+        out.push_str(
+            "<p class=\"note\">Global-information mode: every follower knows the leader's \
+             true state, there is no estimator.</p>\n",
+        );
+    }
+    out.push_str(&metric_table(
+        "metrics-run",
+        "Run",
+        &[
+            ("steps", Some(s.steps as f64), ""),
+            ("min separation between robots", s.min_separation, "m"),
+            ("wall time", Some(s.wall_time_s), "s"),
+        ],
+    ));
+    out.push_str("</div>\n");
+    let list = s
+        .per_follower
+        .as_ref()
+        .filter(|per| per.len() <= PER_FOLLOWER_LIST_UP_TO);
+    if list.is_none()
+        && let Some(d) = FollowerDistribution::of_summary(s)
+    {
+        out.push_str(&distribution_table(&d, run.followers));
+    }
+    if let Some(per) = list {
+        out.push_str(
+            "<div class=\"wide\"><table class=\"metrics\" id=\"metrics-followers\">\n\
+             <caption>Per follower</caption>\n<thead><tr><th>follower</th>",
+        );
+        for (name, unit) in [
+            ("final\u{a0}ρᵢ", "m"),
+            ("final |θᵢ\u{a0}−\u{a0}θ₀|", "rad"),
+            ("final estimation error", "m"),
+            ("peak linear accel.", "m/s²"),
+            ("peak angular accel.", "rad/s²"),
+            ("initial\u{a0}v", "m/s"),
+            ("initial\u{a0}ω", "rad/s"),
+            ("max\u{a0}|v|", "m/s"),
+            ("max\u{a0}|ω|", "rad/s"),
+        ] {
+            let _ = write!(
+                out,
+                "<th class=\"num\">{}<br><span class=\"unit\">{}</span></th>",
+                escape(name),
+                escape(unit)
+            );
+        }
+        out.push_str("</tr></thead>\n<tbody>\n");
+        for f in per {
+            let _ = write!(
+                out,
+                "<tr><th scope=\"row\"><span class=\"swatch\" style=\"background:{}\"></span>{}</th>",
+                robot_color(Robot::numbered(f.id)),
+                f.id
+            );
+            for v in [
+                f.final_position_error,
+                f.final_heading_error,
+                f.final_estimation_error,
+                f.peak_linear_accel,
+                f.peak_angular_accel,
+                f.initial_v,
+                f.initial_omega,
+                f.max_abs_v,
+                f.max_abs_omega,
+            ] {
+                out.push_str(&value_cell(Some(v), "–"));
+            }
+            out.push_str("</tr>\n");
+        }
+        out.push_str("</tbody>\n</table></div>\n");
+    }
+    out
+}
+
+/// The per-follower quantities' distributions: one row per quantity.
+fn distribution_table(d: &FollowerDistribution, followers: usize) -> String {
+    let mut out = format!(
+        "<div class=\"wide\"><table class=\"metrics\" id=\"metrics-follower-distribution\">\n\
+         <caption>Per follower: distribution over the {followers} followers</caption>\n\
+         <thead><tr><th>quantity</th>"
+    );
+    for name in ["min", "p50", "p90", "p99", "max"] {
+        let _ = write!(out, "<th class=\"num\">{name}</th>");
+    }
+    out.push_str("<th>unit</th></tr></thead>\n<tbody>\n");
+    let rows: [(&str, &Distribution, &str); 9] = [
+        ("final ρᵢ", &d.final_position_error, "m"),
+        ("final |θᵢ − θ₀|", &d.final_heading_error, "rad"),
+        ("final estimation error", &d.final_estimation_error, "m"),
+        ("peak linear acceleration", &d.peak_linear_accel, "m/s²"),
+        ("peak angular acceleration", &d.peak_angular_accel, "rad/s²"),
+        ("initial v", &d.initial_v, "m/s"),
+        ("initial ω", &d.initial_omega, "rad/s"),
+        ("max |v|", &d.max_abs_v, "m/s"),
+        ("max |ω|", &d.max_abs_omega, "rad/s"),
+    ];
+    for (name, q, unit) in rows {
+        let _ = write!(out, "<tr><th scope=\"row\">{}</th>", escape(name));
+        for v in [q.min, q.p50, q.p90, q.p99, q.max] {
+            out.push_str(&value_cell(Some(v), "–"));
+        }
+        let _ = writeln!(out, "<td class=\"unit\">{}</td></tr>", escape(unit));
+    }
+    out.push_str(
+        "</tbody>\n</table>\n<p class=\"note\">Nearest-rank percentiles: pN is the \
+                  value of rank ⌈N/100 · n⌉ in increasing order.</p></div>\n",
+    );
+    out
+}
+
+/// The comparison table as HTML: metrics as row headers, one column per run.
+pub(super) fn table_html(table: &Table) -> String {
+    let mut out = String::from(
+        "<div class=\"wide\"><table class=\"metrics comparison\">\n<thead><tr><th>metric</th><th>unit</th>",
+    );
+    for run in &table.runs {
+        let _ = write!(out, "<th class=\"num\">{}</th>", escape(run));
+    }
+    out.push_str("</tr></thead>\n<tbody>\n");
+    for row in &table.rows {
+        let _ = write!(
+            out,
+            "<tr><th scope=\"row\">{}</th><td>{}</td>",
+            escape(row.metric),
+            escape(row.unit)
+        );
+        for (shown, exact) in row.shown.iter().zip(&row.exact) {
+            let _ = write!(
+                out,
+                "<td class=\"num\" title=\"{}\">{}</td>",
+                escape(exact),
+                escape(shown)
+            );
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("</tbody>\n</table></div>\n");
+    out
+}
