@@ -8,6 +8,7 @@ use super::model::Figure;
 use super::render::render;
 use super::style::{FONT, FONT_BYTES};
 use crate::data::RunData;
+use formation::io::output::PendingFile;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 use std::path::{Path, PathBuf};
@@ -171,16 +172,14 @@ fn write_figure(figure: &Figure, dir: &Path, format: Format) -> Result<PathBuf, 
     let ext = format.extension();
     let path = dir.join(format!("{}.{ext}", figure.name));
     let partial = dir.join(format!(".{}.partial.{ext}", figure.name));
-    let written = match format {
+    // Removes the partial file unless committed.
+    let pending = PendingFile::reserve(partial.clone(), path.clone());
+    match format {
         Format::Png => draw_png(figure, &partial),
         Format::Svg => svg_text(figure)
             .and_then(|svg| std::fs::write(&partial, svg).map_err(io_error(&partial))),
-    };
-    let result = written.and_then(|()| std::fs::rename(&partial, &path).map_err(io_error(&path)));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&partial);
-    }
-    result.map(|()| path)
+    }?;
+    pending.commit().map_err(io_error(&path))
 }
 
 fn write_figures(

@@ -376,16 +376,19 @@ pub struct PendingFile {
 impl PendingFile {
     /// Creates `.<name>.partial` in `dir`, for `dir/<name>`.
     pub fn create(dir: &Path, name: &str) -> io::Result<(Self, File)> {
-        let temporary = dir.join(format!(".{name}.partial"));
-        let file = File::create(&temporary)?;
-        Ok((
-            Self {
-                temporary,
-                target: dir.join(name),
-                committed: false,
-            },
-            file,
-        ))
+        let pending = Self::reserve(dir.join(format!(".{name}.partial")), dir.join(name));
+        let file = File::create(&pending.temporary)?;
+        Ok((pending, file))
+    }
+
+    /// `target`, to be written by the caller under `temporary` (a file beside
+    /// it), for writers that open the file themselves.
+    pub fn reserve(temporary: PathBuf, target: PathBuf) -> Self {
+        Self {
+            temporary,
+            target,
+            committed: false,
+        }
     }
 
     /// Renames the file to its final name.
