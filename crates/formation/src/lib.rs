@@ -8,36 +8,30 @@
 //! errors pass through Grossberg's shunting model, so that its commands stay
 //! bounded and smooth.
 //!
-//! The modules follow the method:
+//! The folders are the layers of the method, each using only those above it;
+//! section numbers are those of `docs/method.md`, the repository's reference
+//! for the method:
 //!
-//! | module | what | SPEC |
-//! |---|---|---|
-//! | [`angle`] | `wrap`, `sinc` | §2 |
-//! | [`unicycle`] | poses, twists, kinematics | §1 |
-//! | [`tracking`] | tracking errors, backstepping and bioinspired laws | §2, §4, §8 |
-//! | [`shunting`] | the shunting neural filter | §3 |
-//! | [`graph`] | the communication graph and `H` | §5 |
-//! | [`cholesky`] | the sparse Cholesky factor of `H` and its parallel solve | §6 |
-//! | [`estimator`] | the distributed estimator of the leader's state | §6 |
-//! | [`formation_reference`] | each follower's formation point | §7 |
-//! | [`closed_loop`], [`integrator`] | the whole system and RK4/Euler | §9 |
-//! | [`parallel`] | deterministic parallelism over robots | §9 |
-//! | [`per_follower`] | parameters stored once when all followers share them | — |
-//! | [`metrics`] | errors, peaks, convergence, the summary | §10, §12 |
-//! | [`separation`] | the minimum separation between robots in `O(n)` | §10 |
-//! | [`distribution`] | per-follower distributions for large teams | §12 |
-//! | [`scenario`], [`presets`] | scenario files, generated swarms, the paper's experiments | §11, §13 |
-//! | [`simulation`], [`output`] | the run loop, CSV and JSON outputs | §9, §12 |
-//! | [`network`] | the simulated network: latency, jitter, loss, failures, sensing noise | §6 (agents) |
-//! | [`sampled`] | sampled-data agents over a simulated network | §6 (agents) |
-//! | [`benchmark`] | the scale benchmark and its hardware floor | — |
-//! | [`agent`] | per-robot sampled-data agents, their message codec and transport | §4–§8 |
+//! | layer | modules | what | method.md |
+//! |---|---|---|---|
+//! | [`model`] | `angle`, `unicycle`, `arc`, `robot` | angles, the unicycle, arc kinematics, which robot | §1, §2 |
+//! | [`team`] | `parallel`, `per_follower` | deterministic chunks over followers; parameters stored once | §13 |
+//! | [`control`] | `tracking`, `shunting`, `formation_reference`, `law` | errors and controllers, the shunting filter, the formation point, **the per-robot law** | §3, §4, §7 |
+//! | [`estimation`] | `graph`, `cholesky`, `estimator` | the communication graph and `H`, its sparse factor, the distributed estimator | §5, §6, §13 |
+//! | [`transport`] | `Transport`, `network` | how agents' bytes travel; the simulated network | §9 |
+//! | [`agent`] | `LeaderAgent`, `FollowerAgent`, `message`, `hold`, sources | one sampled-data agent per robot | §9 |
+//! | [`dynamics`] | `layout`, `closed_loop`, `integrator` | the state vector, the whole team as one ODE, RK4/Euler | §8 |
+//! | [`scenario`] | `raw`, `validate`, `expr`, `swarm`, `presets` | scenario files, generated swarms, the paper's experiments | §12 |
+//! | [`metrics`] | `formation_error`, `separation`, `distribution`, `summary` | errors, peaks, convergence, the summary | §10 |
+//! | [`sim`] | `simulation`, `system`, `sampled`, `benchmark` | the run driver, the sampled-data loop, the scale benchmark | §8, §9, §13 |
+//! | [`io`] | `output` | `timeseries.csv` and `summary.json`, written whole or not at all | — |
 //!
-//! "SPEC" is the project's specification of the method; `docs/method.md` in the
-//! repository explains it. Per-robot laws ([`tracking::Controller::control`],
-//! [`estimator::pose_rate`], [`estimator::speed_rate`],
-//! [`formation_reference::follower_reference`]) are pure functions of one robot's
-//! local inputs, so the same code can run on a robot.
+//! Every robot's command is computed by one law, [`control::law::Tracking`]
+//! (its formation point or reference, its errors, its controller), from that
+//! robot's local inputs only; the continuous closed loop, the sampled-data
+//! agents and a deployed agent all call it, with the estimator's per-robot
+//! laws ([`estimation::estimator::pose_rate`],
+//! [`estimation::estimator::speed_rate`]), so the same code can run on a robot.
 //!
 //! ```
 //! use formation::{scenario::presets, sim::simulation::{Discard, Simulation}};

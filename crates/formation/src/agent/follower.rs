@@ -1,4 +1,4 @@
-//! A follower's sampled-data agent (SPEC §6–§8, paper eqs. 15–18, 27–31):
+//! A follower's sampled-data agent (docs/method.md §9; paper eqs. 15–18, 27–31):
 //! [`FollowerAgent`], its configuration and its statistics, and the exact
 //! shunting-filter step the leader's agent shares.
 
@@ -24,20 +24,20 @@ pub struct FollowerConfig {
     pub id: usize,
     /// Team size `n`: a distance of `n` hops or more means no path.
     pub followers: usize,
-    /// `o_i = (o_ix, o_iy)` in the leader's body frame, m (SPEC §7).
+    /// `o_i = (o_ix, o_iy)` in the leader's body frame, m (docs/method.md §7).
     pub offset: [f64; 2],
-    /// Its tracking controller (SPEC §4, §8).
+    /// Its tracking controller (docs/method.md §3).
     pub controller: Controller,
-    /// The shunting filter parameters `A, B, D` (SPEC §3).
+    /// The shunting filter parameters `A, B, D` (docs/method.md §4).
     pub shunting: Shunting,
-    /// The diagonal of `Ξ_i`, all positive (SPEC §6, eq. 16).
+    /// The diagonal of `Ξ_i`, all positive (docs/method.md §6, eq. 16).
     pub xi: [f64; 3],
-    /// `α, β, ε` of the speed estimator (SPEC §6, eq. 18).
+    /// `α, β, ε` of the speed estimator (docs/method.md §6, eq. 18).
     pub speed: SpeedGains,
-    /// How its reference heading and speed are chosen (SPEC §7).
+    /// How its reference heading and speed are chosen (docs/method.md §7).
     pub heading: HeadingRule,
     /// `(j, a_ij)`: 0-based neighbour index and link weight. Entries that are no
-    /// link — `a_ij` not finite and positive (SPEC §5), `j = i`, or a repeated `j`
+    /// link — `a_ij` not finite and positive (docs/method.md §5), `j = i`, or a repeated `j`
     /// — are ignored.
     pub neighbours: Vec<(usize, f64)>,
     /// `a_i0`: positive when it hears the leader, else 0.
@@ -79,14 +79,14 @@ pub struct AgentStats {
 ///    turned by `θ̇_j·τ` (headings stay unwrapped; speeds are kept as sent).
 /// 3. **Hops** to the leader: 0 if the leader is fresh, else `1 + min` over the
 ///    fresh neighbours' hops; `≥ n` (or none) means no path.
-/// 4. **Estimator** (SPEC §6), over the fresh sources `F_i` only:
+/// 4. **Estimator** (docs/method.md §6), over the fresh sources `F_i` only:
 ///    `e_i = Σ_{j∈F_i} a_ij (ξ_i − ξ_j) + a_i0 (ξ_i − ξ_0)` (eq. 15),
 ///    `ξ̇_i = (−Ξ_i e_i + Σ_{j∈F_i} a_ij ξ̇_j + a_i0 ξ̇_0) / (Σ_{j∈F_i} a_ij + a_i0)`
 ///    (eq. 16) with the rates the sources last sent — one Jacobi sweep of the
 ///    exact solve `(H ⊗ I₃)·ξ̇ = …` — and `v̂_i' = −α e_iv − β sgn_ε(e_iv)`
 ///    (eqs. 17–18). Without a path it predicts: `ξ̇_i = (v̂_i cos θ̂_i,
 ///    v̂_i sin θ̂_i, ω̂_i)` with the last `ω̂_i`, and `v̂_i' = 0`.
-/// 5. **Control** (SPEC §7–§8): its formation point from the estimate, its
+/// 5. **Control** (docs/method.md §7, §3): its formation point from the estimate, its
 ///    tracking errors, and the command `(v, ω)` of its controller — all for the
 ///    middle of the period the command is held over (own pose, estimate and
 ///    filters predicted half a period ahead), with the turn rate limited to
@@ -94,7 +94,7 @@ pub struct AgentStats {
 /// 6. **Integration** over the period: `ξ_i` along the arc of `ξ̇_i`,
 ///    `v̂_i += P·v̂_i'`, and each shunting filter stepped exactly for its input
 ///    held over the period: `s(P) = s∞ + (s − s∞)·exp(−(A + |u|)·P)`,
-///    `s∞ = (B·max(u, 0) − D·max(−u, 0)) / (A + |u|)` (SPEC §3, eq. 26).
+///    `s∞ = (B·max(u, 0) − D·max(−u, 0)) / (A + |u|)` (docs/method.md §4, eq. 26).
 /// 7. **Publication** of `{id, seq, stamp, ξ_i, v̂_i, ξ̇_i, hops}` (the estimate
 ///    used at this tick, before the step).
 ///
@@ -133,8 +133,8 @@ pub struct FollowerAgent {
 }
 
 impl FollowerAgent {
-    /// An agent with its initial estimate `(ξ_i(0), v̂_i(0))` (SPEC §6); its
-    /// filter states start at 0 (SPEC §3).
+    /// An agent with its initial estimate `(ξ_i(0), v̂_i(0))` (docs/method.md §6); its
+    /// filter states start at 0 (docs/method.md §4).
     pub fn new(config: FollowerConfig, estimate: LeaderEstimate) -> Self {
         let mut neighbours: Vec<Neighbour> = Vec::with_capacity(config.neighbours.len());
         for &(index, weight) in &config.neighbours {
@@ -266,7 +266,7 @@ impl FollowerAgent {
             }
         };
 
-        // 5. Reference (SPEC §7), errors (§2) and command (§8), for the middle of
+        // 5. Reference (docs/method.md §7), errors and command (§3), for the middle of
         //    the period the command is held over: its own pose ahead by its last
         //    command, its estimate by its rate, half a period. This compensates
         //    the half-period lag of the zero-order hold, which otherwise

@@ -1,11 +1,11 @@
-//! The leader's sampled-data agent (SPEC §4, §6; paper eqs. 13, 27–31).
+//! The leader's sampled-data agent (docs/method.md §9; paper eqs. 13, 27–31).
 //!
 //! Every control period `P` the leader is handed its own sensed pose `ξ_0` and
 //! the reference robot's pose and velocities `(v_r, ω_r)`; it computes its
-//! tracking errors against the reference (SPEC §2), its command `(v_0, ω_0)` by
-//! its controller (SPEC §4), steps its shunting filters exactly over the period
+//! tracking errors against the reference (docs/method.md §3), its command `(v_0, ω_0)` by
+//! its controller (docs/method.md §3), steps its shunting filters exactly over the period
 //! for the inputs held over it, and broadcasts `(ξ_0, ξ̇_0, v_0)` with
-//! `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` (SPEC §6). It receives nothing.
+//! `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` (docs/method.md §6). It receives nothing.
 
 use super::hold::held;
 use super::message::{LeaderMessage, Message};
@@ -26,7 +26,7 @@ pub struct LeaderAgent {
     period: f64,
     /// `(s_x, s_θ)` at the last tick (the ones its command used).
     filter: FilterState,
-    /// `(s_x, s_θ)` for the next tick, starting at 0 (SPEC §3).
+    /// `(s_x, s_θ)` for the next tick, starting at 0 (docs/method.md §4).
     next_filter: FilterState,
     /// The command of the last tick, held since.
     command: Twist,
@@ -34,7 +34,7 @@ pub struct LeaderAgent {
 }
 
 impl LeaderAgent {
-    /// A leader with its controller (SPEC §4), the shunting parameters (SPEC §3)
+    /// A leader with its controller (docs/method.md §3), the shunting parameters (docs/method.md §4)
     /// and its control period `P` (s, > 0).
     pub fn new(controller: Controller, shunting: Shunting, period: f64) -> Self {
         Self {

@@ -15,7 +15,7 @@
 //!
 //! Kinds 0 and 1 are what agents say to each other: the leader's broadcast
 //! `(ξ_0, ξ̇_0, v_0)` and a follower's estimate `(ξ_i, v̂_i)` with its rate
-//! `ξ̇_i` (SPEC §6, eqs. 15–18). Kinds 2–5 are the plant interface of a
+//! `ξ̇_i` (docs/method.md §6, eqs. 15–18). Kinds 2–5 are the plant interface of a
 //! deployment: a robot's sensed pose (robots numbered 0 the leader, 1…n the
 //! followers), the reference robot's pose and velocity for the leader, the
 //! command an agent computed — with its filter state and estimate, so that a
@@ -85,7 +85,7 @@ pub enum Message {
 }
 
 /// The leader's broadcast at `stamp`: its pose `ξ_0`, rate
-/// `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` and speed `v_0` (SPEC §6).
+/// `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` and speed `v_0` (docs/method.md §6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LeaderMessage {
     /// Sequence number, incremented by the sender at every message (wrapping).
@@ -97,7 +97,7 @@ pub struct LeaderMessage {
 }
 
 /// A follower's message at `stamp`: its estimate `(ξ_i, v̂_i)` of the leader, the
-/// rate `ξ̇_i` it computed from it (SPEC §6, eq. 16), and its distance to the
+/// rate `ξ̇_i` it computed from it (docs/method.md §6, eq. 16), and its distance to the
 /// leader.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FollowerMessage {
@@ -129,7 +129,7 @@ pub struct PoseMessage {
     pub pose: Pose,
 }
 
-/// The reference robot (SPEC §4) at `stamp`: what the leader tracks.
+/// The reference robot (docs/method.md §1) at `stamp`: what the leader tracks.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReferenceMessage {
     /// Sequence number, incremented by the sender at every message (wrapping).

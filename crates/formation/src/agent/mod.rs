@@ -1,9 +1,9 @@
-//! Sampled-data robot agents (SPEC §4–§8): one agent per robot, each owning only
+//! Sampled-data robot agents (docs/method.md §9): one agent per robot, each owning only
 //! its local state and talking to the others only through encoded messages.
 //!
-//! - [`LeaderAgent`] tracks the reference robot (SPEC §4) and broadcasts its pose,
+//! - [`LeaderAgent`] tracks the reference robot (docs/method.md §3) and broadcasts its pose,
 //!   rate and speed `(ξ_0, ξ̇_0, v_0)`.
-//! - [`FollowerAgent`] runs its share of the distributed estimator (SPEC §6, eqs.
+//! - [`FollowerAgent`] runs its share of the distributed estimator (docs/method.md §6, eqs.
 //!   15–18) from the messages it last heard — one Jacobi sweep of the exact solve
 //!   per control period — then its formation reference (§7) and its controller
 //!   (§8), and publishes `{id, seq, stamp, ξ_i, v̂_i, ξ̇_i, hops}`.

@@ -1,5 +1,5 @@
 //! The follower's reference: its formation point, computed from its own estimate of
-//! the leader (SPEC §7).
+//! the leader (docs/method.md §7).
 //!
 //! Follower `i` holds an offset `o_i = (o_ix, o_iy)` in the leader's body frame
 //! (x forward, y to the left). Its reference position is

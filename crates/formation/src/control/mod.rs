@@ -1,5 +1,6 @@
 //! Per-robot control (docs/method.md §3, §4, §7): tracking errors and control
-//! laws, the shunting filter, and each follower's formation point.
+//! laws, the shunting filter, each follower's formation point, and the
+//! per-robot law that chains them ([`law`]), which every mode calls.
 
 pub mod formation_reference;
 pub mod law;

@@ -1,4 +1,4 @@
-//! Trajectory-tracking controllers (SPEC §2, §4; paper eqs. 10–13, 21–31).
+//! Trajectory-tracking controllers (docs/method.md §3; paper eqs. 10–13, 21–31).
 //!
 //! Each law is a pure function of one robot's local inputs: its tracking errors,
 //! the reference velocities and its own filter states.
@@ -8,7 +8,7 @@ use crate::model::angle::{sinc_given_sin, wrap};
 use crate::model::unicycle::{Heading, Pose, Twist};
 
 /// Tracking errors of a robot against a reference pose, in the robot's own frame
-/// (SPEC §2, eqs. 10–11, 21–22):
+/// (docs/method.md §3, eqs. 10–11, 21–22):
 ///
 /// `x̃ = cos θ·e_x + sin θ·e_y`, `ỹ = −sin θ·e_x + cos θ·e_y`, `θ̃ = wrap(θ − θ*)`
 /// with `e = p − p*`.
@@ -99,7 +99,7 @@ pub struct FilterState {
     pub theta: f64,
 }
 
-/// A robot's tracking controller (SPEC §4).
+/// A robot's tracking controller (docs/method.md §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Controller {
     /// Kanayama-style backstepping (eqs. 13, 24):

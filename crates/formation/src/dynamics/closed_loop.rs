@@ -1,5 +1,5 @@
 //! The closed loop: reference robot, leader, estimator and followers wired together
-//! into one ODE (SPEC §9).
+//! into one ODE (docs/method.md §8).
 //!
 //! The state vector's layout is [`crate::dynamics::layout`]'s.
 
@@ -28,7 +28,7 @@ impl<F: Fn(f64) -> Twist + Send + Sync> VelocityProfile for F {
 /// How followers learn the leader's state.
 #[derive(Debug, Clone)]
 pub enum Information {
-    /// The distributed estimator of SPEC §6 over the communication graph.
+    /// The distributed estimator of docs/method.md §6 over the communication graph.
     Distributed(Box<TeamEstimator>),
     /// The baseline: every follower knows the leader's true state.
     Global,
@@ -117,7 +117,7 @@ impl ClosedLoop {
         &self.commands
     }
 
-    /// The rate `dy = f(t, y)` of the closed loop (SPEC §9 steps 1–4); the commands
+    /// The rate `dy = f(t, y)` of the closed loop (docs/method.md §8, steps 1–4); the commands
     /// are kept for [`commands`](Self::commands).
     pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         use crate::dynamics::layout::*;
@@ -199,7 +199,7 @@ impl ClosedLoop {
                 let first = robots.start;
                 for i in robots {
                     let k = i - first;
-                    // ω̂_i: the leader's true ω_0 in global mode (SPEC §6).
+                    // ω̂_i: the leader's true ω_0 in global mode (docs/method.md §6).
                     let (estimate, speed, turn_rate, estimate_rate, speed_rate) = match information
                     {
                         Information::Global => (

@@ -1,4 +1,4 @@
-//! Fixed-step integration of the closed loop (SPEC §9).
+//! Fixed-step integration of the closed loop (docs/method.md §8).
 //!
 //! The state is one flat vector. Step `k` starts at `t_k = k·dt`; the caller
 //! evaluates the first stage `k1 = f(t_k, y_k)` itself (its commands are the ones

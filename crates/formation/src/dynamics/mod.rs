@@ -1,5 +1,5 @@
-//! The whole team as one ODE (docs/method.md §8): the closed loop and its
-//! fixed-step integrators.
+//! The whole team as one ODE (docs/method.md §8): the layout of its state
+//! vector, the closed loop and its fixed-step integrators.
 
 pub mod closed_loop;
 pub mod integrator;

@@ -1,5 +1,5 @@
 //! The sparse Cholesky factor `H = P·L·Lᵀ·Pᵀ` of the estimator's matrix
-//! (SPEC §5–§6), for teams of any size.
+//! (docs/method.md §5, §6, §13), for teams of any size.
 //!
 //! The symbolic analysis (an approximate-minimum-degree ordering `P` that keeps
 //! the fill of `L` small, the elimination tree and the supernodes) and the numeric

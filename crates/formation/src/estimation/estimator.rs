@@ -1,4 +1,4 @@
-//! The distributed estimator of the leader's state (SPEC §6, paper eqs. 14–18).
+//! The distributed estimator of the leader's state (docs/method.md §6, paper eqs. 14–18).
 //!
 //! Follower `i` keeps `ξ_i = (x̂_i, ŷ_i, θ̂_i)`, its estimate of the leader's pose,
 //! and `v̂_i`, its estimate of the leader's speed. The functions at the top of this
@@ -119,7 +119,7 @@ pub fn speed_disagreement(
 }
 
 /// The sign with a boundary layer of width `ε`: `clamp(e/ε, −1, 1)`, or the exact
-/// `sgn(e)` (with `sgn(0) = 0`) when `ε = 0` (SPEC §2, §6).
+/// `sgn(e)` (with `sgn(0) = 0`) when `ε = 0` (docs/method.md §2, §6).
 #[inline]
 pub fn smooth_sign(e: f64, width: f64) -> f64 {
     if width > 0.0 {
@@ -406,7 +406,7 @@ mod tests {
         }
     }
 
-    /// SPEC §6: with one Ξ for all, `ξ̇_i = ξ̇_0 − Ξ (ξ_i − ξ_0)`.
+    /// docs/method.md §6: with one Ξ for all, `ξ̇_i = ξ̇_0 − Ξ (ξ_i − ξ_0)`.
     #[test]
     fn uniform_xi_behaves_as_if_every_follower_saw_the_leader() {
         let xi = [1.0, 2.0, 3.0];

@@ -1,4 +1,4 @@
-//! The followers' communication graph (SPEC §5, paper eq. 2, Assumption 2,
+//! The followers' communication graph (docs/method.md §5, paper eq. 2, Assumption 2,
 //! Lemma 1).
 //!
 //! Followers are numbered `0…n−1` here and `1…n` in scenario files and messages.
@@ -193,7 +193,7 @@ impl Topology {
         by_root.into_iter().filter(|c| !c.is_empty()).collect()
     }
 
-    /// Every reason this topology violates SPEC §5, in list order; empty when valid.
+    /// Every reason this topology violates the rules of docs/method.md §5, in list order; empty when valid.
     pub fn problems(&self) -> Vec<GraphError> {
         let n = self.followers;
         let mut errors = Vec::new();
@@ -302,7 +302,7 @@ pub struct CommunicationGraph {
 }
 
 impl CommunicationGraph {
-    /// Checks `topology` against SPEC §5 and builds the graph, factoring `H` once.
+    /// Checks `topology` against the rules of docs/method.md §5 and builds the graph, factoring `H` once.
     /// Returns every problem found otherwise.
     pub fn new(topology: &Topology) -> Result<Self, Vec<GraphError>> {
         let problems = topology.problems();
@@ -582,7 +582,7 @@ mod tests {
         /// connected component hears the leader. Assumption 2 (connected, at least
         /// one leader link) is the special case of one component, so it implies PD;
         /// a disconnected graph whose every component hears the leader is PD too,
-        /// but SPEC §5 still rejects it.
+        /// but docs/method.md §5 still rejects it.
         #[test]
         fn h_is_positive_definite_exactly_when_every_component_hears_the_leader(t in random_topology()) {
             // Numerically, by its spectrum: a Cholesky factorisation can succeed on a

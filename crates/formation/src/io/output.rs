@@ -1,4 +1,4 @@
-//! Output files (SPEC §12): `timeseries.csv`, streamed row by row, and
+//! Output files (docs/scenario-format.md §6): `timeseries.csv`, streamed row by row, and
 //! `summary.json`. Files are written under a temporary name and renamed only when
 //! complete, so a failed run never leaves a half-written file under a final name.
 
@@ -29,7 +29,7 @@ pub const AGGREGATE_COLUMNS: [&str; 6] = [
     "max_estimation_speed_error",
 ];
 
-/// The `timeseries.csv` header for `n` followers (SPEC §12).
+/// The `timeseries.csv` header for `n` followers (docs/scenario-format.md §6).
 pub fn timeseries_header(n: usize) -> Vec<String> {
     let mut h = leading_columns();
     for r in 1..=n {
@@ -122,14 +122,14 @@ fn team(followers: usize) -> String {
 
 /// The columns of `timeseries.csv`.
 ///
-/// - `Full` (SPEC §12): every robot's pose and commands, every follower's
+/// - `Full` (docs/scenario-format.md §6): every robot's pose and commands, every follower's
 ///   estimate, and `E`.
 /// - `Aggregate`: `t`, the reference robot's and the leader's columns; for each
 ///   selected follower `k`, in increasing order, `rk_x, rk_y, rk_theta, rk_v,
 ///   rk_omega, rk_xhat, rk_yhat, rk_thetahat, rk_vhat`; then (with followers)
 ///   [`AGGREGATE_COLUMNS`]: `E`, the largest and the mean of the position
 ///   errors `ρ_i = ‖p_i − (p_0 + R(θ_0) o_i)‖`, and the largest estimation
-///   errors `‖(x̂_i, ŷ_i) − p_0‖`, `|wrap(θ̂_i − θ_0)|`, `|v̂_i − v_0|` (SPEC §10;
+///   errors `‖(x̂_i, ŷ_i) − p_0‖`, `|wrap(θ̂_i − θ_0)|`, `|v̂_i − v_0|` (docs/method.md §10;
 ///   0 in global mode). Its rows have the same length whatever the team's size.
 ///
 /// Without followers both are the same file.
@@ -232,7 +232,7 @@ pub struct TimeseriesWriter<W: Write> {
 }
 
 impl<W: Write> TimeseriesWriter<W> {
-    /// Writes the full header (SPEC §12) for `followers` followers.
+    /// Writes the full header (docs/scenario-format.md §6) for `followers` followers.
     pub fn new(out: W, followers: usize) -> io::Result<Self> {
         Self::start(out, Columns::Full, vec![[0.0; 2]; followers])
     }

@@ -1,4 +1,4 @@
-//! Run metrics (SPEC §10) and the run summary (SPEC §12).
+//! Run metrics (docs/method.md §10).
 //!
 //! [`Metrics`] is fed every step `k = 0…N` with the state at `t_k` and the commands
 //! of the evaluation at that state, and the output rows for the minimum
@@ -59,7 +59,7 @@ struct Partial {
     worst: f64,
 }
 
-/// Streaming accumulator of the SPEC §10 metrics. Each step costs `O(n)`, over
+/// Streaming accumulator of the metrics of docs/method.md §10. Each step costs `O(n)`, over
 /// chunks of followers in parallel for large teams, with partial sums combined
 /// in chunk order (the same bits on any number of threads); each output row's
 /// minimum separation costs `O(n)` expected, through a uniform grid.

@@ -1,4 +1,4 @@
-//! The smallest distance between any two robots (SPEC §10's minimum
+//! The smallest distance between any two robots (docs/method.md §10's minimum
 //! separation), in `O(m log m)` for `m` robots rather than `O(m²)`.
 //!
 //! Robots `r` and `r + 1` are a pair too, so `δ = min_r ‖p_r − p_{r+1}‖` bounds

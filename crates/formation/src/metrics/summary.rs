@@ -249,7 +249,7 @@ pub struct DeploymentSummary {
     pub robots: Vec<RobotDeployment>,
 }
 
-/// `summary.json` (SPEC §12).
+/// `summary.json` (docs/scenario-format.md §6).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Scenario name.

@@ -1,4 +1,4 @@
-//! Angle conventions (SPEC §2).
+//! Angle conventions (docs/method.md §2).
 //!
 //! Headings are integrated as continuous, unwrapped values; every angle
 //! *difference* is wrapped into `[−π, π)` with [`wrap`].
@@ -6,7 +6,7 @@
 use std::f64::consts::{PI, TAU};
 
 /// Wraps an angle into `[−π, π)`: `wrap(a) = ((a + π) mod 2π) − π` with a floored
-/// modulo (SPEC §2).
+/// modulo (docs/method.md §2).
 ///
 /// ```
 /// use formation::model::angle::wrap;
@@ -28,7 +28,7 @@ pub fn wrap(a: f64) -> f64 {
 }
 
 /// `sinc(a) = sin(a)/a`, with `sinc(0) = 1` and the series `1 − a²/6` for
-/// `|a| < 1e−8`, where it is exact to rounding (SPEC §2).
+/// `|a| < 1e−8`, where it is exact to rounding (docs/method.md §2).
 ///
 /// ```
 /// use formation::model::angle::sinc;

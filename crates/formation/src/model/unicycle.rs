@@ -1,4 +1,4 @@
-//! The unicycle model (SPEC §1, paper eqs. 8–9).
+//! The unicycle model (docs/method.md §1, paper eqs. 8–9).
 //!
 //! World frame: `x` east, `y` north, heading `θ` counter-clockwise from `x`, in
 //! radians and unwrapped. A robot's body frame has `x` forward and `y` to its left.
@@ -45,7 +45,7 @@ impl Pose {
     }
 
     /// `self − other` component-wise, with the heading difference wrapped into
-    /// `[−π, π)` (the differences of SPEC §6).
+    /// `[−π, π)` (the differences of docs/method.md §6).
     #[inline]
     pub fn difference(&self, other: &Pose) -> PoseRate {
         PoseRate {
@@ -63,7 +63,7 @@ impl Pose {
     }
 
     /// The world position of a point given in this pose's body frame:
-    /// `p + R(θ)·o` (SPEC §7, §10).
+    /// `p + R(θ)·o` (docs/method.md §7, §10).
     #[inline]
     pub fn body_to_world(&self, offset: [f64; 2]) -> [f64; 2] {
         self.body_to_world_with(Heading::of(self.theta), offset)

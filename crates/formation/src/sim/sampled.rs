@@ -6,7 +6,7 @@
 //! the leader, then the followers — with its own sensed pose, and publishes its
 //! message. A message published at a tick reaches its receivers at a later tick at
 //! the earliest, so no agent ever sees a message sent in the same instant (the
-//! Jacobi sweep of SPEC §6 is one period behind). Between ticks the commands are
+//! Jacobi sweep of docs/method.md §6 is one period behind). Between ticks the commands are
 //! held (zero-order hold) and the plant — every robot's unicycle kinematics and
 //! the virtual reference robot — is integrated at `dt` by the scenario's
 //! integrator. A failed robot sends nothing and stops (its command is held at
@@ -30,7 +30,7 @@ use crate::transport::network::{Endpoint, NetworkSpec, SimNetwork};
 
 /// What sampled-data agents drive: every robot's unicycle kinematics under the
 /// command it holds (zero-order hold), and the reference robot under its own
-/// velocity `(v_r(t), ω_r(t))` (SPEC §4).
+/// velocity `(v_r(t), ω_r(t))` (docs/method.md §1).
 ///
 /// The agents' internal states do not change between ticks: their rate is 0.
 pub struct Plant {

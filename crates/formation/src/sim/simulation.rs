@@ -1,5 +1,5 @@
 //! The simulation driver: integrates a scenario's closed loop step by step,
-//! feeds the metrics and streams output rows to a [`Recorder`] (SPEC §9–§10).
+//! feeds the metrics and streams output rows to a [`Recorder`] (docs/method.md §8, §10).
 //! Memory stays constant whatever the duration.
 
 use crate::dynamics::closed_loop::{ClosedLoop, FollowerParams, Information, Snapshot};
@@ -16,7 +16,7 @@ use std::time::Instant;
 /// Receives the output rows `k = 0, m, 2m, …, N`.
 pub trait Recorder {
     /// Records one output row: the step and its total formation error `E`
-    /// (SPEC §10; 0 without followers).
+    /// (docs/method.md §10; 0 without followers).
     fn record(&mut self, snapshot: &Snapshot, formation_error: f64) -> std::io::Result<()>;
 }
 
@@ -46,7 +46,7 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// The continuous-time closed loop of `scenario` (SPEC §9), even when it has a
+    /// The continuous-time closed loop of `scenario` (docs/method.md §8), even when it has a
     /// `[network]` section.
     pub fn new(scenario: &Scenario) -> Result<Self, RunError> {
         let n = scenario.followers.len();
