@@ -1,6 +1,8 @@
 //! `formation compare`: several runs side by side.
 
-use crate::{Failure, invalid, load, run};
+use crate::failure::{Failure, invalid};
+use crate::input::load;
+use crate::run;
 use anyhow::Context;
 use formation::io::output::write_file;
 use formation_report::data::RunData;

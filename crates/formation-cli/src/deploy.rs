@@ -1,8 +1,9 @@
 //! `formation agent`, `formation world` and `formation launch`: a team deployed
 //! over Zenoh (the `zenoh` feature).
 
+use crate::failure::{Failure, invalid};
+use crate::input::load;
 use crate::run::{self, Options};
-use crate::{Failure, invalid, load};
 use anyhow::Context;
 use formation::io::output::Columns;
 use formation::sim::simulation::Simulation;

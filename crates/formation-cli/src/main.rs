@@ -9,16 +9,19 @@ mod check;
 mod compare;
 #[cfg(feature = "zenoh")]
 mod deploy;
+mod failure;
+mod input;
 mod run;
 
 use clap::{Parser, Subcommand};
+use failure::{Failure, invalid};
 use formation::io::output::RobotSelection;
-use formation::scenario::Scenario;
 use formation::scenario::presets::{self, PRESETS};
 use formation::sim::benchmark::Graph;
 use formation_report::figures::Format;
+use input::{load, unknown_preset};
 use std::io::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[global_allocator]
@@ -199,19 +202,6 @@ enum Command {
     },
 }
 
-/// How a command failed, which decides the exit status.
-enum Failure {
-    /// Bad input: exit 2, nothing written.
-    Invalid(anyhow::Error),
-    /// A run that could not finish: exit 1.
-    Run(anyhow::Error),
-}
-
-/// Bad input.
-fn invalid(e: impl Into<anyhow::Error>) -> Failure {
-    Failure::Invalid(e.into())
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let command = cli.command.unwrap_or(Command::Run {
@@ -346,27 +336,4 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
         return Ok(());
     }
     emit(&report)
-}
-
-fn unknown_preset(name: &str) -> anyhow::Error {
-    let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
-    anyhow::anyhow!("no preset named {name:?} (presets: {})", names.join(", "))
-}
-
-/// A scenario file, or else a preset of that name, with its text.
-fn load(arg: &str) -> Result<(Scenario, String), Failure> {
-    let path = Path::new(arg);
-    if path.is_file() {
-        return Scenario::load_with_text(path).map_err(invalid);
-    }
-    match presets::find(arg) {
-        Some(p) => Ok((p.scenario().map_err(invalid)?, p.toml.to_owned())),
-        None if arg.ends_with(".toml") || arg.contains(['/', '\\']) => {
-            Err(invalid(anyhow::anyhow!("cannot read {arg}: no such file")))
-        }
-        None => Err(invalid(anyhow::anyhow!(
-            "{arg:?} is neither a scenario file nor a preset; {}",
-            unknown_preset(arg)
-        ))),
-    }
 }

@@ -1,6 +1,6 @@
 //! `formation run`: simulate a scenario, write its outputs, figures and report.
 
-use crate::Failure;
+use crate::failure::Failure;
 use anyhow::{Context, Result};
 use formation::dynamics::closed_loop::Snapshot;
 use formation::dynamics::integrator::Method;
