@@ -107,8 +107,7 @@ impl LeaderAgent {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::tracking::Gains;
-    use crate::control::tracking::TrackingError;
+    use crate::control::tracking::{Gains, TrackingError};
 
     const G: Gains = Gains {
         k1: 0.5,
