@@ -7,6 +7,7 @@
 //! `H = L + diag(a_10 … a_n0)`: `H_ii = deg_i + a_i0`, `H_ij = −a_ij`.
 
 use crate::estimation::cholesky::{FactorError, Row, SparseCholesky};
+use crate::model::robot::Robot;
 use std::fmt;
 
 /// Which list of a topology an item came from (for error messages).
@@ -100,7 +101,7 @@ fn numbers(set: &[usize]) -> String {
     let mut inner: Vec<String> = set
         .iter()
         .take(NAMED)
-        .map(|i| (i + 1).to_string())
+        .map(|&i| Robot::Follower(i).team_number().to_string())
         .collect();
     if set.len() > NAMED {
         inner.push(format!("… ({} in all)", set.len()));
@@ -124,18 +125,18 @@ impl fmt::Display for GraphError {
                 first, follower, ..
             } => write!(
                 f,
-                "follower {} is listed twice (first at position {})",
-                follower + 1,
+                "{} is listed twice (first at position {})",
+                Robot::Follower(*follower),
                 first + 1
             ),
             GraphError::SelfLoop { follower, .. } => {
-                write!(f, "edge from follower {} to itself", follower + 1)
+                write!(f, "edge from {} to itself", Robot::Follower(*follower))
             }
             GraphError::DuplicateEdge { first, i, j, .. } => write!(
                 f,
                 "duplicate edge {}–{} (already edge {})",
-                i + 1,
-                j + 1,
+                Robot::Follower(*i).team_number(),
+                Robot::Follower(*j).team_number(),
                 first + 1
             ),
             GraphError::Disconnected { components } => {
@@ -213,7 +214,7 @@ impl Topology {
                 errors.push(GraphError::UnknownFollower {
                     list: List::Leader,
                     position,
-                    index: i + 1,
+                    index: Robot::Follower(i).team_number(),
                 });
             } else if let Some(first) = seen_leader[i] {
                 errors.push(GraphError::DuplicateLeaderLink {
@@ -236,7 +237,7 @@ impl Topology {
                     errors.push(GraphError::UnknownFollower {
                         list: List::Edges,
                         position,
-                        index: index + 1,
+                        index: Robot::Follower(index).team_number(),
                     });
                 }
             }
