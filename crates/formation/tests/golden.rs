@@ -1,5 +1,6 @@
 //! The outputs of an independent implementation of the method, for coarse
-//! versions of the four presets (dt = 0.01 s, sample = 0.5 s), reproduced to 1e-6:
+//! versions of the four presets (dt = 0.01 s, sample = 0.5 s), reproduced to 1e-9
+//! (the README's claim; metrics relative above 1):
 //! every column of `timeseries.csv` (angles as wrapped differences) and every
 //! metric of `summary.json` but the wall time.
 
@@ -9,7 +10,7 @@ use formation::sim::simulation::Simulation;
 use serde_json::Value;
 use std::path::Path;
 
-const TOLERANCE: f64 = 1e-6;
+const TOLERANCE: f64 = 1e-9;
 
 fn read_csv(text: &[u8]) -> (Vec<String>, Vec<Vec<f64>>) {
     let mut reader = csv::Reader::from_reader(text);
