@@ -1,5 +1,6 @@
-//! The paper's experiments (SPEC §13) at full resolution: the built-in presets
-//! agree with the files under `scenarios/`, and show what the method promises.
+//! The paper's experiments (docs/method.md §12) at full resolution: the built-in
+//! presets agree with the files under `scenarios/`, and end where the README and
+//! docs/method.md §12 say they do.
 
 use formation::metrics::Summary;
 use formation::scenario::Scenario;
@@ -11,8 +12,10 @@ fn repo() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
 }
 
+/// The run `scenario` asks for: sampled-data agents with a `[network]`
+/// section, the continuous closed loop without.
 fn run(scenario: &Scenario) -> Summary {
-    Simulation::new(scenario)
+    Simulation::of(scenario, false)
         .unwrap()
         .run(&mut Discard)
         .unwrap()
@@ -20,6 +23,16 @@ fn run(scenario: &Scenario) -> Summary {
 
 fn preset(name: &str) -> Scenario {
     presets::find(name).unwrap().scenario().unwrap()
+}
+
+/// Asserts that `got` is within 5 % of `quoted`: the figure the README or
+/// docs/method.md §12 gives, or the measured value behind a rounder one
+/// (`E` about 1).
+fn assert_near(what: &str, got: f64, quoted: f64) {
+    assert!(
+        (got - quoted).abs() <= 0.05 * quoted.abs(),
+        "{what}: {got}, quoted as {quoted}"
+    );
 }
 
 #[test]
@@ -62,40 +75,95 @@ fn presets_match_the_golden_scenarios_but_for_resolution() {
     }
 }
 
+/// The bioinspired leader alone, with the paper's small gains, is still closing
+/// in at 350 s: 1.08e-8 m and 7.7e-9 rad (the independent implementation of
+/// `tests/golden/` ends at the same values).
 #[test]
-fn leader_tracking_converges_to_rounding_level() {
+fn leader_tracking_converges() {
     let s = run(&preset("paper-leader-tracking"));
     assert_eq!(s.steps, 350_000);
-    assert!(
-        s.leader.final_position_error < 1e-6,
-        "{}",
-        s.leader.final_position_error
+    assert_near(
+        "final position error, m",
+        s.leader.final_position_error,
+        1.076e-8,
     );
-    assert!(
-        s.leader.final_heading_error < 1e-6,
-        "{}",
-        s.leader.final_heading_error
+    assert_near(
+        "final heading error, rad",
+        s.leader.final_heading_error,
+        7.70e-9,
     );
     assert!(s.formation.is_none() && s.per_follower.is_none() && s.min_separation.is_none());
 }
 
+/// The README's sample output of `formation run paper-formation`.
 #[test]
 fn formation_estimates_converge_and_the_team_settles() {
     let s = run(&preset("paper-formation"));
     let e = s.estimation.as_ref().unwrap();
-    assert!(e.final_max_position_error < 1e-6, "{e:?}");
-    assert!(e.final_max_heading_error < 1e-6, "{e:?}");
-    // With the exact sign the speed estimate chatters around v_0 by a few cm/s.
-    assert!(e.final_max_speed_error < 0.05, "{e:?}");
+    assert!(e.final_max_position_error < 1e-15, "{e:?}");
+    assert!(e.final_max_heading_error < 1e-15, "{e:?}");
+    // With the exact sign the speed estimate chatters around v_0 by a few mm/s.
+    assert_near(
+        "speed estimation error, m/s",
+        e.final_max_speed_error,
+        6.478e-3,
+    );
     let f = s.formation.as_ref().unwrap();
     let settled = f.convergence_time.expect("the formation settles");
-    assert!(settled <= 15.0, "convergence at {settled} s");
-    assert!(f.final_position_rms < 0.05, "rms {}", f.final_position_rms);
-    assert!(s.leader.final_position_error < 1e-6);
+    assert_near("convergence time, s", settled, 7.02);
+    assert_near("final position RMS, m", f.final_position_rms, 0.0327);
+    assert_near("final E", f.final_e, 0.1458);
+    assert_near(
+        "leader tracking error, m",
+        s.leader.final_position_error,
+        2.163e-12,
+    );
+    assert_near(
+        "leader heading error, rad",
+        s.leader.final_heading_error,
+        1.592e-12,
+    );
+}
+
+/// The README's sampled-data agents (docs/method.md §9): at a 20 ms period with
+/// 50 ms latency and 20 % loss the final position RMS is 0.035 m.
+#[test]
+fn agents_over_a_lossy_network_keep_formation() {
+    let toml = presets::find("paper-formation").unwrap().toml;
+    let network = "[network]\nperiod = 0.02\nlatency = 0.05\nloss = 0.2\nseed = 3\n";
+    let scenario = Scenario::from_toml(&format!("{toml}\n{network}"), "test", "test").unwrap();
+    let s = run(&scenario);
+    assert!(s.network.is_some(), "the agents ran");
+    assert_near(
+        "final position RMS, m",
+        s.formation.unwrap().final_position_rms,
+        0.035,
+    );
+}
+
+/// docs/method.md §12: on the hard-turning leader of the comparison the
+/// `leader` heading rule leaves a large residual (`E` about 1, positions a
+/// third of a metre off) for both controllers, which never settle.
+#[test]
+fn comparison_leaves_a_large_residual_for_both_controllers() {
+    for (name, e, rms) in [
+        ("paper-comparison-global", 1.104, 0.346),
+        ("paper-comparison-distributed", 1.194, 0.358),
+    ] {
+        let f = run(&preset(name)).formation.unwrap();
+        assert_near(&format!("{name}: final E"), f.final_e, e);
+        assert_near(
+            &format!("{name}: final position RMS, m"),
+            f.final_position_rms,
+            rms,
+        );
+        assert_eq!(f.convergence_time, None, "{name}");
+    }
 }
 
 /// The `path` heading rule removes most of the turning error that the `leader`
-/// rule leaves in the comparison experiment (SPEC §7, §13).
+/// rule leaves in the comparison experiment (docs/method.md §7, §12): the
+/// positions end 3 cm off instead of 36 cm.
 #[test]
 fn path_heading_rule_reduces_the_turning_error() {
     let leader_rule = preset("paper-comparison-distributed");
@@ -107,13 +175,12 @@ fn path_heading_rule_reduces_the_turning_error() {
         "leader rule: E = {}, rms = {}; path rule: E = {}, rms = {}",
         a.final_e, a.final_position_rms, b.final_e, b.final_position_rms
     );
-    assert!(a.final_e > 0.5, "leader rule: E = {}", a.final_e);
-    assert!(
-        b.final_position_rms < 0.1,
-        "path rule: rms = {}",
-        b.final_position_rms
+    assert_near(
+        "path rule: final position RMS, m",
+        b.final_position_rms,
+        0.0304,
     );
-    assert!(b.final_position_rms < a.final_position_rms / 5.0);
+    assert!(b.final_position_rms < a.final_position_rms / 10.0);
 }
 
 /// The shunting filters bound the `x̃` and `θ̃` feedback, so every bioinspired
@@ -153,13 +220,27 @@ fn bioinspired_followers_jump_less_than_backstepping() {
         "backstepping (peak dv/dt, peak dw/dt, max |v|, max |w|): {:?}",
         peaks(&p)
     );
-    for (i, (bio, plain)) in peaks(&b).iter().zip(peaks(&p)).enumerate() {
+    // docs/method.md §12: peak |Δv|/dt 750, 527, 50 m/s² against 995, 4010, 135.
+    let quoted = [(750.0, 995.0), (527.0, 4010.0), (50.0, 135.0)];
+    for (i, ((bio, plain), (q_bio, q_plain))) in
+        peaks(&b).iter().zip(peaks(&p)).zip(quoted).enumerate()
+    {
+        let follower = i + 1;
         assert!(
             bio.0 < plain.0,
-            "follower {}: {} vs {}",
-            i + 1,
+            "follower {follower}: {} vs {}",
             bio.0,
             plain.0
+        );
+        assert_near(
+            &format!("follower {follower}: bioinspired peak dv/dt"),
+            bio.0,
+            q_bio,
+        );
+        assert_near(
+            &format!("follower {follower}: backstepping peak dv/dt"),
+            plain.0,
+            q_plain,
         );
     }
 }
