@@ -1,11 +1,11 @@
 //! The closed loop at scale: the sparse exact estimator against the closed form
-//! of SPEC §6, and results that do not depend on the number of threads.
+//! of docs/method.md §6, and results that do not depend on the number of threads.
 
 use formation::estimation::estimator::{Estimates, LeaderState, SpeedGains, TeamEstimator};
 use formation::model::unicycle::{Pose, Twist};
 use formation::scenario::Scenario;
 
-/// A generated swarm (SPEC's `[swarm]` section) of `n` followers.
+/// A generated swarm (the `[swarm]` section of docs/scenario-format.md) of `n` followers.
 fn swarm(n: usize, shape: &str, topology: &str, extra: &str) -> Scenario {
     let toml = format!(
         "duration = 0.2\ndt = 0.01\nsample = 0.1\n\
@@ -18,7 +18,7 @@ fn swarm(n: usize, shape: &str, topology: &str, extra: &str) -> Scenario {
     Scenario::from_toml(&toml, "test", "test").unwrap()
 }
 
-/// SPEC §6: with one Ξ for all and no wrapped difference crossing ±π, the exact
+/// docs/method.md §6: with one Ξ for all and no wrapped difference crossing ±π, the exact
 /// solve gives `ξ̇_i = ξ̇_0 − Ξ (ξ_i − ξ_0)` for every follower — an oracle that
 /// does not use the factor.
 #[test]
