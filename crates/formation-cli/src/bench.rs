@@ -158,7 +158,7 @@ pub fn bench(plan: &Plan, print: &mut dyn FnMut(&str)) -> Result<String, RunErro
                     .build()
                     .expect("a thread pool");
                 let mut floor = Floor::new(n);
-                let took = pool.install(|| floor.run(steps));
+                let took = pool.install(|| floor.run(steps))?;
                 let r = (n * steps) as f64 / took.as_secs_f64();
                 let _ = write!(text, " {} robot-steps/s on {threads}", rate(r));
             }

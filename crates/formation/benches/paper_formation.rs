@@ -17,7 +17,7 @@ fn paper_formation(c: &mut Criterion) {
     group.bench_function("paper-formation", |b| {
         b.iter(|| {
             let summary = Simulation::new(&scenario).and_then(|s| s.run(&mut Discard));
-            black_box(summary.map(|s| s.formation.map(|f| f.final_e)).ok())
+            black_box(summary.unwrap_or_else(|e| panic!("paper-formation failed: {e}")))
         })
     });
     let preset = presets::find("paper-formation").map_or("", |p| p.toml);
@@ -30,7 +30,7 @@ fn paper_formation(c: &mut Criterion) {
     group.bench_function("paper-formation-agents", |b| {
         b.iter(|| {
             let summary = Simulation::of(&agents, false).and_then(|s| s.run(&mut Discard));
-            black_box(summary.map(|s| s.formation.map(|f| f.final_e)).ok())
+            black_box(summary.unwrap_or_else(|e| panic!("paper-formation's agents failed: {e}")))
         })
     });
     group.finish();

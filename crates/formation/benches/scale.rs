@@ -29,8 +29,8 @@ fn closed_loop(c: &mut Criterion) {
             group.bench_function(BenchmarkId::new(graph.name(), n), |b| {
                 b.iter(|| {
                     pool.install(|| {
-                        let s = Simulation::new(&scenario).expect("a valid scenario");
-                        black_box(s.run(&mut Discard).expect("the benchmark runs"))
+                        let run = Simulation::new(&scenario).and_then(|s| s.run(&mut Discard));
+                        black_box(run.unwrap_or_else(|e| panic!("{}: {e}", scenario.name)))
                     })
                 })
             });
@@ -66,7 +66,10 @@ fn floor(c: &mut Criterion) {
     let mut kernel = Floor::new(n);
     group.throughput(Throughput::Elements((n * steps) as u64));
     group.bench_function(BenchmarkId::from_parameter(n), |b| {
-        b.iter(|| pool.install(|| kernel.run(steps)))
+        b.iter(|| {
+            pool.install(|| kernel.run(steps))
+                .unwrap_or_else(|e| panic!("the floor kernel: {e}"))
+        })
     });
     group.finish();
 }

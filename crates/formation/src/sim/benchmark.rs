@@ -58,13 +58,19 @@ impl Graph {
 /// hundreds of metres deep stay well-behaved; the work per robot-step does not
 /// depend on the path.
 pub fn scenario(n: usize, graph: Graph, steps: usize) -> Scenario {
+    Scenario::from_toml(&toml(n, graph, steps), "benchmark", "benchmark")
+        .expect("benchmark scenarios are valid")
+}
+
+/// The scenario file of [`scenario`].
+fn toml(n: usize, graph: Graph, steps: usize) -> String {
     let dt = 0.01;
     let duration = steps as f64 * dt;
     let (shape, leaders) = match graph {
         Graph::Path => ("line", 1),
         Graph::Grid => ("grid", (n as f64).sqrt().ceil() as usize),
     };
-    let toml = format!(
+    format!(
         "name = \"bench-{graph}-{n}\"\n\
          duration = {duration:?}\ndt = {dt:?}\nsample = {duration:?}\n\
          [reference]\npose = [0.0, 0.0, 0.6]\nv = \"3.25 - 0.25*cos(0.24*t)\"\nomega = 0.0\n\
@@ -76,8 +82,7 @@ pub fn scenario(n: usize, graph: Graph, steps: usize) -> Scenario {
         graph = graph.name(),
         topology = graph.name(),
         leaders = leaders.min(n),
-    );
-    Scenario::from_toml(&toml, "benchmark", "benchmark").expect("benchmark scenarios are valid")
+    )
 }
 
 /// How a benchmark observes the heap (the CLI counts allocations; `None`
@@ -124,7 +129,8 @@ pub fn default_steps(n: usize) -> usize {
 }
 
 /// Generates the swarm and runs `steps` steps `repeats` times on a pool of
-/// `threads` threads; the run time is the median.
+/// `threads` threads; the run time is the median. A run that fails is the
+/// error, never a time.
 pub fn measure(
     n: usize,
     graph: Graph,
@@ -145,24 +151,7 @@ pub fn measure(
         .graph
         .as_ref()
         .map_or(Duration::ZERO, |g| g.factor().factor_time());
-    // The last run goes without the scenario: a simulation needs none of it, and
-    // allocates its run buffers only when it starts.
-    let repeats = repeats.max(1);
-    let mut scenario = Some(scenario);
-    let mut runs = (0..repeats)
-        .map(|r| {
-            pool.install(|| {
-                let simulation =
-                    Simulation::new(scenario.as_ref().expect("kept until the last run"))?;
-                if r + 1 == repeats {
-                    scenario = None;
-                }
-                let started = Instant::now();
-                std::hint::black_box(simulation.run(&mut Discard)?);
-                Ok(started.elapsed())
-            })
-        })
-        .collect::<Result<Vec<Duration>, RunError>>()?;
+    let mut runs = time_runs(scenario, repeats, &pool)?;
     runs.sort();
     let peak_bytes_per_robot = heap
         .zip(base)
@@ -177,6 +166,34 @@ pub fn measure(
         run: runs[runs.len() / 2],
         peak_bytes_per_robot,
     })
+}
+
+/// Runs `scenario` `repeats` times (at least once) on `pool` and returns the
+/// time of each run. A run that stops early (a state, a command or `E` not
+/// finite) is an error, never a time. The last run goes without the scenario: a
+/// simulation needs none of it, and allocates its run buffers only when it
+/// starts.
+fn time_runs(
+    scenario: Scenario,
+    repeats: usize,
+    pool: &rayon::ThreadPool,
+) -> Result<Vec<Duration>, RunError> {
+    let repeats = repeats.max(1);
+    let mut scenario = Some(scenario);
+    (0..repeats)
+        .map(|r| {
+            pool.install(|| {
+                let simulation =
+                    Simulation::new(scenario.as_ref().expect("kept until the last run"))?;
+                if r + 1 == repeats {
+                    scenario = None;
+                }
+                let started = Instant::now();
+                std::hint::black_box(simulation.run(&mut Discard)?);
+                Ok(started.elapsed())
+            })
+        })
+        .collect()
 }
 
 /// The floor kernel's state: nine columns of `n` values, as in the closed loop,
@@ -200,8 +217,10 @@ impl Floor {
         }
     }
 
-    /// Runs `steps` RK4 steps of the floor's rates; returns the time taken.
-    pub fn run(&mut self, steps: usize) -> Duration {
+    /// Runs `steps` RK4 steps of the floor's rates; returns the time taken, or
+    /// the error of a state that left the finite numbers (the time of
+    /// arithmetic on NaN measures nothing).
+    pub fn run(&mut self, steps: usize) -> Result<Duration, RunError> {
         let (n, dt) = (self.n, 0.01);
         let parallel = parallel::worth_it(n);
         let started = Instant::now();
@@ -217,7 +236,17 @@ impl Floor {
             );
         }
         std::hint::black_box(&self.y);
-        started.elapsed()
+        let took = started.elapsed();
+        if self.y.iter().all(|v| v.is_finite()) {
+            Ok(took)
+        } else {
+            Err(RunError::NonFinite {
+                robot: "the floor kernel".to_owned(),
+                quantity: "the state".to_owned(),
+                t: steps as f64 * dt,
+                step: steps,
+            })
+        }
     }
 }
 
@@ -255,4 +284,45 @@ fn rates(y: &[f64], dy: &mut [f64], n: usize, parallel: bool) {
             }
         },
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one_thread() -> rayon::ThreadPool {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+    }
+
+    /// A reference speed `1/(1 − t)` goes infinite at t = 1 s, halfway through
+    /// the 2 s run: the benchmark reports the failure, not the time of the
+    /// truncated run.
+    #[test]
+    fn a_run_that_goes_non_finite_is_an_error_not_a_time() {
+        let text = toml(4, Graph::Path, 200);
+        let diverging = text.replace("v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"1/(1 - t)\"");
+        assert_ne!(diverging, text);
+        let diverging = Scenario::from_toml(&diverging, "test", "test").unwrap();
+        match time_runs(diverging, 3, &one_thread()) {
+            Err(RunError::NonFinite { t, .. }) => assert!((t - 1.0).abs() <= 0.1, "at t = {t} s"),
+            other => panic!("a diverging benchmark gave {other:?}"),
+        }
+        let runs = time_runs(scenario(4, Graph::Path, 200), 3, &one_thread()).unwrap();
+        assert_eq!(runs.len(), 3);
+    }
+
+    /// A floor kernel whose state holds a NaN reports it instead of a time.
+    #[test]
+    fn a_floor_that_goes_non_finite_is_an_error_not_a_time() {
+        assert!(Floor::new(4).run(10).is_ok());
+        let mut floor = Floor::new(4);
+        floor.y[7] = f64::NAN;
+        match floor.run(10) {
+            Err(RunError::NonFinite { step, .. }) => assert_eq!(step, 10),
+            other => panic!("a diverging floor gave {other:?}"),
+        }
+    }
 }
