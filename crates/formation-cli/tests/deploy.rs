@@ -110,16 +110,23 @@ fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
     );
     let deployed = fs::read_to_string(dir.join("launch/timeseries.csv")).unwrap();
     let simulated = fs::read_to_string(dir.join("sim/timeseries.csv")).unwrap();
+    let (deployed, simulated): (Vec<&str>, Vec<&str>) =
+        (deployed.lines().collect(), simulated.lines().collect());
+    assert_eq!(deployed[0], simulated[0], "the header");
     let mut compared = 0;
-    for (a, b) in deployed.lines().zip(simulated.lines()) {
-        let t: f64 = a.split(',').next().unwrap().parse().unwrap_or(-1.0);
+    for (a, b) in deployed[1..].iter().zip(&simulated[1..]) {
+        let t: f64 = a.split(',').next().unwrap().parse().unwrap();
         if t >= cutoff {
             break;
         }
         assert_eq!(a, b, "t = {t} s (first miss at {cutoff} s)");
         compared += 1;
     }
-    assert!(compared >= 1, "the header at least");
+    assert!(
+        compared >= 100,
+        "only {compared} of {} rows compared bit for bit: a message was late at {cutoff} s",
+        simulated.len() - 1
+    );
     let _ = fs::remove_dir_all(&dir);
 }
 
