@@ -122,6 +122,10 @@ fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
         assert_eq!(a, b, "t = {t} s (first miss at {cutoff} s)");
         compared += 1;
     }
+    println!(
+        "{compared} of {} rows bit for bit (cutoff {cutoff} s)",
+        simulated.len() - 1
+    );
     assert!(
         compared >= 100,
         "only {compared} of {} rows compared bit for bit: a message was late at {cutoff} s",
