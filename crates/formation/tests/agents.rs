@@ -69,7 +69,12 @@ fn agents_at_the_integration_step_match_the_continuous_closed_loop() {
 fn delay_and_loss_still_converge() {
     let scenario = with_network(300.0, "period = 0.02\nlatency = 0.05\nloss = 0.2\nseed = 3");
     let s = run(&scenario, false);
-    assert!(rms(&s) < 0.1, "final position RMS {}", rms(&s));
+    // The README and docs/method.md §9 quote 0.035 m (measured 0.03529 m).
+    assert!(
+        (rms(&s) - 0.035).abs() <= 0.05 * 0.035,
+        "final position RMS {}",
+        rms(&s)
+    );
     let net = s.network.as_ref().unwrap();
     let lost = net.messages_lost as f64 / net.messages_sent as f64;
     assert!((lost - 0.2).abs() < 0.01, "lost fraction {lost}");

@@ -125,22 +125,6 @@ fn formation_estimates_converge_and_the_team_settles() {
     );
 }
 
-/// The README's sampled-data agents (docs/method.md §9): at a 20 ms period with
-/// 50 ms latency and 20 % loss the final position RMS is 0.035 m.
-#[test]
-fn agents_over_a_lossy_network_keep_formation() {
-    let toml = presets::find("paper-formation").unwrap().toml;
-    let network = "[network]\nperiod = 0.02\nlatency = 0.05\nloss = 0.2\nseed = 3\n";
-    let scenario = Scenario::from_toml(&format!("{toml}\n{network}"), "test", "test").unwrap();
-    let s = run(&scenario);
-    assert!(s.network.is_some(), "the agents ran");
-    assert_near(
-        "final position RMS, m",
-        s.formation.unwrap().final_position_rms,
-        0.035,
-    );
-}
-
 /// docs/method.md §12: on the hard-turning leader of the comparison the
 /// `leader` heading rule leaves a large residual (`E` about 1, positions a
 /// third of a metre off) for both controllers, which never settle.
