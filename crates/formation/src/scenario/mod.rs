@@ -1,6 +1,6 @@
-//! Scenario files (SPEC §11): loading in two stages, a raw serde form
-//! (the private `raw` module) and the validated [`Scenario`], with every problem reported with its
-//! file, key, line and column.
+//! Scenario files (docs/scenario-format.md): loading in two stages, a raw
+//! serde form (the private `raw` module) and the validated [`Scenario`], with
+//! every problem reported with its file, key, line and column.
 //!
 //! A `[swarm]` section generates the followers and their graph with the pure
 //! functions of [`swarm`]; the CSV tables it names are read relative to the

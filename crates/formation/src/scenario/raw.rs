@@ -1,6 +1,6 @@
 //! The first stage of loading a scenario: serde structs as close to the TOML as
-//! possible (SPEC §11). Unknown keys are errors; values are checked in
-//! [`super::validate`].
+//! possible (docs/scenario-format.md §3). Unknown keys are errors; values are
+//! checked in [`super::validate`].
 
 use serde::Deserialize;
 use serde::de::{self, Visitor};
