@@ -1,72 +1,23 @@
-//! End-to-end tests of the `formation` binary: scenario validation (SPEC §11),
-//! the output files (SPEC §12) and the exit statuses (0 success, 1 a run that
+//! End-to-end tests of the `formation` binary: how it reports an invalid
+//! scenario (docs/scenario-format.md §5; the loader's checks themselves are
+//! tested in crates/formation/tests/scenario_validation.rs), the output files
+//! (docs/scenario-format.md §6) and the exit statuses (0 success, 1 a run that
 //! failed, 2 invalid input).
 //!
-//! Every scenario is derived from [`BASE`] by text substitution, so each case
-//! differs from a known-valid file in exactly the way its label says.
+//! Every scenario is derived from [`common::BASE`] by text substitution, so
+//! each case differs from a known-valid file in exactly the way its label says.
 
+#[path = "../../formation/tests/common/mod.rs"]
+mod common;
+
+use common::{
+    BASE, Invalid, edit, head, in_follower, insert_after, invalid, leader_only, remove_section,
+};
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-/// `paper-formation` (crates/formation/src/scenario/presets/paper-formation.toml) made
-/// instant: 1 s at dt = 0.01 s, a row every 0.1 s. Line numbers matter to
-/// `locations_point_at_the_bad_value`.
-const BASE: &str = r#"name = "cli-base"
-description = "the paper-formation preset, shortened for the CLI tests"
-duration = 1.0
-dt = 0.01
-sample = 0.1
-
-[reference]
-pose = [0.5, 1.0, "pi/4"]
-v = "3.25 - 0.25*cos(0.24*t)"
-omega = "0.1*cos(0.2*t)"
-
-[leader]
-pose = [2.0, 2.5, 0.6]
-controller = "bioinspired"
-gains = [0.5, 1.6, 2.0]
-
-[shunting]
-a = 1.0
-b = 1.0
-d = 1.0
-
-[estimator]
-mode = "distributed"
-xi = [1.0, 1.0, 1.0]
-alpha = 20.0
-beta = 5.0
-sign_width = 0.0
-
-[[follower]]
-pose = [5.0, 2.0, 0.0]
-offset = [-2.0, 2.0]
-estimate = [1.0, -0.99, "pi/3"]
-controller = "bioinspired"
-gains = [2.0, 3.0, 5.0]
-
-[[follower]]
-pose = [-3.0, 3.0, 0.5]
-offset = [-2.0, -2.0]
-estimate = [1.0, -1.0, "pi/3"]
-controller = "bioinspired"
-gains = [2.0, 3.0, 5.0]
-
-[[follower]]
-pose = [0.0, 0.0, -1.0]
-offset = [-4.0, 0.0]
-estimate = [-1.0, -1.0, "pi/3"]
-controller = "bioinspired"
-gains = [2.0, 3.0, 5.0]
-
-[topology]
-leader = [1]
-edges = [[1, 2], [2, 3]]
-"#;
 
 /// The four built-in presets, in the order `formation presets` lists them.
 const PRESETS: [&str; 4] = [
@@ -196,92 +147,6 @@ fn arg(p: &Path) -> &str {
     p.to_str().expect("the temp dir path is UTF-8")
 }
 
-/// `text` with its only occurrence of `from` replaced by `to`.
-fn edit(text: &str, from: &str, to: &str) -> String {
-    let count = text.matches(from).count();
-    assert_eq!(count, 1, "{from:?} occurs {count} times, expected once");
-    text.replacen(from, to, 1)
-}
-
-/// `text` with the first `from` inside the section that starts at the `nth`
-/// (1-based) occurrence of the header line `header` replaced by `to`.
-fn edit_in(text: &str, header: &str, nth: usize, from: &str, to: &str) -> String {
-    let (start, end) = section(text, header, nth);
-    let at = text[start..end]
-        .find(from)
-        .unwrap_or_else(|| panic!("{from:?} is not in section {nth} of {header}"));
-    let at = start + at;
-    format!("{}{to}{}", &text[..at], &text[at + from.len()..])
-}
-
-/// `edit_in` for the `i`-th `[[follower]]`.
-fn in_follower(text: &str, i: usize, from: &str, to: &str) -> String {
-    edit_in(text, "[[follower]]", i, from, to)
-}
-
-/// Byte range of the section whose header line is the `nth` `header`: from the
-/// header to the next line that starts a table, or the end.
-fn section(text: &str, header: &str, nth: usize) -> (usize, usize) {
-    let line = format!("{header}\n");
-    let mut starts = text
-        .match_indices(&line)
-        .filter(|(i, _)| *i == 0 || text.as_bytes()[i - 1] == b'\n');
-    let (start, _) = starts
-        .nth(nth - 1)
-        .unwrap_or_else(|| panic!("no section {nth} of {header}"));
-    let body = start + line.len();
-    let end = text[body..]
-        .find("\n[")
-        .map_or(text.len(), |i| body + i + 1);
-    (start, end)
-}
-
-/// `text` without the `nth` section headed `header` (its header included).
-fn remove_section(text: &str, header: &str, nth: usize) -> String {
-    let (start, end) = section(text, header, nth);
-    format!("{}{}", &text[..start], &text[end..])
-}
-
-/// `text` with the line `after` followed by `line`.
-fn insert_after(text: &str, after: &str, line: &str) -> String {
-    edit(text, &format!("{after}\n"), &format!("{after}\n{line}\n"))
-}
-
-/// The base scenario with neither followers, nor estimator, nor topology.
-fn leader_only() -> String {
-    let mut text = remove_section(BASE, "[estimator]", 1);
-    while text.contains("[[follower]]") {
-        text = remove_section(&text, "[[follower]]", 1);
-    }
-    remove_section(&text, "[topology]", 1)
-}
-
-/// 1-based line and column (in characters) of the only occurrence of `needle`.
-fn line_col(text: &str, needle: &str) -> (usize, usize) {
-    let count = text.matches(needle).count();
-    assert_eq!(count, 1, "{needle:?} occurs {count} times, expected once");
-    let offset = text.find(needle).unwrap();
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, before[line_start..].chars().count() + 1)
-}
-
-/// One invalid scenario: its text and what stderr must mention besides the file.
-struct Invalid {
-    label: &'static str,
-    text: String,
-    expect: &'static [&'static str],
-}
-
-fn invalid(label: &'static str, text: String, expect: &'static [&'static str]) -> Invalid {
-    Invalid {
-        label,
-        text,
-        expect,
-    }
-}
-
 /// Checks that `formation check` and `formation run --out` both reject the
 /// case with status 2, name the file and every expected key, do not panic and
 /// create no output folder. `Err` describes every way it fell short.
@@ -327,21 +192,10 @@ fn rejected(scratch: &Scratch, number: usize, case: &Invalid) -> Result<(), Stri
     }
 }
 
-/// Asserts that every case is rejected; reports all failing cases at once.
+/// Asserts that every case is rejected as [`rejected`] checks.
 fn assert_all_rejected(test: &str, cases: &[Invalid]) {
     let scratch = Scratch::new(test);
-    let failures: Vec<String> = cases
-        .iter()
-        .enumerate()
-        .filter_map(|(i, case)| rejected(&scratch, i + 1, case).err())
-        .collect();
-    assert!(
-        failures.is_empty(),
-        "{} of {} cases were not rejected as expected:\n\n{}",
-        failures.len(),
-        cases.len(),
-        failures.join("\n\n")
-    );
+    common::assert_all_rejected(cases, |number, case| rejected(&scratch, number, case));
 }
 
 /// The header and the rows of a CSV file of numbers.
@@ -394,7 +248,7 @@ fn files_in(dir: &Path) -> BTreeSet<String> {
     }
 }
 
-/// SPEC §12 summary keys.
+/// The summary keys (docs/scenario-format.md §6).
 const TOP_KEYS: [&str; 11] = [
     "scenario",
     "duration",
@@ -536,7 +390,7 @@ fn compare_writes_the_table_and_both_runs_figures() {
     let global = scratch.write(
         "global.toml",
         edit(
-            &edit(BASE, "name = \"cli-base\"", "name = \"cli-global\""),
+            &edit(BASE, "name = \"base\"", "name = \"global\""),
             "mode = \"distributed\"",
             "mode = \"global\"",
         ),
@@ -548,7 +402,7 @@ fn compare_writes_the_table_and_both_runs_figures() {
         .assert_stdout("metrics.md");
     let table = fs::read_to_string(out.join("metrics.md")).unwrap();
     assert!(
-        table.contains("cli-base") && table.contains("cli-global"),
+        table.contains("| metric | unit | base | global |"),
         "{table}"
     );
     let mode = table
@@ -562,7 +416,7 @@ fn compare_writes_the_table_and_both_runs_figures() {
         "header, rule, mode and 20 metrics:\n{table}"
     );
     let csv = fs::read_to_string(out.join("metrics.csv")).unwrap();
-    assert!(csv.starts_with("metric,unit,cli-base,cli-global"), "{csv}");
+    assert!(csv.starts_with("metric,unit,base,global"), "{csv}");
     for f in [
         "compare_formation_error_total.png",
         "compare_trajectories.svg",
@@ -573,8 +427,8 @@ fn compare_writes_the_table_and_both_runs_figures() {
     // Both runs were run into the comparison's folder and can be compared again.
     let again = scratch.formation(&[
         "compare",
-        arg(&out.join("runs/cli-base")),
-        arg(&out.join("runs/cli-global")),
+        arg(&out.join("runs/base")),
+        arg(&out.join("runs/global")),
         "--out",
         arg(&scratch.path("cmp2")),
         "--formats",
@@ -605,287 +459,21 @@ fn assert_times(rows: &[Vec<f64>], count: usize, sample: f64) {
 }
 
 // ---------------------------------------------------------------------------
-// 0. The base scenario itself
+// 1. Invalid scenarios: exit status 2, the message, nothing written
 // ---------------------------------------------------------------------------
 
 #[test]
-fn base_scenario_is_valid() {
-    let scratch = Scratch::new("base_scenario_is_valid");
-    let file = scratch.write("base.toml", BASE);
-    scratch
-        .formation(&["check", arg(&file)])
-        .assert_status(0)
-        .assert_stdout("cli-base: valid");
-}
-
-// ---------------------------------------------------------------------------
-// 1. Every rejection of SPEC §11
-// ---------------------------------------------------------------------------
-
-#[test]
-fn malformed_toml_is_rejected() {
+fn invalid_scenarios_exit_2_and_write_nothing() {
     assert_all_rejected(
-        "malformed_toml_is_rejected",
+        "invalid_scenarios_exit_2_and_write_nothing",
         &[
             invalid(
-                "unclosed table header",
+                "malformed TOML: an unclosed table header",
                 edit(BASE, "[leader]\n", "[leader\n"),
                 &[":12:"],
             ),
             invalid(
-                "key without a value",
-                edit(BASE, "dt = 0.01\n", "dt = \n"),
-                &[":4:"],
-            ),
-            invalid(
-                "duplicate key",
-                edit(BASE, "dt = 0.01\n", "dt = 0.01\ndt = 0.02\n"),
-                &[":5:"],
-            ),
-            invalid(
-                "unterminated string",
-                edit(
-                    BASE,
-                    "omega = \"0.1*cos(0.2*t)\"",
-                    "omega = \"0.1*cos(0.2*t)",
-                ),
-                &[":10:"],
-            ),
-            invalid(
-                "unclosed array",
-                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [[1, 2], [2, 3]"),
-                &[":52:"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn missing_required_keys_are_rejected() {
-    assert_all_rejected(
-        "missing_required_keys_are_rejected",
-        &[
-            invalid(
-                "duration",
-                edit(BASE, "duration = 1.0\n", ""),
-                &["`duration`"],
-            ),
-            invalid(
-                "[leader] controller",
-                edit_in(BASE, "[leader]", 1, "controller = \"bioinspired\"\n", ""),
-                &["`leader.controller`"],
-            ),
-            invalid(
-                "[leader] gains (bioinspired leader)",
-                edit(BASE, "gains = [0.5, 1.6, 2.0]\n", ""),
-                &["`leader.gains`"],
-            ),
-            invalid(
-                "follower 2 gains",
-                in_follower(BASE, 2, "gains = [2.0, 3.0, 5.0]\n", ""),
-                &["`follower[2].gains`"],
-            ),
-            invalid(
-                "follower 3 offset",
-                in_follower(BASE, 3, "offset = [-4.0, 0.0]\n", ""),
-                &["`follower[3].offset`"],
-            ),
-            invalid(
-                "reference v",
-                edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"\n", ""),
-                &["`reference.v`"],
-            ),
-            invalid(
-                "the [leader] table",
-                remove_section(BASE, "[leader]", 1),
-                &["`leader`"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn unknown_keys_are_rejected() {
-    assert_all_rejected(
-        "unknown_keys_are_rejected",
-        &[
-            invalid(
-                "top level",
-                insert_after(BASE, "sample = 0.1", "speed = 1.0"),
-                &["`speed`"],
-            ),
-            invalid(
-                "in [shunting]",
-                insert_after(BASE, "d = 1.0", "c = 1.0"),
-                &["`shunting.c`"],
-            ),
-            invalid(
-                "misspelt key in a follower",
-                in_follower(BASE, 2, "controller =", "controler ="),
-                &["`follower[2].controler`"],
-            ),
-            invalid(
-                "misspelt key in [estimator]",
-                edit(BASE, "sign_width = 0.0", "sign_widht = 0.0"),
-                &["`estimator.sign_widht`"],
-            ),
-            invalid(
-                "in [topology]",
-                insert_after(BASE, "leader = [1]", "edge = [[1, 3]]"),
-                &["`topology.edge`"],
-            ),
-            invalid(
-                "unknown table",
-                format!("{BASE}\n[metric]\nsettle = 0.1\n"),
-                &["`metric`"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn wrong_types_are_rejected() {
-    assert_all_rejected(
-        "wrong_types_are_rejected",
-        &[
-            invalid("dt = true", edit(BASE, "dt = 0.01", "dt = true"), &["`dt`"]),
-            invalid(
-                "gains = \"fast\"",
-                in_follower(BASE, 1, "gains = [2.0, 3.0, 5.0]", "gains = \"fast\""),
-                &["`follower[1].gains`"],
-            ),
-            invalid(
-                "controller = 1",
-                edit_in(
-                    BASE,
-                    "[leader]",
-                    1,
-                    "controller = \"bioinspired\"",
-                    "controller = 1",
-                ),
-                &["`leader.controller`"],
-            ),
-            invalid(
-                "a follower index as a float",
-                edit(BASE, "leader = [1]", "leader = [1.0]"),
-                &["`topology.leader[1]`"],
-            ),
-            invalid(
-                "edges not a list of pairs",
-                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [1, 2]"),
-                &["`topology.edges[1]`"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn unknown_names_are_rejected() {
-    assert_all_rejected(
-        "unknown_names_are_rejected",
-        &[
-            invalid(
-                "controller = \"pid\"",
-                edit_in(BASE, "[leader]", 1, "\"bioinspired\"", "\"pid\""),
-                &["`leader.controller`", "pid"],
-            ),
-            invalid(
-                "integrator = \"rk5\"",
-                insert_after(BASE, "sample = 0.1", "integrator = \"rk5\""),
-                &["`integrator`", "rk5"],
-            ),
-            invalid(
-                "mode = \"central\"",
-                edit(BASE, "mode = \"distributed\"", "mode = \"central\""),
-                &["`estimator.mode`", "central"],
-            ),
-            invalid(
-                "heading = \"north\"",
-                format!("{BASE}\n[formation]\nheading = \"north\"\n"),
-                &["`formation.heading`", "north"],
-            ),
-            invalid(
-                "a follower on open_loop",
-                in_follower(BASE, 2, "\"bioinspired\"", "\"open_loop\""),
-                &["`follower[2].controller`", "open_loop"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn non_finite_numbers_are_rejected() {
-    assert_all_rejected(
-        "non_finite_numbers_are_rejected",
-        &[
-            invalid("dt = inf", edit(BASE, "dt = 0.01", "dt = inf"), &["`dt`"]),
-            invalid(
-                "duration = nan",
-                edit(BASE, "duration = 1.0", "duration = nan"),
-                &["`duration`"],
-            ),
-            invalid(
-                "b = \"1/0\"",
-                edit(BASE, "b = 1.0", "b = \"1/0\""),
-                &["`shunting.b`"],
-            ),
-            invalid(
-                "a pose entry = \"sqrt(-1)\"",
-                in_follower(
-                    BASE,
-                    1,
-                    "pose = [5.0, 2.0, 0.0]",
-                    "pose = [5.0, \"sqrt(-1)\", 0.0]",
-                ),
-                &["`follower[1].pose[2]`"],
-            ),
-            invalid(
-                "a constant reference v = \"1/0\"",
-                edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"1/0\""),
-                &["`reference.v`"],
-            ),
-            invalid(
-                "alpha = -inf",
-                edit(BASE, "alpha = 20.0", "alpha = -inf"),
-                &["`estimator.alpha`"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn values_that_must_be_positive_are_rejected() {
-    assert_all_rejected(
-        "values_that_must_be_positive_are_rejected",
-        &[
-            invalid(
-                "duration = 0",
-                edit(BASE, "duration = 1.0", "duration = 0"),
-                &["`duration`"],
-            ),
-            invalid(
-                "duration = -1",
-                edit(BASE, "duration = 1.0", "duration = -1.0"),
-                &["`duration`"],
-            ),
-            invalid("dt = 0", edit(BASE, "dt = 0.01", "dt = 0.0"), &["`dt`"]),
-            invalid(
-                "dt = -0.01",
-                edit(BASE, "dt = 0.01", "dt = -0.01"),
-                &["`dt`"],
-            ),
-            invalid(
-                "sample = 0",
-                edit(BASE, "sample = 0.1", "sample = 0"),
-                &["`sample`"],
-            ),
-            invalid(
-                "a leader gain = 0",
-                edit(BASE, "gains = [0.5, 1.6, 2.0]", "gains = [0.5, 0.0, 2.0]"),
-                &["`leader.gains[2]`"],
-            ),
-            invalid(
-                "a follower gain < 0",
+                "a value out of range: a follower gain < 0",
                 in_follower(
                     BASE,
                     3,
@@ -894,623 +482,70 @@ fn values_that_must_be_positive_are_rejected() {
                 ),
                 &["`follower[3].gains[1]`"],
             ),
-            invalid("b = 0", edit(BASE, "b = 1.0", "b = 0.0"), &["`shunting.b`"]),
             invalid(
-                "d = -1",
-                edit(BASE, "d = 1.0", "d = -1.0"),
-                &["`shunting.d`"],
-            ),
-            invalid(
-                "estimator xi entry = 0",
-                edit(BASE, "xi = [1.0, 1.0, 1.0]", "xi = [1.0, 0.0, 1.0]"),
-                &["`estimator.xi[2]`"],
-            ),
-            invalid(
-                "follower xi entry < 0",
-                insert_after(
-                    BASE,
-                    "estimate = [1.0, -1.0, \"pi/3\"]",
-                    "xi = [1.0, 1.0, -1.0]",
-                ),
-                &["`follower[2].xi[3]`"],
-            ),
-            invalid(
-                "alpha = 0",
-                edit(BASE, "alpha = 20.0", "alpha = 0"),
-                &["`estimator.alpha`"],
-            ),
-            invalid(
-                "beta = -5",
-                edit(BASE, "beta = 5.0", "beta = -5.0"),
-                &["`estimator.beta`"],
-            ),
-            invalid(
-                "leader_weights = [0]",
-                insert_after(BASE, "leader = [1]", "leader_weights = [0.0]"),
-                &["`topology.leader_weights[1]`"],
-            ),
-            invalid(
-                "an edge weight < 0",
-                insert_after(
-                    BASE,
-                    "edges = [[1, 2], [2, 3]]",
-                    "edge_weights = [1.0, -1.0]",
-                ),
-                &["`topology.edge_weights[2]`"],
-            ),
-            invalid(
-                "a = -1 (a may be 0, not negative)",
-                edit(BASE, "a = 1.0", "a = -1.0"),
-                &["`shunting.a`"],
-            ),
-            invalid(
-                "sign_width = -0.01 (may be 0, not negative)",
-                edit(BASE, "sign_width = 0.0", "sign_width = -0.01"),
-                &["`estimator.sign_width`"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn time_steps_that_do_not_divide_are_rejected() {
-    assert_all_rejected(
-        "time_steps_that_do_not_divide_are_rejected",
-        &[
-            invalid(
-                "sample not a whole multiple of dt: 0.025 with dt = 0.01",
-                edit(BASE, "sample = 0.1", "sample = 0.025"),
-                &["`sample`"],
-            ),
-            invalid(
-                "duration not a whole multiple of sample",
-                edit(BASE, "duration = 1.0", "duration = 1.05"),
-                &["`duration`"],
-            ),
-            invalid(
-                "dt > sample",
-                edit(BASE, "dt = 0.01", "dt = 0.2"),
-                &["`dt`"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn wrong_length_arrays_are_rejected() {
-    assert_all_rejected(
-        "wrong_length_arrays_are_rejected",
-        &[
-            invalid(
-                "leader pose with 2 entries",
-                edit(BASE, "pose = [2.0, 2.5, 0.6]", "pose = [2.0, 2.5]"),
-                &["`leader.pose`"],
-            ),
-            invalid(
-                "reference pose with 4 entries",
-                edit(
-                    BASE,
-                    "pose = [0.5, 1.0, \"pi/4\"]",
-                    "pose = [0.5, 1.0, \"pi/4\", 0.0]",
-                ),
-                &["`reference.pose`"],
-            ),
-            invalid(
-                "gains with 4 entries",
-                in_follower(
-                    BASE,
-                    2,
-                    "gains = [2.0, 3.0, 5.0]",
-                    "gains = [2.0, 3.0, 5.0, 1.0]",
-                ),
-                &["`follower[2].gains`"],
-            ),
-            invalid(
-                "estimate with 5 entries",
-                in_follower(
-                    BASE,
-                    2,
-                    "estimate = [1.0, -1.0, \"pi/3\"]",
-                    "estimate = [1.0, -1.0, \"pi/3\", 0.0, 1.0]",
-                ),
-                &["`follower[2].estimate`"],
-            ),
-            invalid(
-                "estimate with 2 entries",
-                in_follower(
-                    BASE,
-                    1,
-                    "estimate = [1.0, -0.99, \"pi/3\"]",
-                    "estimate = [1.0, -0.99]",
-                ),
-                &["`follower[1].estimate`"],
-            ),
-            invalid(
-                "offset with 3 entries",
-                in_follower(BASE, 3, "offset = [-4.0, 0.0]", "offset = [-4.0, 0.0, 1.0]"),
-                &["`follower[3].offset`"],
-            ),
-            invalid(
-                "xi with 2 entries",
-                edit(BASE, "xi = [1.0, 1.0, 1.0]", "xi = [1.0, 1.0]"),
-                &["`estimator.xi`"],
-            ),
-            invalid(
-                "leader_weights longer than leader",
-                insert_after(BASE, "leader = [1]", "leader_weights = [1.0, 2.0]"),
-                &["`topology.leader_weights`"],
-            ),
-            invalid(
-                "edge_weights shorter than edges",
-                insert_after(BASE, "edges = [[1, 2], [2, 3]]", "edge_weights = [1.0]"),
-                &["`topology.edge_weights`"],
-            ),
-            invalid(
-                "an edge of three followers",
-                edit(
-                    BASE,
-                    "edges = [[1, 2], [2, 3]]",
-                    "edges = [[1, 2, 3], [2, 3]]",
-                ),
-                &["`topology.edges[1]`"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn bad_follower_indices_and_edges_are_rejected() {
-    assert_all_rejected(
-        "bad_follower_indices_and_edges_are_rejected",
-        &[
-            invalid(
-                "leader = [0]",
-                edit(BASE, "leader = [1]", "leader = [0]"),
-                &["`topology.leader[1]`"],
-            ),
-            invalid(
-                "leader = [4] with 3 followers",
-                edit(BASE, "leader = [1]", "leader = [4]"),
-                &["`topology.leader[1]`"],
-            ),
-            invalid(
-                "leader = [-1]",
-                edit(BASE, "leader = [1]", "leader = [-1]"),
-                &["`topology.leader[1]`"],
-            ),
-            invalid(
-                "an edge to follower 4",
-                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [[1, 2], [2, 4]]"),
-                &["`topology.edges[2]`"],
-            ),
-            invalid(
-                "an edge from follower 0",
-                edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [[0, 2], [2, 3]]"),
-                &["`topology.edges[1]`"],
-            ),
-            invalid(
-                "a follower listed twice in leader",
-                edit(BASE, "leader = [1]", "leader = [1, 1]"),
-                &["`topology.leader[2]`"],
-            ),
-            invalid(
-                "a self edge [2, 2]",
-                edit(
-                    BASE,
-                    "edges = [[1, 2], [2, 3]]",
-                    "edges = [[1, 2], [2, 2], [2, 3]]",
-                ),
-                &["`topology.edges[2]`"],
-            ),
-            invalid(
-                "[2, 1] after [1, 2]",
-                edit(
-                    BASE,
-                    "edges = [[1, 2], [2, 3]]",
-                    "edges = [[1, 2], [2, 3], [2, 1]]",
-                ),
-                &["`topology.edges[3]`"],
-            ),
-            invalid(
-                "[1, 2] twice",
-                edit(
-                    BASE,
-                    "edges = [[1, 2], [2, 3]]",
-                    "edges = [[1, 2], [1, 2], [2, 3]]",
-                ),
-                &["`topology.edges[2]`"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn graphs_that_violate_assumption_2_are_rejected() {
-    let global = edit(BASE, "mode = \"distributed\"", "mode = \"global\"");
-    assert_all_rejected(
-        "graphs_that_violate_assumption_2_are_rejected",
-        &[
-            invalid(
-                "disconnected: follower 3 cut off",
+                "a graph that violates Assumption 2: follower 3 cut off",
                 edit(BASE, "edges = [[1, 2], [2, 3]]", "edges = [[1, 2]]"),
                 &["`topology`", "{3}", "not connected"],
             ),
-            invalid(
-                "no follower hears the leader: leader = []",
-                edit(BASE, "leader = [1]", "leader = []"),
-                &["`topology`", "no follower hears the leader"],
-            ),
-            invalid(
-                "no follower hears the leader: no leader key",
-                edit(BASE, "leader = [1]\n", ""),
-                &["`topology`", "no follower hears the leader"],
-            ),
-            invalid(
-                "global mode: a given topology is still validated",
-                edit(&global, "edges = [[1, 2], [2, 3]]", "edges = [[1, 2]]"),
-                &["`topology`", "{3}"],
-            ),
-            invalid(
-                "distributed with followers but no [topology]",
-                remove_section(BASE, "[topology]", 1),
-                &["`topology`"],
-            ),
-            invalid(
-                "followers but no [estimator]",
-                remove_section(BASE, "[estimator]", 1),
-                &["`estimator`"],
-            ),
         ],
     );
 }
 
 #[test]
-fn bad_expressions_are_rejected() {
-    assert_all_rejected(
-        "bad_expressions_are_rejected",
-        &[
-            invalid(
-                "v = \"3.25 - \" does not parse",
-                edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"3.25 - \""),
-                &["`reference.v`"],
-            ),
-            invalid(
-                "v = \"3*q\": unknown symbol",
-                edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"3*q\""),
-                &["`reference.v`", "`q`"],
-            ),
-            invalid(
-                "omega = \"sin(x)\": unknown symbol",
-                edit(BASE, "omega = \"0.1*cos(0.2*t)\"", "omega = \"sin(x)\""),
-                &["`reference.omega`", "`x`"],
-            ),
-            invalid(
-                "dt = \"t/1000\": t in a constant",
-                edit(BASE, "dt = 0.01", "dt = \"t/1000\""),
-                &["`dt`", "`t`"],
-            ),
-            invalid(
-                "t in the reference pose",
-                edit(
-                    BASE,
-                    "pose = [0.5, 1.0, \"pi/4\"]",
-                    "pose = [0.5, 1.0, \"t\"]",
-                ),
-                &["`reference.pose[3]`", "`t`"],
-            ),
-            invalid(
-                "unknown function in a gain",
-                edit(
-                    BASE,
-                    "gains = [0.5, 1.6, 2.0]",
-                    "gains = [\"foo(1)\", 1.6, 2.0]",
-                ),
-                &["`leader.gains[1]`", "foo"],
-            ),
-        ],
-    );
-}
-
-#[test]
-fn names_that_cannot_be_a_folder_are_rejected() {
-    assert_all_rejected(
-        "names_that_cannot_be_a_folder_are_rejected",
-        &[
-            invalid(
-                "name with a slash",
-                edit(BASE, "name = \"cli-base\"", "name = \"a/b\""),
-                &["`name`"],
-            ),
-            invalid(
-                "empty name",
-                edit(BASE, "name = \"cli-base\"", "name = \"\""),
-                &["`name`"],
-            ),
-        ],
-    );
-}
-
-// ---------------------------------------------------------------------------
-// 2. Several problems in one file
-// ---------------------------------------------------------------------------
-
-#[test]
-fn several_problems_are_all_reported() {
-    let scratch = Scratch::new("several_problems_are_all_reported");
-    let text = edit(BASE, "gains = [0.5, 1.6, 2.0]", "gains = [0.5, 0.0, 2.0]");
-    let text = edit(&text, "alpha = 20.0", "alpha = -1.0");
+fn every_problem_is_listed_with_its_file_line_and_column() {
+    let scratch = Scratch::new("every_problem_is_listed_with_its_file_line_and_column");
+    let text = edit(BASE, "dt = 0.01", "dt = inf");
     let text = in_follower(
         &text,
         2,
         "gains = [2.0, 3.0, 5.0]",
-        "gains = [2.0, -3.0, 5.0]",
+        "gains = [2.0, -3.5, 5.0]",
     );
-    let text = in_follower(&text, 3, "offset = [-4.0, 0.0]", "offset = [-4.0]");
     let text = insert_after(
         &text,
         "edges = [[1, 2], [2, 3]]",
-        "edge_weights = [1.0, -1.0]",
+        "edge_weights = [1.0, -2.5]",
     );
     let file = scratch.write("several.toml", &text);
-    let run = scratch.formation(&["check", arg(&file)]);
-    run.assert_status(2)
-        .assert_no_panic()
-        .assert_stderr("5 problems");
-    for key in [
-        "`leader.gains[2]`",
-        "`estimator.alpha`",
-        "`follower[2].gains[2]`",
-        "`follower[3].offset`",
-        "`topology.edge_weights[2]`",
+    let out = scratch.path("out");
+    // Lines and columns by hand: `dt = inf` is line 4, `inf` at column 6; the
+    // second follower's gains are line 41, the inserted edge weights line 53.
+    let expected = format!(
+        "error: invalid scenario {f}: 3 problems\n\
+         \x20 {f}:4:6: `dt`: inf is not a finite number\n\
+         \x20 {f}:41:15: `follower[2].gains[2]`: must be positive, found -3.5\n\
+         \x20 {f}:53:22: `topology.edge_weights[2]`: must be positive, found -2.5\n",
+        f = arg(&file)
+    );
+    for args in [
+        vec!["check", arg(&file)],
+        vec!["run", arg(&file), "--out", arg(&out)],
     ] {
-        run.assert_stderr(key);
+        let run = scratch.formation(&args);
+        run.assert_status(2);
+        assert_eq!(run.stderr, expected, "{}", run.describe());
     }
+    assert!(!out.exists(), "{} was created", out.display());
 }
 
 #[test]
-fn a_shunting_problem_does_not_hide_later_problems() {
-    let scratch = Scratch::new("a_shunting_problem_does_not_hide_later_problems");
-    let text = edit(BASE, "a = 1.0", "a = -1.0");
-    let text = in_follower(
-        &text,
-        2,
-        "gains = [2.0, 3.0, 5.0]",
-        "gains = [2.0, -3.0, 5.0]",
-    );
-    let text = insert_after(
-        &text,
-        "edges = [[1, 2], [2, 3]]",
-        "edge_weights = [1.0, -1.0]",
-    );
-    let file = scratch.write("shunting.toml", &text);
-    let run = scratch.formation(&["check", arg(&file)]);
-    run.assert_status(2)
-        .assert_no_panic()
-        .assert_stderr("3 problems");
-    for key in [
-        "`shunting.a`",
-        "`follower[2].gains[2]`",
-        "`topology.edge_weights[2]`",
+fn garbage_exits_2_without_a_panic() {
+    let scratch = Scratch::new("garbage_exits_2_without_a_panic");
+    for (name, bytes) in [
+        ("binary.toml", vec![0xff, 0xfe, 0xc0, 0x80]),
+        ("empty.toml", Vec::new()),
     ] {
-        run.assert_stderr(key);
-    }
-}
-
-// ---------------------------------------------------------------------------
-// 3. Line and column
-// ---------------------------------------------------------------------------
-
-#[test]
-fn locations_point_at_the_bad_value() {
-    let scratch = Scratch::new("locations_point_at_the_bad_value");
-
-    // Known by hand: `dt = inf` is line 4 and `inf` starts at column 6.
-    let text = edit(BASE, "dt = 0.01", "dt = inf");
-    assert_eq!(line_col(&text, "inf"), (4, 6));
-
-    let cases: Vec<(String, &str, &str)> = vec![
-        (text, "inf", "dt"),
-        (
-            in_follower(
-                BASE,
-                2,
-                "gains = [2.0, 3.0, 5.0]",
-                "gains = [2.0, -3.5, 5.0]",
-            ),
-            "-3.5",
-            "follower[2].gains[2]",
-        ),
-        (
-            insert_after(
-                BASE,
-                "edges = [[1, 2], [2, 3]]",
-                "edge_weights = [1.0, -2.5]",
-            ),
-            "-2.5",
-            "topology.edge_weights[2]",
-        ),
-        (
-            in_follower(BASE, 2, "controller =", "controler ="),
-            "controler",
-            "follower[2].controler",
-        ),
-        (
-            edit(BASE, "v = \"3.25 - 0.25*cos(0.24*t)\"", "v = \"3*q\""),
-            "\"3*q\"",
-            "reference.v",
-        ),
-        (
-            edit(
-                BASE,
-                "edges = [[1, 2], [2, 3]]",
-                "edges = [[1, 2], [2, 2], [2, 3]]",
-            ),
-            "[2, 2]",
-            "topology.edges[2]",
-        ),
-        (
-            edit(
-                BASE,
-                "gains = [0.5, 1.6, 2.0]",
-                "gains = [0.5, 1.6, 2.0, 3.0]",
-            ),
-            "[0.5, 1.6, 2.0, 3.0]",
-            "leader.gains",
-        ),
-    ];
-    for (i, (text, needle, key)) in cases.iter().enumerate() {
-        let file = scratch.write(&format!("loc-{i}.toml"), text);
-        let (line, col) = line_col(text, needle);
-        let expected = format!("{}:{line}:{col}: `{key}`", arg(&file));
+        let file = scratch.write(name, bytes);
         scratch
             .formation(&["check", arg(&file)])
             .assert_status(2)
-            .assert_stderr(&expected);
+            .assert_no_panic()
+            .assert_stderr(arg(&file));
     }
 }
 
 // ---------------------------------------------------------------------------
-// 4. Valid variants
-// ---------------------------------------------------------------------------
-
-#[test]
-fn valid_variants_are_accepted() {
-    let scratch = Scratch::new("valid_variants_are_accepted");
-    let global = edit(BASE, "mode = \"distributed\"", "mode = \"global\"");
-    let cases: Vec<(&str, String, Vec<&str>)> = vec![
-        ("no followers at all", leader_only(), vec!["followers: 0"]),
-        (
-            "global mode without [topology]",
-            remove_section(&global, "[topology]", 1),
-            vec!["followers: 3", "mode: global information"],
-        ),
-        (
-            "global mode with a valid [topology]",
-            global.clone(),
-            vec!["mode: global information", "links: 2 (1-2, 2-3)"],
-        ),
-        ("a = 0", edit(BASE, "a = 1.0", "a = 0"), vec![]),
-        (
-            "sign_width = 0 (integer)",
-            edit(BASE, "sign_width = 0.0", "sign_width = 0"),
-            vec![],
-        ),
-        (
-            "sign_width = 0.05",
-            edit(BASE, "sign_width = 0.0", "sign_width = 0.05"),
-            vec![],
-        ),
-        (
-            "estimate with 4 entries",
-            in_follower(
-                BASE,
-                2,
-                "estimate = [1.0, -1.0, \"pi/3\"]",
-                "estimate = [1.0, -1.0, \"pi/3\", 3.0]",
-            ),
-            vec![],
-        ),
-        (
-            "no estimate",
-            in_follower(BASE, 3, "estimate = [-1.0, -1.0, \"pi/3\"]\n", ""),
-            vec![],
-        ),
-        (
-            "per-follower xi",
-            insert_after(
-                BASE,
-                "estimate = [1.0, -1.0, \"pi/3\"]",
-                "xi = [2.0, 0.5, 3.0]",
-            ),
-            vec![],
-        ),
-        (
-            "weights given",
-            insert_after(
-                &insert_after(BASE, "leader = [1]", "leader_weights = [2.0]"),
-                "edges = [[1, 2], [2, 3]]",
-                "edge_weights = [0.5, 3.0]",
-            ),
-            vec![
-                "links: 2 (1-2 (weight 0.5), 2-3 (weight 3))",
-                "hears the leader: 1 (weight 2)",
-            ],
-        ),
-        (
-            "integrator = \"euler\"",
-            insert_after(BASE, "sample = 0.1", "integrator = \"euler\""),
-            vec![],
-        ),
-        (
-            "expressions in numeric keys: -2^2 + 5 is 1, 1/100 is 0.01",
-            edit(
-                &edit(BASE, "duration = 1.0", "duration = \"-2^2 + 5\""),
-                "dt = 0.01",
-                "dt = \"1/100\"",
-            ),
-            vec!["1 s at dt = 0.01 s (100 steps)"],
-        ),
-        (
-            "pi/4 in a pose, -2^2 + 5 in b",
-            edit(
-                &edit(
-                    BASE,
-                    "pose = [2.0, 2.5, 0.6]",
-                    "pose = [2.0, 2.5, \"pi/4\"]",
-                ),
-                "b = 1.0",
-                "b = \"-2^2 + 5\"",
-            ),
-            vec![],
-        ),
-        (
-            "v = \"2 + 0.1*sin(t)\"",
-            edit(
-                BASE,
-                "v = \"3.25 - 0.25*cos(0.24*t)\"",
-                "v = \"2 + 0.1*sin(t)\"",
-            ),
-            vec![],
-        ),
-        (
-            "integer numbers for reals",
-            edit(BASE, "duration = 1.0", "duration = 1"),
-            vec!["1 s at dt = 0.01 s (100 steps)"],
-        ),
-    ];
-    let mut failures = Vec::new();
-    for (i, (label, text, expect)) in cases.iter().enumerate() {
-        let file = scratch.write(&format!("valid-{i:02}.toml"), text);
-        let run = scratch.formation(&["check", arg(&file)]);
-        let mut wrong = Vec::new();
-        if run.status != Some(0) {
-            wrong.push(format!("exit status {:?}, expected 0", run.status));
-        }
-        for needle in std::iter::once(&"cli-base: valid").chain(expect.iter()) {
-            if !run.stdout.contains(needle) {
-                wrong.push(format!("stdout lacks {needle:?}"));
-            }
-        }
-        if !wrong.is_empty() {
-            failures.push(format!(
-                "case {} ({label}): {}\n{}",
-                i + 1,
-                wrong.join("; "),
-                run.describe()
-            ));
-        }
-    }
-    assert!(
-        failures.is_empty(),
-        "{} of {} valid variants were not accepted:\n\n{}",
-        failures.len(),
-        cases.len(),
-        failures.join("\n\n")
-    );
-}
-
-// ---------------------------------------------------------------------------
-// 5. `formation check` output
+// 2. `formation check` output
 // ---------------------------------------------------------------------------
 
 /// The root of `f` in `[lo, hi]` by bisection (`f(lo)` and `f(hi)` differ in sign).
@@ -1542,7 +577,8 @@ fn check_prints_the_facts_of_the_graph() {
     scratch
         .formation(&["check", arg(&file)])
         .assert_status(0)
-        .assert_stdout("cli-base: valid")
+        .assert_stdout("base: valid")
+        .assert_stdout("1 s at dt = 0.01 s (100 steps)")
         .assert_stdout("followers: 3")
         .assert_stdout("links: 2 (1-2, 2-3)")
         .assert_stdout("hears the leader: 1\n")
@@ -1555,8 +591,29 @@ fn check_prints_the_facts_of_the_graph() {
     );
 }
 
+#[test]
+fn check_prints_the_mode_and_the_weights() {
+    let scratch = Scratch::new("check_prints_the_mode_and_the_weights");
+    let text = edit(BASE, "mode = \"distributed\"", "mode = \"global\"");
+    let text = insert_after(&text, "leader = [1]", "leader_weights = [2.0]");
+    let text = insert_after(
+        &text,
+        "edges = [[1, 2], [2, 3]]",
+        "edge_weights = [0.5, 3.0]",
+    );
+    let file = scratch.write("weights.toml", text);
+    scratch
+        .formation(&["check", arg(&file)])
+        .assert_status(0)
+        .assert_stdout("base: valid")
+        .assert_stdout("followers: 3")
+        .assert_stdout("mode: global information")
+        .assert_stdout("links: 2 (1-2 (weight 0.5), 2-3 (weight 3))")
+        .assert_stdout("hears the leader: 1 (weight 2)");
+}
+
 // ---------------------------------------------------------------------------
-// 6. Presets and unknown names
+// 3. Presets and unknown names
 // ---------------------------------------------------------------------------
 
 #[test]
@@ -1617,10 +674,11 @@ fn unknown_presets_and_missing_files_exit_2() {
 }
 
 // ---------------------------------------------------------------------------
-// 7. Outputs of a run
+// 4. Outputs of a run
 // ---------------------------------------------------------------------------
 
-/// SPEC §12 header for three followers, by hand.
+/// The time series header for three followers (docs/scenario-format.md §6),
+/// by hand.
 const HEADER_3: [&str; 39] = [
     "t",
     "ref_x",
@@ -1691,7 +749,7 @@ fn run_writes_the_timeseries_and_the_summary() {
         assert_eq!(keys(f), set(&FOLLOWER_KEYS), "per_follower[{i}]");
         assert_eq!(f["id"], i + 1);
     }
-    assert_eq!(s["scenario"], "cli-base");
+    assert_eq!(s["scenario"], "base");
     assert_eq!(s["duration"], 1.0);
     assert_eq!(s["dt"], 0.01);
     assert_eq!(s["steps"], 100);
@@ -1809,7 +867,7 @@ fn the_reference_speed_follows_its_expression_of_t() {
 }
 
 // ---------------------------------------------------------------------------
-// 8. Runs that fail midway
+// 5. Runs that fail midway
 // ---------------------------------------------------------------------------
 
 /// The time in "… at t = <time> s …".
@@ -1884,89 +942,6 @@ fn a_run_that_fails_at_t_0_exits_1() {
 }
 
 // ---------------------------------------------------------------------------
-// 9. Garbage
-// ---------------------------------------------------------------------------
-
-#[test]
-fn garbage_is_rejected_without_a_panic() {
-    let scratch = Scratch::new("garbage_is_rejected_without_a_panic");
-    // Deterministic pseudo-random bytes, with bytes that are never UTF-8.
-    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
-    let mut binary: Vec<u8> = (0..4096)
-        .map(|_| {
-            x = x
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (x >> 56) as u8
-        })
-        .collect();
-    binary.extend_from_slice(&[0xff, 0xfe, 0xc0, 0x80]);
-    let v = "v = \"3.25 - 0.25*cos(0.24*t)\"";
-    let deep = 10_000;
-    let cases: Vec<(&str, Vec<u8>)> = vec![
-        ("binary bytes", binary),
-        ("NUL bytes", vec![0; 1000]),
-        ("empty file", Vec::new()),
-        (
-            "10k nested parentheses in v",
-            edit(
-                BASE,
-                v,
-                &format!("v = \"{}t{}\"", "(".repeat(deep), ")".repeat(deep)),
-            )
-            .into_bytes(),
-        ),
-        (
-            "10k nested arrays",
-            edit(
-                BASE,
-                v,
-                &format!("v = {}{}", "[".repeat(deep), "]".repeat(deep)),
-            )
-            .into_bytes(),
-        ),
-        (
-            "10k nested inline tables",
-            edit(
-                BASE,
-                v,
-                &format!("v = {}1{}", "{a = ".repeat(deep), "}".repeat(deep)),
-            )
-            .into_bytes(),
-        ),
-        (
-            "50k dotted key",
-            format!("a{} = 1\n", ".a".repeat(50_000)).into_bytes(),
-        ),
-        ("a 1 MB line of x", "x".repeat(1 << 20).into_bytes()),
-        (
-            "a 1 MB expression",
-            edit(BASE, v, &format!("v = \"{}1\"", "1+".repeat(1 << 19))).into_bytes(),
-        ),
-        (
-            "a 1 MB unknown key",
-            format!("{}{} = 1\n", BASE, "k".repeat(1 << 20)).into_bytes(),
-        ),
-        (
-            "10k empty followers",
-            "[[follower]]\n".repeat(deep).into_bytes(),
-        ),
-    ];
-    let mut failures = Vec::new();
-    for (i, (label, bytes)) in cases.iter().enumerate() {
-        let file = scratch.write(&format!("garbage-{i:02}.toml"), bytes);
-        let run = scratch.formation(&["check", arg(&file)]);
-        if run.status != Some(2)
-            || run.stderr.contains("panicked")
-            || !run.stderr.contains(arg(&file))
-        {
-            failures.push(format!("case {} ({label}): {}", i + 1, run.describe()));
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
-}
-
-// ---------------------------------------------------------------------------
 // Bugs found while writing these tests
 // ---------------------------------------------------------------------------
 
@@ -1987,27 +962,6 @@ fn check_of_a_leader_only_scenario_with_a_topology_table_does_not_panic() {
         .assert_no_panic()
         .assert_status(0)
         .assert_stdout("followers: 0");
-}
-
-#[test]
-fn weights_that_overflow_h_are_rejected_before_the_run() {
-    let scratch = Scratch::new("weights_that_overflow_h_are_rejected_before_the_run");
-    let text = insert_after(
-        BASE,
-        "edges = [[1, 2], [2, 3]]",
-        "edge_weights = [1e308, 1e308]",
-    );
-    let file = scratch.write("huge.toml", &text);
-    let out = scratch.path("out");
-    scratch
-        .formation(&["check", arg(&file)])
-        .assert_status(2)
-        .assert_stderr("`topology");
-    scratch
-        .formation(&["run", arg(&file), "--out", arg(&out)])
-        .assert_status(2)
-        .assert_stderr("`topology");
-    assert!(!out.exists());
 }
 
 #[test]
@@ -2102,7 +1056,7 @@ fn a_network_section_runs_the_agents_unless_continuous() {
 }
 
 // ---------------------------------------------------------------------------
-// 8. Large teams: aggregate time series (--robots)
+// 6. Large teams: aggregate time series (--robots)
 // ---------------------------------------------------------------------------
 
 /// Follower `i`'s offset (from 1) in [`team`]: a grid 8 wide, 1.5 m apart.
@@ -2114,8 +1068,7 @@ fn team_offset(i: usize) -> [f64; 2] {
 /// [`BASE`]'s reference, leader and estimator with `n` followers, each a
 /// little off its formation point, over the path leader → 1, 1–2, …, (n−1)–n.
 fn team(name: &str, n: usize) -> String {
-    let head = &BASE[..BASE.find("[[follower]]").unwrap()];
-    let mut text = edit(head, "name = \"cli-base\"", &format!("name = \"{name}\""));
+    let mut text = edit(head(), "name = \"base\"", &format!("name = \"{name}\""));
     let (c, s) = (0.6f64.cos(), 0.6f64.sin());
     for i in 1..=n {
         let [ox, oy] = team_offset(i);
@@ -2161,7 +1114,7 @@ const TEAM_COLUMNS: [&str; 6] = [
     "max_estimation_speed_error",
 ];
 
-/// `wrap(a)` of SPEC §2.
+/// `wrap(a)` of docs/method.md §2.
 fn wrap(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     (a + PI).rem_euclid(TAU) - PI
@@ -2181,7 +1134,7 @@ fn a_large_team_writes_its_statistics_and_the_robots_asked_for() {
     let wanted: Vec<&str> = LEADING.iter().chain(&TEAM_COLUMNS).copied().collect();
     assert_eq!(header, wanted);
     assert_times(&rows, 11, 0.1);
-    // `--robots all`: the full format of SPEC §12.
+    // `--robots all`: the full format of docs/scenario-format.md §6.
     let (full_header, full_rows) = read_csv(&full.join("timeseries.csv"));
     assert_eq!(full_header.len(), 11 + 9 * n + 1);
     assert_eq!(&full_header[..11], LEADING);

@@ -1,13 +1,11 @@
 //! The scenario file's `[network]` section: defaults, overrides, and every
 //! rejection reported with its key path and position.
 
+mod common;
+
+use common::{BASE, leader_only};
 use formation::scenario::{Scenario, ScenarioError};
 use formation::transport::network::LinkSpec;
-
-/// Three followers; follower 1 hears the leader; edges 1–2 and 2–3.
-const FORMATION: &str = include_str!("../src/scenario/presets/paper-formation.toml");
-/// The leader alone.
-const LEADER_ONLY: &str = include_str!("../src/scenario/presets/paper-leader-tracking.toml");
 
 fn with(base: &str, extra: &str) -> String {
     format!("{base}\n{extra}\n")
@@ -18,7 +16,7 @@ fn load(text: &str) -> Result<Scenario, ScenarioError> {
 }
 
 fn ok(extra: &str) -> Scenario {
-    load(&with(FORMATION, extra)).unwrap_or_else(|e| panic!("{e}"))
+    load(&with(BASE, extra)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn err(text: &str) -> ScenarioError {
@@ -42,7 +40,7 @@ fn line_of(text: &str, marker: &str, skip: usize) -> usize {
 /// `key` whose reason contains `reason`, located on the line of the appended text
 /// that contains `marker` (or the section's header with `marker` = `"[network]"`).
 fn rejects(extra: &str, key: &str, reason: &str, marker: &str) -> ScenarioError {
-    rejects_in(FORMATION, extra, key, reason, marker)
+    rejects_in(BASE, extra, key, reason, marker)
 }
 
 fn rejects_in(base: &str, extra: &str, key: &str, reason: &str, marker: &str) -> ScenarioError {
@@ -70,7 +68,7 @@ fn rejects_in(base: &str, extra: &str, key: &str, reason: &str, marker: &str) ->
 
 #[test]
 fn without_network_there_is_none() {
-    let s = load(FORMATION).unwrap_or_else(|e| panic!("{e}"));
+    let s = load(BASE).unwrap_or_else(|e| panic!("{e}"));
     assert!(s.network.is_none());
 }
 
@@ -180,15 +178,16 @@ to = 1
 
 #[test]
 fn without_followers_a_network_is_fine() {
+    let alone = leader_only();
     let text = with(
-        LEADER_ONLY,
+        &alone,
         "[network]\nperiod = 0.01\nfailures = [{ robot = 0, at = 3 }]",
     );
     let s = load(&text).unwrap_or_else(|e| panic!("{e}"));
     let net = s.network.unwrap_or_else(|| panic!("no network"));
     assert_eq!(net.failures, vec![(0, 3.0)]);
     rejects_in(
-        LEADER_ONLY,
+        &alone,
         "[network]\nperiod = 0.01\nfailures = [{ robot = 1, at = 3 }]",
         "network.failures[1].robot",
         "robot 1 does not exist (there are no followers",
@@ -217,7 +216,7 @@ fn period_must_be_a_whole_multiple_of_dt() {
     rejects(
         "[network]\nperiod = 0.0125",
         "network.period",
-        "0.0125 is not a whole multiple of dt = 0.001",
+        "0.0125 is not a whole multiple of dt = 0.01",
         "period",
     );
     rejects(
@@ -227,12 +226,12 @@ fn period_must_be_a_whole_multiple_of_dt() {
         "period",
     );
     // dt itself is a whole multiple.
-    ok("[network]\nperiod = 0.001");
+    ok("[network]\nperiod = 0.01");
 }
 
 #[test]
 fn period_is_required() {
-    let e = err(&with(FORMATION, "[network]\nlatency = 0.1"));
+    let e = err(&with(BASE, "[network]\nlatency = 0.1"));
     assert_eq!(e.problems.len(), 1, "{e}");
     assert_eq!(e.problems[0].key, "network.period");
     assert!(e.problems[0].reason.contains("missing"), "{e}");
@@ -310,7 +309,7 @@ fn seed_is_a_non_negative_integer() {
     );
     for bad in ["1.0", "\"7\""] {
         let e = err(&with(
-            FORMATION,
+            BASE,
             &format!("[network]\nperiod = 0.02\nseed = {bad}"),
         ));
         assert!(e.problems.iter().any(|p| p.key == "network.seed"), "{e}");
@@ -334,7 +333,7 @@ fn failures_of_robots_that_do_not_exist_are_rejected() {
         "failures",
     );
     let e = err(&with(
-        FORMATION,
+        BASE,
         "[network]\nperiod = 0.02\nfailures = [{ robot = 1.0, at = 1 }]",
     ));
     assert!(
@@ -466,7 +465,7 @@ fn link_overrides_are_checked() {
 #[test]
 fn a_link_must_name_both_ends() {
     let e = err(&with(
-        FORMATION,
+        BASE,
         "[network]\nperiod = 0.02\n[[network.link]]\nfrom = 1\nlatency = 0.1",
     ));
     assert_eq!(e.problems.len(), 1, "{e}");
@@ -491,7 +490,7 @@ fn unknown_keys_are_rejected() {
             "network.link[1].delay",
         ),
     ] {
-        let e = err(&with(FORMATION, extra));
+        let e = err(&with(BASE, extra));
         assert_eq!(e.problems.len(), 1, "{e}");
         assert_eq!(e.problems[0].key, key, "{e}");
         assert!(e.problems[0].reason.contains("unknown field"), "{e}");
@@ -500,8 +499,8 @@ fn unknown_keys_are_rejected() {
 
 #[test]
 fn global_mode_has_no_network() {
-    let base = FORMATION.replace("mode = \"distributed\"", "mode = \"global\"");
-    assert_ne!(base, FORMATION);
+    let base = BASE.replace("mode = \"distributed\"", "mode = \"global\"");
+    assert_ne!(base, BASE);
     let e = rejects_in(
         &base,
         "[network]\nperiod = 0.02",
@@ -515,7 +514,7 @@ fn global_mode_has_no_network() {
 #[test]
 fn every_problem_is_reported_at_once() {
     let text = with(
-        FORMATION,
+        BASE,
         r#"[network]
 period = 0.0125
 latency = -1
@@ -560,7 +559,7 @@ to = 0
 #[test]
 fn locations_are_exact() {
     let text = with(
-        FORMATION,
+        BASE,
         "[network]\nperiod = 0.02\n[[network.link]]\nfrom = 1\nto   = 3",
     );
     let e = err(&text);
@@ -579,8 +578,8 @@ fn locations_are_exact() {
 fn links_are_not_judged_against_an_invalid_topology() {
     // The topology itself is wrong (a follower that does not exist); the link's
     // robots exist, so the only problem is the topology's.
-    let base = FORMATION.replace("edges = [[1, 2], [2, 3]]", "edges = [[1, 2], [2, 5]]");
-    assert_ne!(base, FORMATION);
+    let base = BASE.replace("edges = [[1, 2], [2, 3]]", "edges = [[1, 2], [2, 5]]");
+    assert_ne!(base, BASE);
     let e = err(&with(
         &base,
         "[network]\nperiod = 0.02\n[[network.link]]\nfrom = 1\nto = 3",

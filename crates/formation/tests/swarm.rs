@@ -1,6 +1,9 @@
 //! The scenario file's `[swarm]` section: generated followers and graphs, CSV
 //! tables, and every rejection reported with its key, position and reason.
 
+mod common;
+
+use common::head;
 use formation::estimation::estimator::LeaderEstimate;
 use formation::estimation::graph::Topology;
 use formation::model::unicycle::Pose;
@@ -8,30 +11,14 @@ use formation::scenario::swarm::{self, Links, Shape};
 use formation::scenario::{InputFile, Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
 
-/// Everything but the followers, in distributed mode.
-const HEAD: &str = r#"duration = 1.0
-dt = 0.01
-sample = 0.5
-
-[reference]
-pose = [0.5, 1.0, "pi/4"]
-v = "3.25 - 0.25*cos(0.24*t)"
-omega = "0.1*cos(0.2*t)"
-
-[leader]
-pose = [2.0, 2.5, 0.6]
-controller = "bioinspired"
-gains = [0.5, 1.6, 2.0]
-
-[estimator]
-mode = "distributed"
-"#;
-
+/// The leader's initial pose in [`common::BASE`].
 const LEADER: Pose = Pose::new(2.0, 2.5, 0.6);
 
-/// A scenario whose `[swarm]` has the controller, the gains and `keys`.
+/// A scenario whose `[swarm]` (after [`head`], in distributed mode) has the
+/// controller, the gains and `keys`.
 fn text(keys: &str) -> String {
-    format!("{HEAD}\n[swarm]\ncontroller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n{keys}\n")
+    let head = head();
+    format!("{head}\n[swarm]\ncontroller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n{keys}\n")
 }
 
 /// [`text`] in global mode.
@@ -53,12 +40,7 @@ fn ok(text: &str) -> Scenario {
 
 /// A fresh directory for the CSV tables of one test.
 fn dir(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("swarm")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("swarm", name)
 }
 
 fn write(dir: &Path, file: &str, content: &str) {
@@ -104,7 +86,7 @@ fn a_line_swarm_is_the_hand_written_scenario() {
     let generated = ok(&text(
         "followers = 4\nshape = \"line\"\ntopology = \"path\"",
     ));
-    let mut hand = String::from(HEAD);
+    let mut hand = String::from(head());
     for i in 1..=4 {
         // p_0 + R(θ_0)·o with o = (−i, 0), written as the loader computes it.
         hand.push_str(&format!(
@@ -600,7 +582,7 @@ fn missing_and_bad_values() {
         "{e}"
     );
     let e = load_in(
-        &format!("{HEAD}\n[swarm]\nfollowers = 4\nshape = \"line\"\n"),
+        &format!("{}\n[swarm]\nfollowers = 4\nshape = \"line\"\n", head()),
         Path::new(""),
     )
     .unwrap_err();
@@ -691,7 +673,7 @@ fn csv_problems_name_the_key_the_file_the_line_and_the_reason() {
     let shown = format!("{e}");
     assert!(
         shown.contains(
-            "swarm.toml:23:11: `swarm.offsets`: offsets.csv:3: expected 2 numbers, found 3"
+            "swarm.toml:35:11: `swarm.offsets`: offsets.csv:3: expected 2 numbers, found 3"
         ),
         "{shown}"
     );
