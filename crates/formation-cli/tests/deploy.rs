@@ -56,13 +56,15 @@ fn formation_process_alive(pid: u64) -> bool {
         .is_ok_and(|c| String::from_utf8_lossy(&c).contains("formation"))
 }
 
-fn launch(dir: &Path, extra: &[&str]) -> (Value, Value) {
+/// Launches the team at `rate` times real time (the period of 0.02 s is
+/// then `20 / rate` ms of wall clock).
+fn launch(dir: &Path, rate: &str, extra: &[&str]) -> (Value, Value) {
     let out = dir.join("launch");
     run_ok(
         formation()
             .arg("launch")
             .arg(scenario(dir))
-            .args(["--rate", "10", "--quiet", "--out"])
+            .args(["--rate", rate, "--quiet", "--out"])
             .arg(&out)
             .args(extra),
     );
@@ -76,7 +78,10 @@ fn launch(dir: &Path, extra: &[&str]) -> (Value, Value) {
 fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = temp_dir("converge");
-    let (summary, processes) = launch(&dir, &[]);
+    // At twice real time every period has 10 ms of wall clock for its
+    // messages (a round trip takes about 0.2 ms), so that a few hundred
+    // periods in a row keep their deadlines even on a busy machine.
+    let (summary, processes) = launch(&dir, "2", &[]);
     let rms = summary["formation"]["final_position_rms"].as_f64().unwrap();
     assert!(rms < 0.2, "final position RMS {rms} m");
 
@@ -138,7 +143,7 @@ fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
 fn a_killed_follower_is_noticed_and_the_others_keep_formation() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = temp_dir("kill");
-    let (summary, processes) = launch(&dir, &["--kill", "3@10"]);
+    let (summary, processes) = launch(&dir, "10", &["--kill", "3@10"]);
 
     let robot3 = processes
         .as_array()
