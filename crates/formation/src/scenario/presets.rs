@@ -1,4 +1,4 @@
-//! The paper's experiments as built-in scenarios (SPEC §13).
+//! The paper's experiments as built-in scenarios (docs/method.md §12).
 //!
 //! The same files live under `scenarios/` in the repository, as starting points
 //! for users' own scenarios; a test checks that the two agree.
