@@ -19,6 +19,7 @@ use crate::dynamics::closed_loop::VelocityProfile;
 use crate::dynamics::integrator::Method;
 use crate::estimation::estimator::{LeaderEstimate, SpeedGains};
 use crate::estimation::graph::CommunicationGraph;
+use crate::model::body::Body;
 use crate::model::unicycle::{Pose, Twist};
 use crate::transport::network::NetworkSpec;
 use expr::Expr;
@@ -54,6 +55,9 @@ pub struct LeaderSpec {
     pub pose: Pose,
     /// Its tracking controller.
     pub controller: Controller,
+    /// Its body (docs/method.md §1.1; the ideal unicycle unless `[robot]` says
+    /// otherwise).
+    pub body: Body,
 }
 
 /// One follower.
@@ -69,6 +73,8 @@ pub struct FollowerSpec {
     pub controller: Controller,
     /// Its own `Ξ_i` diagonal, if it overrides the estimator's.
     pub xi: Option<[f64; 3]>,
+    /// Its body (docs/method.md §1.1).
+    pub body: Body,
 }
 
 /// How followers learn the leader's state.

@@ -6,6 +6,7 @@ use super::checker::{Checker, Rule};
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, Gains};
 use crate::estimation::estimator::LeaderEstimate;
+use crate::model::body::Body;
 use crate::model::unicycle::Pose;
 use crate::scenario::raw::{
     FollowerControllerName, LeaderControllerName, RawFollower, RawLeader, RawShunting,
@@ -45,9 +46,11 @@ pub(super) fn leader(c: &mut Checker, raw: &RawLeader) -> (Option<Pose>, Option<
             None
         }
     };
-    let spec = pose
-        .zip(controller)
-        .map(|(pose, controller)| LeaderSpec { pose, controller });
+    let spec = pose.zip(controller).map(|(pose, controller)| LeaderSpec {
+        pose,
+        controller,
+        body: Body::UNICYCLE,
+    });
     (pose, spec)
 }
 
@@ -95,6 +98,7 @@ pub(super) fn follower(c: &mut Checker, key: &str, f: &RawFollower) -> Option<Fo
         estimate: estimate?,
         controller: controller(f.controller, gains?),
         xi,
+        body: Body::UNICYCLE,
     })
 }
 

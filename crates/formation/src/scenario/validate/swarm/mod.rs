@@ -12,6 +12,7 @@ use super::topology::DEFAULT_WEIGHT;
 use crate::control::tracking::Gains;
 use crate::estimation::estimator::LeaderEstimate;
 use crate::estimation::graph::CommunicationGraph;
+use crate::model::body::Body;
 use crate::model::robot::Robot;
 use crate::model::unicycle::Pose;
 use crate::scenario::raw::*;
@@ -138,6 +139,7 @@ pub(super) fn swarm(
                 estimate,
                 controller,
                 xi,
+                body: Body::UNICYCLE,
             })
             .collect();
         Some(specs)
