@@ -28,8 +28,10 @@ use crate::keys::{Stage, robot_of};
 use crate::transport::{publisher, put};
 use anyhow::{Result, anyhow};
 use formation::agent::message::{CommandMessage, Message, PoseMessage, ReferenceMessage};
+use formation::dynamics::bodies::Bodies;
 use formation::dynamics::closed_loop::Commands;
 use formation::dynamics::layout::{self, mirror_follower, mirror_leader};
+use formation::metrics::limits::LimitsSummary;
 use formation::metrics::{
     AgentReport, DeploymentSummary, FailureSummary, LatencySummary, RobotDeployment, Summary,
 };
@@ -132,7 +134,10 @@ impl World {
             })
             .collect();
         Ok(Self {
-            plant: Plant::new(scenario.reference.clone(), n),
+            plant: Plant::new(
+                scenario.reference.clone(),
+                Bodies::new(scenario.bodies(), scenario.dt),
+            ),
             period_steps: deployment.period_steps(scenario.dt),
             steps: scenario.steps(),
             deployment: deployment.clone(),
@@ -372,6 +377,7 @@ impl System for World {
         if step == self.steps {
             self.finish(t);
         }
+        self.plant.begin_step();
     }
 
     fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
@@ -383,6 +389,7 @@ impl System for World {
     }
 
     fn annotate(&self, summary: &mut Summary) {
+        summary.limits = LimitsSummary::of(self.plant.bodies());
         let mut latencies = self.latencies.clone();
         summary.deployment = Some(DeploymentSummary {
             rate: self.settings.rate,

@@ -56,7 +56,7 @@ pub fn run(dir: &Path, folder: &str, toml: &str, columns: &Columns) -> PathBuf {
     let scenario = Scenario::from_toml(toml, folder, folder).unwrap();
     let out = dir.join(folder);
     let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
-    let mut output = RunOutput::create(&out, &offsets, columns).unwrap();
+    let mut output = RunOutput::create(&out, &offsets, columns, &[]).unwrap();
     let summary = Simulation::new(&scenario)
         .unwrap()
         .run(output.recorder())

@@ -2,7 +2,6 @@
 //! [`FollowerAgent`], its configuration and its statistics, and the exact
 //! shunting-filter step the leader's agent shares.
 
-use super::hold::held;
 use super::message::{FollowerMessage, LeaderMessage, Message, NO_PATH};
 use super::source::{Neighbour, Source};
 use crate::control::formation_reference::HeadingRule;
@@ -14,6 +13,7 @@ use crate::estimation::estimator::{
     speed_disagreement, speed_rate,
 };
 use crate::model::arc::along_arc;
+use crate::model::body::Body;
 use crate::model::robot::Robot;
 use crate::model::unicycle::{Heading, Pose, PoseRate, Twist, kinematics};
 
@@ -42,6 +42,9 @@ pub struct FollowerConfig {
     pub neighbours: Vec<(usize, f64)>,
     /// `a_i0`: positive when it hears the leader, else 0.
     pub leader_weight: f64,
+    /// Its body (docs/method.md §1.1): its command is expected to be held to its
+    /// static limits.
+    pub body: Body,
     /// Control period `P`, s, > 0.
     pub period: f64,
     /// A source unheard for longer than this is stale, s, > 0.
@@ -89,8 +92,9 @@ pub struct AgentStats {
 /// 5. **Control** (docs/method.md §7, §3): its formation point from the estimate, its
 ///    tracking errors, and the command `(v, ω)` of its controller — all for the
 ///    middle of the period the command is held over (own pose, estimate and
-///    filters predicted half a period ahead), with the turn rate limited to
-///    `±MAX_TURN_PER_PERIOD / P`.
+///    filters predicted half a period ahead). It returns its controller's
+///    command; its body holds it to its limits (docs/method.md §1.1), and the
+///    command within its static limits is what it predicts its own pose by.
 /// 6. **Integration** over the period: `ξ_i` along the arc of `ξ̇_i`,
 ///    `v̂_i += P·v̂_i'`, and each shunting filter stepped exactly for its input
 ///    held over the period: `s(P) = s∞ + (s − s∞)·exp(−(A + |u|)·P)`,
@@ -116,7 +120,8 @@ pub struct FollowerAgent {
     at_tick: (LeaderEstimate, FilterState),
     /// `ξ̇_i` of the last tick; its heading part is `ω̂_i`.
     rate: PoseRate,
-    /// The command of the last tick, held since.
+    /// The command of the last tick within its body's static limits: the
+    /// velocity it expects to have moved at since.
     command: Twist,
     seq: u32,
     neighbours: Vec<Neighbour>,
@@ -288,12 +293,10 @@ impl FollowerAgent {
             c.heading,
         );
         let filter_mid = tracking.advance_filters(&c.controller, &c.shunting, self.filter, half);
-        let command = held(
-            tracking
-                .command(&c.controller, filter_mid, &c.shunting)
-                .twist,
-            c.period,
-        );
+        let demand = tracking
+            .command(&c.controller, filter_mid, &c.shunting)
+            .twist;
+        let command = c.body.limit(demand);
 
         // 6. Its own states over one period.
         self.at_tick = (own, self.filter);
@@ -318,7 +321,7 @@ impl FollowerAgent {
             hops,
         })
         .encode(out);
-        command
+        demand
     }
 
     /// Tick step 3: 0 if it hears the leader freshly, else one more than the
@@ -446,6 +449,7 @@ mod tests {
             heading: HeadingRule::Leader,
             neighbours,
             leader_weight,
+            body: Body::UNICYCLE,
             period: P,
             timeout: 0.05,
         }
@@ -1127,11 +1131,11 @@ mod tests {
         }
     }
 
-    /// An agent's tick holds its command (see [`held`]): a heading error of
-    /// ±1 rad with `k2 = 10⁴` asks for about ∓10⁴ rad/s and gets exactly ∓50
-    /// (P = 0.01); one of 1 mrad asks for about −10 rad/s and gets it.
+    /// No hidden clamp: a heading error of ±1 rad with `k2 = 10⁴` asks for
+    /// about ∓10⁴ rad/s (the cross-track term adds at most `k3·v*·|ỹ| ≈ 3`), and
+    /// the tick returns it, whatever the body: the body holds it to its limits.
     #[test]
-    fn a_tick_holds_its_command_within_the_turn_limit() {
+    fn a_tick_returns_its_controllers_command() {
         let mut cfg = config(0, vec![], 1.0);
         cfg.followers = 1;
         cfg.controller = Controller::Backstepping(Gains {
@@ -1139,13 +1143,24 @@ mod tests {
             k2: 1e4,
             k3: 1.0,
         });
+        let capped = FollowerConfig {
+            body: Body {
+                max_turn_rate: Some(50.0),
+                ..Body::UNICYCLE
+            },
+            ..cfg.clone()
+        };
         let leader = LeaderState::new(Pose::new(0.0, 0.0, 0.0), Twist { v: 1.0, omega: 0.0 });
-        for (theta, want, tol) in [(1.0, -50.0, 0.0), (-1.0, 50.0, 0.0), (1e-3, -10.0, 1e-4)] {
-            let mut agent = FollowerAgent::new(cfg.clone(), estimate(0.0, 0.0, 0.0, 1.0));
-            let mut out = Vec::new();
-            agent.receive(&leader_bytes(1, 0.0, leader), 0.0);
-            let twist = agent.tick(0.0, Pose::new(-2.0, 2.0, theta), &mut out);
-            assert!(close(twist.omega, want, tol), "θ = {theta}: {twist:?}");
+        for (theta, want) in [(1.0, -1e4), (-1.0, 1e4)] {
+            let tick = |cfg: &FollowerConfig| {
+                let mut agent = FollowerAgent::new(cfg.clone(), estimate(0.0, 0.0, 0.0, 1.0));
+                let mut out = Vec::new();
+                agent.receive(&leader_bytes(1, 0.0, leader), 0.0);
+                agent.tick(0.0, Pose::new(-2.0, 2.0, theta), &mut out)
+            };
+            let twist = tick(&cfg);
+            assert!(close(twist.omega, want, 5.0), "θ = {theta}: {twist:?}");
+            assert_eq!(tick(&capped), twist);
         }
     }
 

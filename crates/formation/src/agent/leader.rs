@@ -5,15 +5,17 @@
 //! tracking errors against the reference (docs/method.md §3), its command `(v_0, ω_0)` by
 //! its controller (docs/method.md §3), steps its shunting filters exactly over the period
 //! for the inputs held over it, and broadcasts `(ξ_0, ξ̇_0, v_0)` with
-//! `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` (docs/method.md §6). It receives nothing.
+//! `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` (docs/method.md §6) for the command within its
+//! body's limits (docs/method.md §1.1), the velocity it expects to move at. It
+//! receives nothing.
 
-use super::hold::held;
 use super::message::{LeaderMessage, Message};
 use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
 use crate::estimation::estimator::LeaderState;
 use crate::model::arc::advanced;
+use crate::model::body::Body;
 use crate::model::unicycle::{Heading, Pose, Twist, kinematics};
 
 /// The leader's agent: its controller, its filter states and its message
@@ -22,24 +24,29 @@ use crate::model::unicycle::{Heading, Pose, Twist, kinematics};
 pub struct LeaderAgent {
     controller: Controller,
     shunting: Shunting,
+    /// Its body, whose static limits it expects its command to be held to.
+    body: Body,
     /// Control period `P`, s.
     period: f64,
     /// `(s_x, s_θ)` at the last tick (the ones its command used).
     filter: FilterState,
     /// `(s_x, s_θ)` for the next tick, starting at 0 (docs/method.md §4).
     next_filter: FilterState,
-    /// The command of the last tick, held since.
+    /// The command of the last tick within its body's limits: the velocity it
+    /// has moved at since.
     command: Twist,
     seq: u32,
 }
 
 impl LeaderAgent {
-    /// A leader with its controller (docs/method.md §3), the shunting parameters (docs/method.md §4)
-    /// and its control period `P` (s, > 0).
-    pub fn new(controller: Controller, shunting: Shunting, period: f64) -> Self {
+    /// A leader with its controller (docs/method.md §3), the shunting parameters
+    /// (docs/method.md §4), its body (docs/method.md §1.1) and its control period
+    /// `P` (s, > 0).
+    pub fn new(controller: Controller, shunting: Shunting, body: Body, period: f64) -> Self {
         Self {
             controller,
             shunting,
+            body,
             period,
             filter: FilterState::default(),
             next_filter: FilterState::default(),
@@ -49,9 +56,10 @@ impl LeaderAgent {
     }
 
     /// One control tick at `now` with its sensed pose and the reference robot's
-    /// pose and `(v_r, ω_r)`: returns the command `(v_0, ω_0)` to hold until the
-    /// next tick, steps the filters over the period, and writes its broadcast
-    /// `LeaderState::new(pose, command)` into `out`.
+    /// pose and `(v_r, ω_r)`: returns its controller's command `(v_0, ω_0)` to
+    /// hold until the next tick, steps the filters over the period, and writes
+    /// its broadcast `LeaderState::new(pose, command within its limits)` into
+    /// `out`.
     pub fn tick(
         &mut self,
         now: f64,
@@ -76,12 +84,10 @@ impl LeaderAgent {
         );
         let filter_mid =
             tracking.advance_filters(&self.controller, &self.shunting, self.next_filter, half);
-        let command = held(
-            tracking
-                .command(&self.controller, filter_mid, &self.shunting)
-                .twist,
-            self.period,
-        );
+        let demand = tracking
+            .command(&self.controller, filter_mid, &self.shunting)
+            .twist;
+        let command = self.body.limit(demand);
         self.command = command;
         self.filter = self.next_filter;
         self.next_filter =
@@ -93,7 +99,7 @@ impl LeaderAgent {
             state: LeaderState::new(pose, command),
         })
         .encode(out);
-        command
+        demand
     }
 
     /// `(s_x, s_θ)` at the last tick: the filter states its command used (0
@@ -118,12 +124,13 @@ mod tests {
     /// The command is the controller's for the errors in the middle of the
     /// period it is held over (its pose ahead by the command held since the last
     /// tick, the reference by its velocities, half a period, by Euler), with the
-    /// filters advanced half a period by those errors and its turn rate limited
-    /// to `±0.5 / P`; the filters then advance a whole period with the same
-    /// errors; the broadcast carries the sensed pose and the command.
+    /// filters advanced half a period by those errors; the filters then advance
+    /// a whole period with the same errors; the broadcast carries the sensed
+    /// pose and the command within the body's turn-rate cap, which is also what
+    /// the next tick predicts its pose by.
     #[test]
     fn command_filters_and_broadcast_are_the_controllers() {
-        // The last asks for more than the ±25 rad/s a command may turn at.
+        // The last asks for more than the ±25 rad/s the body may turn at.
         let fast = Controller::Backstepping(Gains { k2: 100.0, ..G });
         for controller in [
             Controller::Bioinspired(G),
@@ -145,8 +152,12 @@ mod tests {
                 },
                 _ => f,
             };
-            let limit = 0.5 / period;
-            let mut leader = LeaderAgent::new(controller, shunting, period);
+            let limit = 25.0;
+            let body = Body {
+                max_turn_rate: Some(limit),
+                ..Body::UNICYCLE
+            };
+            let mut leader = LeaderAgent::new(controller, shunting, body, period);
             let mut out = Vec::new();
             let mut previous: Option<(FilterState, TrackingError)> = None;
             // The command held since the last tick (none before the first).
@@ -166,11 +177,19 @@ mod tests {
                 let direct = controller
                     .control(&error, twist, step(filter, &error, half), &shunting)
                     .twist;
-                let want = Twist {
-                    v: direct.v,
-                    omega: direct.omega.clamp(-limit, limit),
+                assert_eq!(command, direct, "t = {t}");
+                // A unicycle capped in ω alone: the command scaled to the cap
+                // is (v·25/|ω|, ±25).
+                let within = if direct.omega.abs() > limit {
+                    let s = limit / direct.omega.abs();
+                    Twist {
+                        v: s * direct.v,
+                        omega: s * direct.omega,
+                    }
+                } else {
+                    direct
                 };
-                assert_eq!(command, want, "t = {t}");
+                assert!((within.omega.abs() - direct.omega.abs().min(limit)).abs() < 1e-12);
                 clamped += usize::from(direct.omega.abs() > limit);
                 // The filters advanced exactly over the last period for the
                 // mid-period errors of the last tick.
@@ -182,14 +201,14 @@ mod tests {
                     _ => assert_eq!(filter, FilterState::default()),
                 }
                 previous = Some((filter, error));
-                last = command;
+                last = within;
                 if controller == Controller::OpenLoop {
                     assert_eq!(command, twist);
                 }
                 let expected = Message::Leader(LeaderMessage {
                     seq: k + 1,
                     stamp: t,
-                    state: LeaderState::new(pose, command),
+                    state: LeaderState::new(pose, within),
                 });
                 assert_eq!(Message::decode(&out), Ok(expected));
             }

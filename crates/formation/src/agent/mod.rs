@@ -15,7 +15,6 @@
 //! the same code as in the continuous-time closed loop.
 
 mod follower;
-pub mod hold;
 mod leader;
 pub mod message;
 mod source;
@@ -77,6 +76,7 @@ mod tests {
     use crate::control::shunting::Shunting;
     use crate::control::tracking::{Controller, Gains};
     use crate::estimation::estimator::{LeaderEstimate, SpeedGains};
+    use crate::model::body::Body;
 
     /// A loopback: what is published is what the next drain returns.
     #[derive(Default)]
@@ -102,7 +102,12 @@ mod tests {
             k2: 3.0,
             k3: 5.0,
         };
-        let mut leader = LeaderAgent::new(Controller::Bioinspired(gains), Shunting::default(), 0.1);
+        let mut leader = LeaderAgent::new(
+            Controller::Bioinspired(gains),
+            Shunting::default(),
+            Body::UNICYCLE,
+            0.1,
+        );
         let config = FollowerConfig {
             id: 0,
             followers: 1,
@@ -118,6 +123,7 @@ mod tests {
             heading: HeadingRule::Leader,
             neighbours: vec![],
             leader_weight: 1.0,
+            body: Body::UNICYCLE,
             period: 0.1,
             timeout: 0.5,
         };

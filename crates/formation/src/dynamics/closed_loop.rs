@@ -7,8 +7,10 @@ use crate::control::formation_reference::HeadingRule;
 use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
+use crate::dynamics::bodies::Bodies;
 use crate::dynamics::layout;
 use crate::estimation::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
+use crate::model::actuator::Actuation;
 use crate::model::unicycle::{Heading, Pose, PoseRate, Twist};
 use crate::team::parallel::{self, for_each_chunk};
 use crate::team::per_follower::PerFollower;
@@ -44,16 +46,24 @@ pub struct FollowerParams {
 }
 
 /// The commands of one evaluation, and the leader broadcast they imply.
+///
+/// A robot moves at its command unless its body limits it: then `leader` and
+/// `followers` hold the velocity it moves at, and `actuation` what its body
+/// did with the controller's command at the step's first evaluation.
 #[derive(Debug, Clone, Default)]
 pub struct Commands {
     /// `(v_r(t), ω_r(t))`
     pub reference: Twist,
-    /// The leader's command `(v_0, ω_0)`.
+    /// The leader's velocity `(v_0, ω_0)`.
     pub leader: Twist,
     /// `(ξ_0, ξ̇_0, v_0)`.
     pub leader_state: LeaderState,
-    /// Each follower's command `(v_i, ω_i)`.
+    /// Each follower's velocity `(v_i, ω_i)`.
     pub followers: Vec<Twist>,
+    /// By team number (0 the leader): what each body did at the step's first
+    /// evaluation, the controller's command among it. Empty when every robot
+    /// is the ideal unicycle.
+    pub actuation: Vec<Actuation>,
 }
 
 /// The closed-loop system with its scratch buffers (allocated once; an
@@ -71,12 +81,14 @@ pub struct ClosedLoop {
     heading: HeadingRule,
     /// The last `(t, (v_r, ω_r))`.
     profile_cache: Option<(f64, Twist)>,
+    bodies: Bodies,
     commands: Commands,
 }
 
 impl ClosedLoop {
     /// The closed loop of a reference profile, a leader controller, followers and
-    /// an information structure. A [`TeamEstimator`] must cover every follower.
+    /// an information structure. A [`TeamEstimator`] must cover every follower;
+    /// `bodies` has one body per robot (leader first).
     pub fn new(
         profile: Box<dyn VelocityProfile>,
         leader: Controller,
@@ -84,8 +96,14 @@ impl ClosedLoop {
         followers: Vec<FollowerParams>,
         information: Information,
         heading: HeadingRule,
+        bodies: Bodies,
     ) -> Self {
         let n = followers.len();
+        let actuation = if bodies.is_ideal() {
+            Vec::new()
+        } else {
+            vec![Actuation::default(); n + 1]
+        };
         Self {
             profile,
             leader,
@@ -95,8 +113,10 @@ impl ClosedLoop {
             information,
             heading,
             profile_cache: None,
+            bodies,
             commands: Commands {
                 followers: vec![Twist::default(); n],
+                actuation,
                 ..Commands::default()
             },
         }
@@ -115,6 +135,16 @@ impl ClosedLoop {
     /// The commands of the last [`evaluate`](Self::evaluate).
     pub fn commands(&self) -> &Commands {
         &self.commands
+    }
+
+    /// The team's bodies.
+    pub fn bodies(&self) -> &Bodies {
+        &self.bodies
+    }
+
+    /// The next evaluation is the first of a step: the bodies step at it.
+    pub fn begin_step(&mut self) {
+        self.bodies.begin_step();
     }
 
     /// The rate `dy = f(t, y)` of the closed loop (docs/method.md §8, steps 1–4); the commands
@@ -143,10 +173,17 @@ impl ClosedLoop {
             reference_twist,
         )
         .command(&self.leader, filter(y, LEADER), &self.shunting);
+        let ideal = self.bodies.is_ideal();
+        let leader_twist = if ideal {
+            leader_out.twist
+        } else {
+            let out = &mut self.commands.actuation[0];
+            self.bodies.actuate(0, leader_out.twist, out)
+        };
         let leader_state = LeaderState {
             pose: leader_pose,
-            rate: leader_heading.velocity(leader_out.twist),
-            speed: leader_out.twist.v,
+            rate: leader_heading.velocity(leader_twist),
+            speed: leader_twist.v,
         };
         let reference_rate = reference_heading.velocity(reference_twist);
         dy[REFERENCE..REFERENCE + 3].copy_from_slice(&[
@@ -156,7 +193,7 @@ impl ClosedLoop {
         ]);
         write_robot(dy, LEADER, leader_state.rate, leader_out.filter_rate);
         self.commands.reference = reference_twist;
-        self.commands.leader = leader_out.twist;
+        self.commands.leader = leader_twist;
         self.commands.leader_state = leader_state;
 
         // 2. The estimator.
@@ -251,6 +288,30 @@ impl ClosedLoop {
                 }
             },
         );
+        if !ideal {
+            self.move_followers_by_their_bodies(y, dy);
+        }
+        self.bodies.end_evaluation();
+    }
+
+    /// Each follower's pose rate from the velocity its body moves it at under
+    /// the command just computed (docs/method.md §1.3), in place of the command's.
+    fn move_followers_by_their_bodies(&mut self, y: &[f64], dy: &mut [f64]) {
+        use crate::dynamics::layout::*;
+        let n = self.offsets.len();
+        let Commands {
+            followers,
+            actuation,
+            ..
+        } = &mut self.commands;
+        for (i, twist) in followers.iter_mut().enumerate() {
+            let applied = self.bodies.actuate(i + 1, *twist, &mut actuation[i + 1]);
+            let rate = Heading::of(y[at(n, THETA, i)]).velocity(applied);
+            dy[at(n, X, i)] = rate.x;
+            dy[at(n, Y, i)] = rate.y;
+            dy[at(n, THETA, i)] = rate.theta;
+            *twist = applied;
+        }
     }
 }
 

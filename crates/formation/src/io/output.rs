@@ -5,6 +5,7 @@
 use crate::dynamics::closed_loop::Snapshot;
 use crate::metrics::Summary;
 use crate::metrics::formation_error::FollowerErrors;
+use crate::model::body::Body;
 use crate::model::unicycle::Heading;
 use crate::sim::simulation::Recorder;
 use std::fs::File;
@@ -199,6 +200,70 @@ fn check_robot(robot: usize, followers: usize) -> Result<(), SelectionError> {
     }
 }
 
+/// The columns a time series gets for each robot whose body is not the ideal
+/// unicycle (docs/scenario-format.md §6), after all the others, leader first:
+/// `rk_v_cmd, rk_omega_cmd` (the controller's command, beside the velocity
+/// `rk_v, rk_omega` the robot moved at), `rk_saturated` (1 when a limit acted
+/// over the step, else 0), and with wheels `rk_wheel_right, rk_wheel_left`
+/// (rad/s), with torque-level dynamics `rk_torque_right, rk_torque_left` (N·m).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BodyColumns {
+    /// `(team number, wheels, torques)` of each robot written.
+    robots: Vec<(usize, bool, bool)>,
+}
+
+impl BodyColumns {
+    /// The body columns of the robots of `columns` (the leader and the
+    /// followers written) whose body in `bodies` (by team number) is not ideal.
+    pub fn of(bodies: &[Body], columns: &Columns) -> Self {
+        let written = |k: usize| match columns {
+            Columns::Full => true,
+            Columns::Aggregate { robots } => k == 0 || robots.contains(&k),
+        };
+        Self {
+            robots: bodies
+                .iter()
+                .enumerate()
+                .filter(|&(k, b)| !b.is_ideal() && written(k))
+                .map(|(k, b)| (k, b.wheels.is_some(), b.drive.is_some()))
+                .collect(),
+        }
+    }
+
+    /// Their header.
+    pub fn header(&self) -> Vec<String> {
+        let mut h = Vec::new();
+        for &(k, wheels, torques) in &self.robots {
+            robot_columns(&mut h, k, &["v_cmd", "omega_cmd", "saturated"]);
+            if wheels {
+                robot_columns(&mut h, k, &["wheel_right", "wheel_left"]);
+            }
+            if torques {
+                robot_columns(&mut h, k, &["torque_right", "torque_left"]);
+            }
+        }
+        h
+    }
+
+    fn row<W: Write>(&self, out: &mut Cells<W>, s: &Snapshot) -> io::Result<()> {
+        for &(k, wheels, torques) in &self.robots {
+            let a = &s.commands.actuation[k];
+            out.fields(&[
+                a.command.v,
+                a.command.omega,
+                f64::from(u8::from(a.saturated)),
+            ])?;
+            if wheels {
+                out.fields(&a.wheels)?;
+            }
+            if torques {
+                out.fields(&a.torques)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The CSV writer and its number formatter.
 struct Cells<W: Write> {
     csv: csv::Writer<W>,
@@ -229,30 +294,54 @@ pub struct TimeseriesWriter<W: Write> {
     columns: Columns,
     /// Each follower's `o_i`, for the aggregate columns.
     offsets: Vec<[f64; 2]>,
+    bodies: BodyColumns,
 }
 
 impl<W: Write> TimeseriesWriter<W> {
     /// Writes the full header (docs/scenario-format.md §6) for `followers` followers.
     pub fn new(out: W, followers: usize) -> io::Result<Self> {
-        Self::start(out, Columns::Full, vec![[0.0; 2]; followers])
+        Self::start(
+            out,
+            Columns::Full,
+            vec![[0.0; 2]; followers],
+            BodyColumns::default(),
+        )
     }
 
     /// Writes the header of `columns` for followers with formation offsets
     /// `offsets` (in the leader's body frame, m; one per follower). Fails if
     /// a selected robot is not one of the followers.
     pub fn with_columns(out: W, offsets: &[[f64; 2]], columns: &Columns) -> io::Result<Self> {
+        Self::with_bodies(out, offsets, columns, &[])
+    }
+
+    /// [`with_columns`](Self::with_columns), with the [`BodyColumns`] of the
+    /// robots' `bodies` (by team number; none when all are ideal).
+    pub fn with_bodies(
+        out: W,
+        offsets: &[[f64; 2]],
+        columns: &Columns,
+        bodies: &[Body],
+    ) -> io::Result<Self> {
         if let Columns::Aggregate { robots } = columns {
             for &robot in robots {
                 check_robot(robot, offsets.len()).map_err(io::Error::other)?;
             }
         }
-        Self::start(out, columns.clone(), offsets.to_vec())
+        let body_columns = BodyColumns::of(bodies, columns);
+        Self::start(out, columns.clone(), offsets.to_vec(), body_columns)
     }
 
-    fn start(out: W, columns: Columns, offsets: Vec<[f64; 2]>) -> io::Result<Self> {
+    fn start(
+        out: W,
+        columns: Columns,
+        offsets: Vec<[f64; 2]>,
+        bodies: BodyColumns,
+    ) -> io::Result<Self> {
         let mut csv = csv::Writer::from_writer(out);
-        csv.write_record(columns.header(offsets.len()))
-            .map_err(io::Error::other)?;
+        let mut header = columns.header(offsets.len());
+        header.extend(bodies.header());
+        csv.write_record(header).map_err(io::Error::other)?;
         Ok(Self {
             cells: Cells {
                 csv,
@@ -260,6 +349,7 @@ impl<W: Write> TimeseriesWriter<W> {
             },
             columns,
             offsets,
+            bodies,
         })
     }
 
@@ -361,6 +451,7 @@ impl<W: Write> Recorder for TimeseriesWriter<W> {
                 aggregate_row(out, s, robots, &self.offsets, formation_error)?
             }
         }
+        self.bodies.row(out, s)?;
         out.end_row()
     }
 }
@@ -434,11 +525,17 @@ pub struct RunOutput {
 impl RunOutput {
     /// Creates `dir` (and its parents) and starts `timeseries.csv` there, with
     /// `columns`, for followers with formation offsets `offsets` (one per
-    /// follower, in the leader's body frame, m).
-    pub fn create(dir: &Path, offsets: &[[f64; 2]], columns: &Columns) -> io::Result<Self> {
+    /// follower, in the leader's body frame, m) and robots with `bodies` (by
+    /// team number, for the [`BodyColumns`]; empty for ideal unicycles).
+    pub fn create(
+        dir: &Path,
+        offsets: &[[f64; 2]],
+        columns: &Columns,
+        bodies: &[Body],
+    ) -> io::Result<Self> {
         std::fs::create_dir_all(dir)?;
         let (pending, file) = PendingFile::create(dir, "timeseries.csv")?;
-        let timeseries = TimeseriesWriter::with_columns(file, offsets, columns)?;
+        let timeseries = TimeseriesWriter::with_bodies(file, offsets, columns, bodies)?;
         Ok(Self {
             timeseries,
             pending,

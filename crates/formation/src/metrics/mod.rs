@@ -6,6 +6,7 @@
 
 pub mod distribution;
 pub mod formation_error;
+pub mod limits;
 pub mod separation;
 pub mod summary;
 
@@ -275,6 +276,7 @@ impl Metrics {
             per_follower_distribution,
             network: None,
             deployment: None,
+            limits: None,
             min_separation: self.min_separation,
             wall_time_s,
         }

@@ -283,6 +283,10 @@ pub struct Summary {
     /// The agents' processes and their messages (deployed runs only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub deployment: Option<DeploymentSummary>,
+    /// What the robots' limits did (only when some body is not the ideal
+    /// unicycle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<crate::metrics::limits::LimitsSummary>,
     /// Smallest distance between two robots (leader and followers) over the output
     /// rows, m; `None` with fewer than two robots.
     pub min_separation: Option<f64>,

@@ -32,6 +32,8 @@ use crate::model::unicycle::Twist;
 /// What a body did over one step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Actuation {
+    /// The command it was handed.
+    pub command: Twist,
     /// The velocity `(v, ω)` it moved at.
     pub twist: Twist,
     /// `[ω_R, ω_L]` of that velocity, rad/s (0 for a unicycle).
@@ -95,6 +97,7 @@ impl Body {
                         omega: state.omega + dt * a.omega,
                     };
                     return Actuation {
+                        command,
                         twist,
                         wheels: w.speeds(twist),
                         torques,
@@ -108,6 +111,7 @@ impl Body {
             }
         };
         Actuation {
+            command,
             twist,
             wheels: self.wheel_speeds(twist).unwrap_or_default(),
             torques: [0.0; 2],

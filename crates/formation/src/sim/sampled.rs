@@ -17,35 +17,51 @@
 //! mode.
 
 use crate::agent::{FollowerAgent, FollowerConfig, LeaderAgent, follower_tick, leader_tick};
+use crate::dynamics::bodies::Bodies;
 use crate::dynamics::closed_loop::{Commands, VelocityProfile};
 use crate::dynamics::layout::{self, mirror_follower, mirror_leader};
 use crate::estimation::estimator::LeaderState;
 use crate::estimation::graph::CommunicationGraph;
+use crate::metrics::limits::LimitsSummary;
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
+use crate::model::actuator::Actuation;
 use crate::model::robot::Robot;
 use crate::model::unicycle::{Pose, Twist, kinematics};
 use crate::scenario::{ReferenceSpec, Scenario};
 use crate::sim::system::{RunError, System};
 use crate::transport::network::{Endpoint, NetworkSpec, SimNetwork};
 
-/// What sampled-data agents drive: every robot's unicycle kinematics under the
-/// command it holds (zero-order hold), and the reference robot under its own
+/// What sampled-data agents drive: every robot's body under the command it
+/// holds (zero-order hold) and its unicycle kinematics at the velocity its body
+/// moves at (docs/method.md §1.3), and the reference robot under its own
 /// velocity `(v_r(t), ω_r(t))` (docs/method.md §1).
 ///
 /// The agents' internal states do not change between ticks: their rate is 0.
 pub struct Plant {
     reference: ReferenceSpec,
+    /// Each robot's command as held, by team number (0 the leader).
+    held: Vec<Twist>,
+    bodies: Bodies,
     commands: Commands,
 }
 
 impl Plant {
-    /// The plant of a team of `followers` followers tracking `reference`, every
-    /// robot holding a zero command.
-    pub fn new(reference: ReferenceSpec, followers: usize) -> Self {
+    /// The plant of a team tracking `reference`, with one body per robot (the
+    /// leader's first), every robot holding a zero command.
+    pub fn new(reference: ReferenceSpec, bodies: Bodies) -> Self {
+        let robots = bodies.len();
+        let actuation = if bodies.is_ideal() {
+            Vec::new()
+        } else {
+            vec![Actuation::default(); robots]
+        };
         Self {
             reference,
+            held: vec![Twist::default(); robots],
+            bodies,
             commands: Commands {
-                followers: vec![Twist::default(); followers],
+                followers: vec![Twist::default(); robots.saturating_sub(1)],
+                actuation,
                 ..Commands::default()
             },
         }
@@ -58,24 +74,49 @@ impl Plant {
 
     /// The leader, at `pose`, holds `command` from now on.
     pub fn hold_leader(&mut self, pose: Pose, command: Twist) {
+        self.held[0] = command;
         self.commands.leader = command;
         self.commands.leader_state = LeaderState::new(pose, command);
     }
 
     /// Follower `i` (0-based) holds `command` from now on.
     pub fn hold_follower(&mut self, i: usize, command: Twist) {
+        self.held[i + 1] = command;
         self.commands.followers[i] = command;
     }
 
-    /// The commands held, and the reference's velocity at the last evaluation.
+    /// The commands held (the velocities the bodies move at, when they limit
+    /// them), and the reference's velocity at the last evaluation.
     pub fn commands(&self) -> &Commands {
         &self.commands
+    }
+
+    /// The team's bodies.
+    pub fn bodies(&self) -> &Bodies {
+        &self.bodies
+    }
+
+    /// The next evaluation is the first of a step: the bodies step at it.
+    pub fn begin_step(&mut self) {
+        self.bodies.begin_step();
     }
 
     /// The state's rate `dy = f(t, y)` (layout of [`layout`]).
     pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         dy.fill(0.0);
         self.commands.reference = self.reference.at(t);
+        if !self.bodies.is_ideal() {
+            let Commands {
+                leader,
+                followers,
+                actuation,
+                ..
+            } = &mut self.commands;
+            for (k, twist) in std::iter::once(leader).chain(followers).enumerate() {
+                *twist = self.bodies.actuate(k, self.held[k], &mut actuation[k]);
+            }
+            self.bodies.end_evaluation();
+        }
         for (at, twist) in [
             (layout::REFERENCE, self.commands.reference),
             (layout::LEADER, self.commands.leader),
@@ -99,7 +140,12 @@ impl Plant {
 
 /// The leader's agent of `scenario`, ticking every `period`.
 pub fn leader_agent(scenario: &Scenario, period: f64) -> LeaderAgent {
-    LeaderAgent::new(scenario.leader.controller, scenario.shunting, period)
+    LeaderAgent::new(
+        scenario.leader.controller,
+        scenario.shunting,
+        scenario.leader.body,
+        period,
+    )
 }
 
 /// Follower `i`'s (0-based) agent of `scenario` over `graph` (`None` only
@@ -123,6 +169,7 @@ pub fn follower_agent(
         xi,
         speed: scenario.estimator.speed,
         heading: scenario.heading,
+        body: f.body,
         neighbours: graph.map_or_else(Vec::new, |g| g.neighbours(i).to_vec()),
         leader_weight: graph.map_or(0.0, |g| g.leader_weight(i)),
         period,
@@ -179,7 +226,10 @@ impl SampledLoop {
             followers,
             network: SimNetwork::new(spec, audience),
             spec: spec.clone(),
-            plant: Plant::new(scenario.reference.clone(), n),
+            plant: Plant::new(
+                scenario.reference.clone(),
+                Bodies::new(scenario.bodies(), scenario.dt),
+            ),
             arrived: vec![Vec::new(); n + 1],
             inbox: Vec::new(),
             out: Vec::new(),
@@ -242,6 +292,7 @@ impl System for SampledLoop {
         if step.is_multiple_of(self.period_steps) {
             self.tick(t, state);
         }
+        self.plant.begin_step();
     }
 
     fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
@@ -253,6 +304,7 @@ impl System for SampledLoop {
     }
 
     fn annotate(&self, summary: &mut Summary) {
+        summary.limits = LimitsSummary::of(self.plant.bodies());
         let (mut sent, mut delivered, mut lost) = (0, 0, 0);
         for robot in 0..=self.followers.len() {
             let s = self.network.received_stats(robot);

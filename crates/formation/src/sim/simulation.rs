@@ -2,6 +2,7 @@
 //! feeds the metrics and streams output rows to a [`Recorder`] (docs/method.md §8, §10).
 //! Memory stays constant whatever the duration.
 
+use crate::dynamics::bodies::Bodies;
 use crate::dynamics::closed_loop::{ClosedLoop, FollowerParams, Information, Snapshot};
 use crate::dynamics::integrator::{Integrator, Method};
 use crate::dynamics::layout;
@@ -79,6 +80,7 @@ impl Simulation {
             params,
             information,
             scenario.heading,
+            Bodies::new(scenario.bodies(), scenario.dt),
         );
         Self::with_system(scenario, Box::new(system))
     }

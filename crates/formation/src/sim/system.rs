@@ -4,6 +4,7 @@
 
 use crate::dynamics::closed_loop::{ClosedLoop, Commands};
 use crate::metrics::Summary;
+use crate::metrics::limits::LimitsSummary;
 use std::fmt;
 
 /// What the run loop steps: the state's rate, the commands of the last
@@ -34,7 +35,9 @@ pub trait System {
 }
 
 impl System for ClosedLoop {
-    fn begin_step(&mut self, _: usize, _: f64, _: &mut [f64]) {}
+    fn begin_step(&mut self, _: usize, _: f64, _: &mut [f64]) {
+        ClosedLoop::begin_step(self);
+    }
 
     fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         ClosedLoop::evaluate(self, t, y, dy);
@@ -48,7 +51,9 @@ impl System for ClosedLoop {
         ClosedLoop::is_global(self)
     }
 
-    fn annotate(&self, _: &mut Summary) {}
+    fn annotate(&self, summary: &mut Summary) {
+        summary.limits = LimitsSummary::of(self.bodies());
+    }
 }
 
 /// Why a run stopped early.
