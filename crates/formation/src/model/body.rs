@@ -220,6 +220,23 @@ impl Body {
         }
     }
 
+    /// With torque-level dynamics, the largest wheel torque (N·m) the centre of
+    /// mass's offset `d` needs to hold a velocity anywhere within the static
+    /// limits (the computed torque of zero acceleration):
+    /// `r/2·m·|d|·(ω̄² + 2·v̄·ω̄/W)` with `v̄, ω̄` the caps that act. At most
+    /// `max_torque`, the actuator can always accelerate as asked or slower
+    /// (docs/method.md §1.3); above it, `formation check` warns.
+    pub fn offset_torque(&self) -> Option<f64> {
+        let (d, w) = (self.drive?, self.wheels?);
+        let (v, omega) = (self.speed_cap()?, self.turn_cap()?);
+        Some(
+            0.5 * w.radius
+                * d.mass
+                * d.com_offset.abs()
+                * (omega * omega + 2.0 * v * omega / w.separation),
+        )
+    }
+
     /// `[ω_R, ω_L]` of `twist` for a differential-drive body, rad/s.
     pub fn wheel_speeds(&self, twist: Twist) -> Option<[f64; 2]> {
         self.wheels.map(|w| w.speeds(twist))
