@@ -9,9 +9,9 @@ use crate::control::formation_reference::HeadingRule;
 use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
+use crate::estimation::discrete::FrozenInput;
 use crate::estimation::estimator::{
-    LeaderEstimate, LeaderEstimateRate, SpeedGains, pose_disagreement, pose_rate,
-    speed_disagreement, speed_rate,
+    LeaderEstimate, LeaderEstimateRate, SpeedGains, pose_disagreement, speed_disagreement,
 };
 use crate::model::arc::along_arc;
 use crate::model::robot::Robot;
@@ -89,11 +89,17 @@ pub struct AgentStats {
 /// 5. **Control** (docs/method.md §7, §3): its formation point from the estimate, its
 ///    tracking errors, and the command `(v, ω)` of its controller — all for the
 ///    middle of the period the command is held over (own pose, estimate and
-///    filters predicted half a period ahead), with the turn rate limited to
+///    filters predicted half a period ahead, the estimate by the exact step of
+///    step 6), with the turn rate limited to
 ///    `±MAX_TURN_PER_PERIOD / P`.
-/// 6. **Integration** over the period: `ξ_i` along the arc of `ξ̇_i`,
-///    `v̂_i += P·v̂_i'`, and each shunting filter stepped exactly for its input
-///    held over the period: `s(P) = s∞ + (s − s∞)·exp(−(A + |u|)·P)`,
+/// 6. **Integration** over the period, exactly for the inputs frozen as last
+///    heard (docs/method.md §9, [`FrozenInput::step`]): with a path,
+///    `ξ_i(P) = along_arc(ξ_i, r̄_i, P) − (1 − e^{−Ξ_i P}) ⊙ (ξ_i − ξ̄_i)` and
+///    `v̂_i − v̄_i` decaying by the closed-form solution of `ż = −α d_i z −
+///    β sgn_ε(d_i z)` (`ξ̄_i`, `v̄_i`, `r̄_i` the weighted means of what it heard,
+///    `d_i` their total weight); without one, `ξ_i` along the arc of its
+///    predicted rate and `v̂_i` kept. Each shunting filter is stepped exactly for
+///    its input held over the period: `s(P) = s∞ + (s − s∞)·exp(−(A + |u|)·P)`,
 ///    `s∞ = (B·max(u, 0) − D·max(−u, 0)) / (A + |u|)` (docs/method.md §4, eq. 26).
 /// 7. **Publication** of `{id, seq, stamp, ξ_i, v̂_i, ξ̇_i, hops}` (the estimate
 ///    used at this tick, before the step).
@@ -251,20 +257,18 @@ impl FollowerAgent {
 
         // 4. The estimator.
         let own = self.estimate;
-        let rate = if path {
-            self.consensus_rate(&own, leader)
+        let motion = if path {
+            Motion::Consensus(self.frozen_input(&own, leader))
         } else {
-            LeaderEstimateRate {
-                pose: kinematics(
-                    &own.pose,
-                    Twist {
-                        v: own.speed,
-                        omega: self.rate.theta,
-                    },
-                ),
-                speed: 0.0,
-            }
+            Motion::Prediction(kinematics(
+                &own.pose,
+                Twist {
+                    v: own.speed,
+                    omega: self.rate.theta,
+                },
+            ))
         };
+        let rate = motion.rate(&self.config);
 
         // 5. Reference (docs/method.md §7), errors and command (§3), for the middle of
         //    the period the command is held over: its own pose ahead by its last
@@ -274,10 +278,7 @@ impl FollowerAgent {
         let c = &self.config;
         let half = 0.5 * c.period;
         let pose_mid = along_arc(pose, kinematics(&pose, self.command), half);
-        let estimate_mid = LeaderEstimate {
-            pose: along_arc(own.pose, rate.pose, half),
-            speed: own.speed + half * rate.speed,
-        };
+        let estimate_mid = motion.advance(&own, c, half);
         let tracking = Tracking::follower(
             &pose_mid,
             Heading::of(pose_mid.theta),
@@ -299,10 +300,7 @@ impl FollowerAgent {
         self.at_tick = (own, self.filter);
         let p = c.period;
         self.filter = tracking.advance_filters(&c.controller, &c.shunting, self.filter, p);
-        self.estimate = LeaderEstimate {
-            pose: along_arc(own.pose, rate.pose, p),
-            speed: own.speed + p * rate.speed,
-        };
+        self.estimate = motion.advance(&own, c, p);
         self.command = command;
         self.rate = rate.pose;
         self.hops = hops;
@@ -344,15 +342,15 @@ impl FollowerAgent {
         }
     }
 
-    /// Tick step 4 with a path: eqs. 15–18 over the fresh sources, using the
-    /// rates they last sent. `leader` is `(a_i0, ξ_0(now), message)` when the
-    /// leader is fresh. With a path at least one source is fresh, so the total
-    /// weight is positive.
-    fn consensus_rate(
+    /// Tick step 4 with a path: the sums of eqs. 15–17 over the fresh sources,
+    /// with the rates they last sent. `leader` is `(a_i0, ξ_0(now), message)`
+    /// when the leader is fresh. With a path at least one source is fresh, so
+    /// the total weight is positive.
+    fn frozen_input(
         &self,
         own: &LeaderEstimate,
         leader: Option<(f64, Pose, LeaderMessage)>,
-    ) -> LeaderEstimateRate {
+    ) -> FrozenInput {
         let fresh = || {
             self.neighbours.iter().filter_map(|n| {
                 n.source
@@ -381,9 +379,11 @@ impl FollowerAgent {
             fresh().map(|(w, _, _, m)| (w, m.estimate.speed)),
             leader.map(|(w, _, m)| (w, m.state.speed)),
         );
-        LeaderEstimateRate {
-            pose: pose_rate(self.config.xi, e, heard, total),
-            speed: speed_rate(ev, &self.config.speed),
+        FrozenInput {
+            pose_disagreement: e,
+            heard_rates: heard,
+            speed_disagreement: ev,
+            weight: total,
         }
     }
 
@@ -409,6 +409,41 @@ impl FollowerAgent {
     /// last estimate); true from the start until then.
     pub fn has_path(&self) -> bool {
         self.has_path
+    }
+}
+
+/// How a follower's estimate moves over a period (tick steps 4 and 6).
+#[derive(Debug, Clone, Copy)]
+enum Motion {
+    /// With a path: the exact step of the estimator, its inputs frozen.
+    Consensus(FrozenInput),
+    /// Without one: along the arc of this predicted rate
+    /// `(v̂_i cos θ̂_i, v̂_i sin θ̂_i, ω̂_i)`, `v̂_i` kept.
+    Prediction(PoseRate),
+}
+
+impl Motion {
+    /// `(ξ̇_i, v̂_i')` at the tick: what it publishes (eqs. 16, 18), or the
+    /// prediction with `v̂_i' = 0`.
+    fn rate(&self, c: &FollowerConfig) -> LeaderEstimateRate {
+        match self {
+            Motion::Consensus(input) => input.rate(c.xi, &c.speed),
+            Motion::Prediction(pose) => LeaderEstimateRate {
+                pose: *pose,
+                speed: 0.0,
+            },
+        }
+    }
+
+    /// The estimate `dt` after the tick, from `own`.
+    fn advance(&self, own: &LeaderEstimate, c: &FollowerConfig, dt: f64) -> LeaderEstimate {
+        match self {
+            Motion::Consensus(input) => input.step(own, c.xi, &c.speed, dt),
+            Motion::Prediction(rate) => LeaderEstimate {
+                pose: along_arc(own.pose, *rate, dt),
+                speed: own.speed,
+            },
+        }
     }
 }
 
@@ -613,14 +648,12 @@ mod tests {
         assert!(is_newer(3, u32::MAX - 2) && !is_newer(u32::MAX - 2, 3));
     }
 
-    /// With only a static leader: `e = a_i0 (ξ − ξ_0)`, `ξ̇ = −Ξ (ξ − ξ_0)`. The
-    /// heading takes Euler steps, `θ_k − θ_0 = (1 − ξ_θ P)^k (θ(0) − θ_0)`. The
-    /// position steps along the arc of that turn rate:
-    /// `d_{k+1} = d_k + P·R(θ̇_k P/2)·(−ξ_x d_x, −ξ_y d_y)`, which is the Euler
-    /// law `(1 − ξ P)^k` exactly when the estimate starts with the leader's
-    /// heading (no turn), and a slow spiral otherwise.
+    /// With only a static leader: `e = a_i0 (ξ − ξ_0)`, `ξ̇ = −Ξ (ξ − ξ_0)`, and
+    /// the leader's rate is 0, so the exact step closes each component of the
+    /// gap by `e^{−ξ_c P}` a period, `d_k = e^{−ξ_c P k} d_0`, whatever its
+    /// heading (no spiral). Explicit Euler, `(1 − ξ_c P)^k`, is visibly off.
     #[test]
-    fn a_static_leader_is_approached_at_the_euler_rate() {
+    fn a_static_leader_is_approached_exponentially() {
         let leader = LeaderState::new(Pose::new(1.0, -2.0, 0.5), Twist::default());
         assert_eq!(leader.rate, PoseRate::default());
         for start in [estimate(4.0, 3.0, 0.5, 1.0), estimate(4.0, 3.0, 2.0, 1.0)] {
@@ -629,8 +662,6 @@ mod tests {
             let mut agent = FollowerAgent::new(cfg, start);
             let d0 = start.pose.difference(&leader.pose);
             let turning = d0.theta != 0.0;
-            // `d_k` by the recurrence, from `d_0`.
-            let mut want = Pose::new(d0.x, d0.y, d0.theta);
             let mut off_euler = 0;
             let mut out = Vec::new();
             for k in 0..2000u32 {
@@ -641,21 +672,23 @@ mod tests {
                 assert_eq!((m.hops, m.estimate), (0, agent.estimate()));
                 let d = agent.estimate().pose.difference(&leader.pose);
                 let n = f64::from(k);
+                let exact = [d0.x, d0.y, d0.theta]
+                    .into_iter()
+                    .zip(XI)
+                    .map(|(d0, xi)| (-xi * P * n).exp() * d0)
+                    .collect::<Vec<_>>();
                 let euler = [d0.x, d0.y, d0.theta]
                     .into_iter()
                     .zip(XI)
                     .map(|(d0, xi)| (1.0 - xi * P).powf(n) * d0)
                     .collect::<Vec<_>>();
                 assert!(
-                    close(d.theta, euler[2], 1e-12),
-                    "tick {k}: {d:?} vs {euler:?}"
+                    close(d.x, exact[0], 1e-12)
+                        && close(d.y, exact[1], 1e-12)
+                        && close(d.theta, exact[2], 1e-12),
+                    "tick {k}: {d:?} vs {exact:?}"
                 );
-                assert!(
-                    close(d.x, want.x, 1e-12)
-                        && close(d.y, want.y, 1e-12)
-                        && close(d.theta, want.theta, 1e-12),
-                    "tick {k}: {d:?} vs {want:?}"
-                );
+                off_euler += usize::from((d.x - euler[0]).abs() > 1e-6);
                 // The rate it published is the law's at the estimate it used.
                 let r = PoseRate::new(-XI[0] * d.x, -XI[1] * d.y, -XI[2] * d.theta);
                 assert!(
@@ -665,21 +698,11 @@ mod tests {
                     "tick {k}: {:?} vs {r:?}",
                     m.rate
                 );
-                if turning {
-                    off_euler +=
-                        usize::from((d.x - euler[0]).abs() > 1e-6 || (d.y - euler[1]).abs() > 1e-6);
-                } else {
+                if !turning {
                     assert_eq!((d.theta, m.rate.theta), (0.0, 0.0), "tick {k}");
-                    assert!(
-                        close(d.x, euler[0], 1e-12) && close(d.y, euler[1], 1e-12),
-                        "tick {k}: {d:?} vs {euler:?}"
-                    );
                 }
-                let rate = PoseRate::new(-XI[0] * want.x, -XI[1] * want.y, -XI[2] * want.theta);
-                want = arc_step(want, rate, P);
             }
-            // Turning, the position is visibly off the Euler law.
-            assert!(!turning || off_euler > 100, "{off_euler}");
+            assert!(off_euler > 100, "{off_euler}");
             let d = agent.estimate().pose.difference(&leader.pose);
             assert!(
                 d.x.abs() < 1e-8 && d.y.abs() < 1e-12 && d.theta.abs() < 1e-4,
@@ -755,7 +778,8 @@ mod tests {
         // Neighbour heard in [0, 1) and [2, 3), silent in [1, 2) and from 3 on.
         let speaks = |t: f64| t < 1.0 - 1e-9 || (t > 2.0 - 1e-9 && t < 3.0 - 1e-9);
         let (mut two_source_steps, mut leader_only_steps) = (0, 0);
-        let mut previous: Option<FollowerMessage> = None;
+        // The last tick's message, and whether the neighbour was fresh then.
+        let mut previous: Option<(FollowerMessage, bool)> = None;
         let mut off_euler = 0;
         for k in 0..400u32 {
             let t = f64::from(k) * P;
@@ -774,13 +798,33 @@ mod tests {
             let rate = [m.rate.x, m.rate.y, m.rate.theta];
             let law =
                 |e: [f64; 3], w: f64| (0..3).all(|c| close(rate[c], -XI[c] * e[c] / w, 1e-12));
-            // And the estimate moved by one arc step of the last rate, which
-            // turns, so that it is not the Euler step.
-            if let Some(p) = previous.replace(m) {
-                let moved = arc_step(p.estimate.pose, p.rate, P);
-                assert!(close(own.x, moved.x, 1e-12) && close(own.y, moved.y, 1e-12));
-                assert!(close(own.theta, moved.theta, 1e-12));
-                let euler = advanced(p.estimate.pose, p.rate, P);
+            // And the estimate moved by the exact step from the last tick's:
+            // every source is static (rate 0), so each component of the gap to
+            // their mean, `e_c/d`, closed by `1 − e^{−ξ_c P}` — not the Euler step
+            // along the last rate.
+            if let Some((p, was_fresh)) = previous.replace((m, fresh)) {
+                let before = p.estimate.pose;
+                let (dl, dn) = (
+                    before.difference(&leader.pose),
+                    before.difference(&far.pose),
+                );
+                let (e, d) = if was_fresh {
+                    ([dl.x + dn.x, dl.y + dn.y, dl.theta + dn.theta], 2.0)
+                } else {
+                    ([dl.x, dl.y, dl.theta], 1.0)
+                };
+                let want: Vec<f64> = [before.x, before.y, before.theta]
+                    .into_iter()
+                    .enumerate()
+                    .map(|(c, b)| b - (1.0 - (-XI[c] * P).exp()) * e[c] / d)
+                    .collect();
+                assert!(
+                    close(own.x, want[0], 1e-12)
+                        && close(own.y, want[1], 1e-12)
+                        && close(own.theta, want[2], 1e-12),
+                    "t = {t}: {own:?} vs {want:?}"
+                );
+                let euler = advanced(before, p.rate, P);
                 off_euler += usize::from(own.distance(&euler) > 1e-9);
             }
             if fresh {
@@ -870,6 +914,8 @@ mod tests {
         let mut lost_ticks = 0;
         let mut extrapolated_ticks = 0;
         let mut previous: Option<FollowerMessage> = None;
+        // With a path at the last tick, the neighbour's pose and rate then.
+        let mut source_then: Option<(Pose, PoseRate)> = None;
         // The first dead-reckoned message and the number of ticks since.
         let mut reckoning: Option<(FollowerMessage, u32)> = None;
         for k in 0..1400u32 {
@@ -881,11 +927,31 @@ mod tests {
             agent.tick(t, pose, &mut out);
             let m = decode_follower(&out);
             assert_eq!(m.estimate, agent.estimate());
-            // Every tick moves the estimate by one arc step of the last rate.
+            // Every tick moves the estimate by the exact step from the last: with
+            // a path, along the arc of the neighbour's extrapolated rate (its
+            // only source, of weight 1) with each component of the gap to it
+            // closed by `1 − e^{−ξ_c P}`; without one, one arc step of the
+            // predicted rate.
             if let Some(p) = &previous {
-                let moved = arc_step(p.estimate.pose, p.rate, P);
+                let before = p.estimate.pose;
+                let moved = match source_then {
+                    Some((pose, rate)) => {
+                        let z = before.difference(&pose);
+                        let a = arc_step(before, rate, P);
+                        let closed = |c: usize, z: f64| (1.0 - (-XI[c] * P).exp()) * z;
+                        Pose::new(
+                            a.x - closed(0, z.x),
+                            a.y - closed(1, z.y),
+                            a.theta - closed(2, z.theta),
+                        )
+                    }
+                    None => arc_step(before, p.rate, P),
+                };
                 let e = m.estimate.pose;
-                assert!(close(e.x, moved.x, 1e-12) && close(e.y, moved.y, 1e-12));
+                assert!(
+                    close(e.x, moved.x, 1e-12) && close(e.y, moved.y, 1e-12),
+                    "t = {t}: {e:?} vs {moved:?}"
+                );
                 assert!(close(e.theta, moved.theta, 1e-12));
             }
             // What it makes of the silent neighbour while it is fresh: its last
@@ -975,6 +1041,8 @@ mod tests {
             } else {
                 assert!(reckoning.is_none() || t > 12.0 - 1e-9, "t = {t}");
             }
+            let source = &agent.neighbours[0].source;
+            source_then = (m.hops != NO_PATH).then_some((source.pose, source.rate));
             previous = Some(m);
         }
         assert!(lost_ticks > 190);
@@ -1046,7 +1114,10 @@ mod tests {
             let shunting = cfg.shunting;
             let offset = cfg.offset;
             let gains = cfg.speed;
-            let mut agent = FollowerAgent::new(cfg, estimate(1.0, -0.99, 1.0, 0.5));
+            // Its speed estimate starts within the sign's boundary layer of the
+            // mean of the speeds it hears, 2.45 (`|v̂ − 2.45| ≤ ε/d = 0.25`), and
+            // stays there.
+            let mut agent = FollowerAgent::new(cfg, estimate(1.0, -0.99, 1.0, 2.4));
             let mut out = Vec::new();
             let mut previous: Option<(FilterState, TrackingError)> = None;
             // The command held since the last tick (none before the first).
@@ -1074,16 +1145,43 @@ mod tests {
                 let pose = Pose::new(0.5 * t, -0.2 * t, 0.1 + 0.2 * t);
                 let twist = agent.tick(t, pose, &mut out);
                 let filter = agent.filter();
-                // The direct computation, from what it published. Its speed rate
-                // (eqs. 17–18) against the neighbour's 2.0 and the leader's 2.9,
-                // both of weight 1.
+                // The direct computation, from what it published, its sources
+                // (the neighbour's static estimate and the leader's broadcast of
+                // this instant, both of weight 1: d = 2) and the exact step of
+                // docs/method.md §9 over half a period, written out in the
+                // agent's order of operations. The pose: along the arc of the
+                // mean rate heard (the leader's over 2) with each component of
+                // the gap to the mean pose, e/2, closed by 1 − e^{−ξ_c P/2}.
                 let m = decode_follower(&out);
+                let neighbour = estimate(3.0, 2.0, 0.5, 2.0).pose;
+                let (dn, dl) = (
+                    m.estimate.pose.difference(&neighbour),
+                    m.estimate.pose.difference(&state.pose),
+                );
+                let e = [dn.x + dl.x, dn.y + dl.y, dn.theta + dl.theta];
+                let mean_rate = PoseRate::new(
+                    state.rate.x / 2.0,
+                    state.rate.y / 2.0,
+                    state.rate.theta / 2.0,
+                );
+                let moved = arc_step(m.estimate.pose, mean_rate, half);
+                let closed = |c: usize| -(-XI[c] * half).exp_m1() * (e[c] / 2.0);
+                let estimate_mid = Pose::new(
+                    moved.x - closed(0),
+                    moved.y - closed(1),
+                    moved.theta - closed(2),
+                );
+                // The speed (eqs. 17–18) against the neighbour's 2.0 and the
+                // leader's 2.9: z = e_v/d inside the layer decays at
+                // α d + β d/ε = 4 + 4 = 8 per second.
                 let ev = (m.estimate.speed - 2.0) + (m.estimate.speed - 2.9);
-                let speed_rate =
-                    -gains.alpha * ev - gains.beta * (ev / gains.sign_width).clamp(-1.0, 1.0);
+                let z = ev / 2.0;
+                let layer_rate = gains.alpha * 2.0 + gains.beta / (gains.sign_width / 2.0);
+                assert_eq!(layer_rate, 8.0);
+                assert!(z.abs() <= gains.sign_width / 2.0, "t = {t}: {z}");
+                let speed_mid =
+                    m.estimate.speed + (z.signum() * z.abs() * (-layer_rate * half).exp() - z);
                 let pose_mid = arc_step(pose, kinematics(&pose, last), half);
-                let estimate_mid = arc_step(m.estimate.pose, m.rate, half);
-                let speed_mid = m.estimate.speed + half * speed_rate;
                 let r = follower_reference(&estimate_mid, speed_mid, m.rate.theta, offset, heading);
                 let error = TrackingError::between(&pose_mid, &r.pose);
                 let direct = held_by_hand(
