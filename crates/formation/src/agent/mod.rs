@@ -9,6 +9,7 @@
 //!   (§8), and publishes `{id, seq, stamp, ξ_i, v̂_i, ξ̇_i, hops}`.
 //! - [`message`] is the versioned binary codec of those messages.
 //! - A [`Transport`] carries them: a simulated network or a middleware.
+//! - [`stability`] computes their discrete stability margins at a period.
 //!
 //! Every per-robot law is the library's own pure function
 //! ([`crate::estimation::estimator::pose_rate`], [`crate::control::tracking::Controller::control`], …),
@@ -19,6 +20,7 @@ pub mod hold;
 mod leader;
 pub mod message;
 mod source;
+pub mod stability;
 
 pub use follower::{AgentStats, FollowerAgent, FollowerConfig};
 pub use leader::LeaderAgent;
