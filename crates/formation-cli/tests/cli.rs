@@ -612,6 +612,67 @@ fn check_prints_the_mode_and_the_weights() {
         .assert_stdout("hears the leader: 1 (weight 2)");
 }
 
+/// With a `[network]` section `check` prints the agents' margins at its period
+/// (docs/method.md §9); at 0.1 s they are all stable, at 0.2 s the pose
+/// estimators' team iteration is not, at 0.25 s no heading loop is either, and
+/// it says so. Without one it prints none of it.
+#[test]
+fn check_prints_the_sampled_margins_and_warns_for_a_long_period() {
+    let scratch = Scratch::new("check_prints_the_sampled_margins");
+    let plain = scratch.formation(&["check", arg(&scratch.write("plain.toml", BASE))]);
+    plain.assert_status(0);
+    assert!(
+        !plain.stdout.contains("sampled-data") && !plain.stdout.contains("warning"),
+        "{}",
+        plain.describe()
+    );
+    let at = |period: &str| {
+        let text = format!("{BASE}\n[network]\nperiod = {period}\n");
+        let file = scratch.write(&format!("sampled-{period}.toml"), text);
+        scratch.formation(&["check", arg(&file)])
+    };
+    // By hand: d = (2, 2, 1), α = 20, ξ = 1, P = 0.1: e^{−4}, e^{−2}, e^{−0.1};
+    // Euler |1 − 4| = 3, |1 − 2| = 1. v* = max of 3.25 − 0.25 cos(0.24 t) on the
+    // samples t = 0, 0.1, …, 1: at t = 1.
+    let v_star = 3.25 - 0.25 * 0.24f64.cos();
+    let run = at("0.1");
+    run.assert_status(0)
+        .assert_stdout("sampled-data agents every 0.1 s")
+        .assert_stdout(&format!(
+            "follower 1: pose e^(-xi P) = {:.6}, speed e^(-alpha d P) = {:.6} (Euler 3.000000)",
+            (-0.1f64).exp(),
+            (-4.0f64).exp()
+        ))
+        .assert_stdout(&format!(
+            "follower 3: pose e^(-xi P) = {:.6}, speed e^(-alpha d P) = {:.6} (Euler 1.000000)",
+            (-0.1f64).exp(),
+            (-2.0f64).exp()
+        ))
+        .assert_stdout("speed estimators, team iteration (I - G) + G D^-1 A: spectral radius 0.")
+        .assert_stdout("pose estimators with the published rates")
+        .assert_stdout(&format!("heading loops at v* = {v_star:.6} m/s"))
+        .assert_stdout("    leader: spectral radius 0.")
+        .assert_stdout("    follower 3: spectral radius 0.");
+    assert!(!run.stdout.contains("warning"), "{}", run.describe());
+    // At 0.2 s the pose estimators' iteration is not stable (ξP = 0.2), the
+    // heading loops still are at this reference speed.
+    let run = at("0.2");
+    run.assert_status(0)
+        .assert_stdout("warning: the pose estimators' team iteration is unstable at P = 0.2 s");
+    assert!(
+        !run.stdout.contains("warning: leader") && !run.stdout.contains("warning: follower"),
+        "{}",
+        run.describe()
+    );
+    // At 0.25 s every heading loop is past its margin, each robot named.
+    let run = at("0.25");
+    for robot in ["leader", "follower 1", "follower 2", "follower 3"] {
+        run.assert_stdout(&format!(
+            "warning: {robot}: the period 0.25 s is too long for its heading loop (spectral radius 1."
+        ));
+    }
+}
+
 // ---------------------------------------------------------------------------
 // 3. Presets and unknown names
 // ---------------------------------------------------------------------------

@@ -109,12 +109,34 @@ pub fn consensus_radius(graph: &CommunicationGraph, rates: &[f64], period: f64) 
 /// computed up to [`DENSE_ANALYSIS_UP_TO`] followers; otherwise the whole
 /// matrix, up to [`POSE_DENSE_UP_TO`]. `None` above.
 pub fn pose_radius(graph: &CommunicationGraph, xi: &[f64], period: f64) -> Option<f64> {
+    pose_radius_with(graph, xi, period, &mut None)
+}
+
+/// [`pose_radius`] for the three pose components of `xi` (one `Ξ_i` diagonal
+/// per follower), the eigenvalues of `W` computed once.
+pub fn pose_radii(graph: &CommunicationGraph, xi: &[[f64; 3]], period: f64) -> [Option<f64>; 3] {
+    let mut walk = None;
+    std::array::from_fn(|c| {
+        let gains: Vec<f64> = xi.iter().map(|x| x[c]).collect();
+        pose_radius_with(graph, &gains, period, &mut walk)
+    })
+}
+
+/// [`pose_radius`], reusing the eigenvalues of `W` in `walk` (computed there
+/// when first needed).
+fn pose_radius_with(
+    graph: &CommunicationGraph,
+    xi: &[f64],
+    period: f64,
+    walk: &mut Option<Vec<f64>>,
+) -> Option<f64> {
     let n = graph.followers();
     assert_eq!(xi.len(), n, "one gain per follower");
     let uniform = xi.iter().all(|&x| x == xi[0]);
     if uniform && n <= DENSE_ANALYSIS_UP_TO {
         let (g, k) = (-(-xi[0] * period).exp_m1(), xi[0] * period);
-        let radius = walk_eigenvalues(graph).iter().fold(0.0f64, |r, &mu| {
+        let mu = walk.get_or_insert_with(|| walk_eigenvalues(graph));
+        let radius = mu.iter().fold(0.0f64, |r, &mu| {
             let block = Matrix3::new(
                 1.0 - g,
                 g * mu,
@@ -279,6 +301,13 @@ mod tests {
         }
         assert!(pose_radius(&g, &[1.0; 3], P).unwrap() < 1.0);
         assert!(pose_radius(&g, &[2.0; 3], P).unwrap() > 1.0);
+        // All three components at once, one per column of Ξ_i.
+        let xi = [[1.0, 2.0, 0.5], [1.0, 2.0, 0.7], [1.0, 2.0, 0.5]];
+        let radii = pose_radii(&g, &xi, P);
+        for (c, r) in radii.into_iter().enumerate() {
+            let gains: Vec<f64> = xi.iter().map(|x| x[c]).collect();
+            assert_eq!(r, pose_radius(&g, &gains, P), "component {c}");
+        }
         // The block of μ = 0 is [[1 − γ, 0, 0], [1, 0, 0], [−k, 0, 0]]: 1 − γ.
         // Without links (one follower hearing the leader) that is all.
         let alone = CommunicationGraph::new(&Topology {
