@@ -69,9 +69,10 @@ fn agents_at_the_integration_step_match_the_continuous_closed_loop() {
 fn delay_and_loss_still_converge() {
     let scenario = with_network(300.0, "period = 0.02\nlatency = 0.05\nloss = 0.2\nseed = 3");
     let s = run(&scenario, false);
-    // The README and docs/method.md §9 quote 0.035 m (measured 0.03529 m).
+    // The README and docs/method.md §9 quote 0.041 m (measured 0.04101 m with
+    // the exact estimator step; 0.03529 m with the Euler step before it).
     assert!(
-        (rms(&s) - 0.035).abs() <= 0.05 * 0.035,
+        (rms(&s) - 0.041).abs() <= 0.05 * 0.041,
         "final position RMS {}",
         rms(&s)
     );
