@@ -212,6 +212,10 @@ fn margins(s: &Scenario, period: f64, o: &mut String) {
     }
 }
 
+/// A heading loop's spectral radius at the period and the longest period it
+/// is stable at (`None` inside: at every period); `None` for the open loop.
+type Margin = Option<(f64, Option<f64>)>;
+
 /// Each robot's linearised sampled heading loop at `period`.
 fn heading_loops(s: &Scenario, period: f64, o: &mut String, warnings: &mut Vec<String>) {
     let speed = largest_speed(&s.reference, s.duration, s.sample);
@@ -236,8 +240,8 @@ fn heading_loops(s: &Scenario, period: f64, o: &mut String, warnings: &mut Vec<S
             .map(|(i, f)| (Robot::Follower(i), f.controller, MidPeriod::AlongArc)),
     );
     // Robots with the same controller share a loop: computed once.
-    let mut last: Option<(Controller, MidPeriod, Option<(f64, Option<f64>)>)> = None;
-    let mut rows: Vec<(Robot, Option<(f64, Option<f64>)>)> = Vec::new();
+    let mut last: Option<(Controller, MidPeriod, Margin)> = None;
+    let mut rows: Vec<(Robot, Margin)> = Vec::new();
     for (robot, controller, prediction) in robots {
         let margin = match last {
             Some((c, p, m)) if c == controller && p == prediction => m,
@@ -247,7 +251,7 @@ fn heading_loops(s: &Scenario, period: f64, o: &mut String, warnings: &mut Vec<S
         last = Some((controller, prediction, margin));
         rows.push((robot, margin));
     }
-    let describe = |m: &Option<(f64, Option<f64>)>| match m {
+    let describe = |m: &Margin| match m {
         None => "open loop, no feedback".to_owned(),
         Some((r, Some(p))) => format!("spectral radius {r:.6}, stable for P < {p:.4} s"),
         Some((r, None)) => format!("spectral radius {r:.6}, stable at every period"),

@@ -127,7 +127,7 @@ pub fn speed_gap(z0: f64, weight: f64, gains: &SpeedGains, dt: f64) -> f64 {
 /// [`speed_gap`]. Unchanged when `weight` (`d_i`) is not positive.
 #[inline]
 pub fn speed_step(own: f64, e: f64, weight: f64, gains: &SpeedGains, dt: f64) -> f64 {
-    if !(weight > 0.0) {
+    if weight.is_nan() || weight <= 0.0 {
         return own;
     }
     let z0 = e / weight;
@@ -156,7 +156,7 @@ pub fn pose_step(
     xi: [f64; 3],
     dt: f64,
 ) -> Pose {
-    if !(weight > 0.0) {
+    if weight.is_nan() || weight <= 0.0 {
         return own;
     }
     let mean_rate = PoseRate::new(
