@@ -977,23 +977,23 @@ fn a_run_that_blows_up_exits_1_and_writes_nothing() {
     assert_run_fails("a_run_that_blows_up_exits_1_and_writes_nothing", &text, 1.0);
 }
 
-/// Sampled-data agents at a 0.1 s period with the paper's gains diverge: the
-/// states stay finite (1e164 m) while `E` overflows. The run must stop rather
-/// than write a summary of infinities (which JSON cannot hold).
+/// Sampled-data agents at a 0.1 s period with the paper's gains used to
+/// diverge past `f64` (explicit Euler on the speed estimator, `α d P = 4`); with
+/// the exact step (docs/method.md §9) the same run completes and writes its
+/// summary with finite figures.
 #[test]
-fn a_formation_that_diverges_past_f64_exits_1_and_writes_nothing() {
+fn a_formation_at_a_tenth_of_a_second_no_longer_diverges() {
     let text = edit(BASE, "duration = 1.0", "duration = 30.0");
     let text = format!("{text}\n[network]\nperiod = 0.1\n");
-    let scratch = Scratch::new("a_formation_that_diverges_past_f64");
-    let file = scratch.write("diverges.toml", &text);
+    let scratch = Scratch::new("a_formation_at_a_tenth_of_a_second");
+    let file = scratch.write("tenth.toml", &text);
     let out = scratch.path("out");
-    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
-    run.assert_status(1)
-        .assert_no_panic()
-        .assert_stderr("E of the followers' formation is not finite");
-    let t = failure_time(&run.stderr).unwrap();
-    assert!(t > 1.0 && t < 30.0, "{}", run.describe());
-    assert_eq!(files_in(&out), BTreeSet::new());
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out), "--no-figures"]);
+    run.assert_status(0).assert_no_panic();
+    let summary: Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let rms = summary["formation"]["final_position_rms"].as_f64().unwrap();
+    assert!(rms.is_finite() && rms < 10.0, "{rms}\n{}", run.describe());
 }
 
 #[test]
