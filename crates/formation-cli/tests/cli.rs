@@ -612,6 +612,67 @@ fn check_prints_the_mode_and_the_weights() {
         .assert_stdout("hears the leader: 1 (weight 2)");
 }
 
+/// With a `[network]` section `check` prints the agents' margins at its period
+/// (docs/method.md §9); at 0.1 s they are all stable, at 0.2 s the pose
+/// estimators' team iteration is not, at 0.25 s no heading loop is either, and
+/// it says so. Without one it prints none of it.
+#[test]
+fn check_prints_the_sampled_margins_and_warns_for_a_long_period() {
+    let scratch = Scratch::new("check_prints_the_sampled_margins");
+    let plain = scratch.formation(&["check", arg(&scratch.write("plain.toml", BASE))]);
+    plain.assert_status(0);
+    assert!(
+        !plain.stdout.contains("sampled-data") && !plain.stdout.contains("warning"),
+        "{}",
+        plain.describe()
+    );
+    let at = |period: &str| {
+        let text = format!("{BASE}\n[network]\nperiod = {period}\n");
+        let file = scratch.write(&format!("sampled-{period}.toml"), text);
+        scratch.formation(&["check", arg(&file)])
+    };
+    // By hand: d = (2, 2, 1), α = 20, ξ = 1, P = 0.1: e^{−4}, e^{−2}, e^{−0.1};
+    // Euler |1 − 4| = 3, |1 − 2| = 1. v* = max of 3.25 − 0.25 cos(0.24 t) on the
+    // samples t = 0, 0.1, …, 1: at t = 1.
+    let v_star = 3.25 - 0.25 * 0.24f64.cos();
+    let run = at("0.1");
+    run.assert_status(0)
+        .assert_stdout("sampled-data agents every 0.1 s")
+        .assert_stdout(&format!(
+            "follower 1: pose e^(-xi P) = {:.6}, speed e^(-alpha d P) = {:.6} (Euler 3.000000)",
+            (-0.1f64).exp(),
+            (-4.0f64).exp()
+        ))
+        .assert_stdout(&format!(
+            "follower 3: pose e^(-xi P) = {:.6}, speed e^(-alpha d P) = {:.6} (Euler 1.000000)",
+            (-0.1f64).exp(),
+            (-2.0f64).exp()
+        ))
+        .assert_stdout("speed estimators, team iteration (I - G) + G D^-1 A: spectral radius 0.")
+        .assert_stdout("pose estimators with the published rates")
+        .assert_stdout(&format!("heading loops at v* = {v_star:.6} m/s"))
+        .assert_stdout("    leader: spectral radius 0.")
+        .assert_stdout("    follower 3: spectral radius 0.");
+    assert!(!run.stdout.contains("warning"), "{}", run.describe());
+    // At 0.2 s the pose estimators' iteration is not stable (ξP = 0.2), the
+    // heading loops still are at this reference speed.
+    let run = at("0.2");
+    run.assert_status(0)
+        .assert_stdout("warning: the pose estimators' team iteration is unstable at P = 0.2 s");
+    assert!(
+        !run.stdout.contains("warning: leader") && !run.stdout.contains("warning: follower"),
+        "{}",
+        run.describe()
+    );
+    // At 0.25 s every heading loop is past its margin, each robot named.
+    let run = at("0.25");
+    for robot in ["leader", "follower 1", "follower 2", "follower 3"] {
+        run.assert_stdout(&format!(
+            "warning: {robot}: the period 0.25 s is too long for its heading loop (spectral radius 1."
+        ));
+    }
+}
+
 // ---------------------------------------------------------------------------
 // 3. Presets and unknown names
 // ---------------------------------------------------------------------------
@@ -916,23 +977,23 @@ fn a_run_that_blows_up_exits_1_and_writes_nothing() {
     assert_run_fails("a_run_that_blows_up_exits_1_and_writes_nothing", &text, 1.0);
 }
 
-/// Sampled-data agents at a 0.1 s period with the paper's gains diverge: the
-/// states stay finite (1e164 m) while `E` overflows. The run must stop rather
-/// than write a summary of infinities (which JSON cannot hold).
+/// Sampled-data agents at a 0.1 s period with the paper's gains used to
+/// diverge past `f64` (explicit Euler on the speed estimator, `α d P = 4`); with
+/// the exact step (docs/method.md §9) the same run completes and writes its
+/// summary with finite figures.
 #[test]
-fn a_formation_that_diverges_past_f64_exits_1_and_writes_nothing() {
+fn a_formation_at_a_tenth_of_a_second_no_longer_diverges() {
     let text = edit(BASE, "duration = 1.0", "duration = 30.0");
     let text = format!("{text}\n[network]\nperiod = 0.1\n");
-    let scratch = Scratch::new("a_formation_that_diverges_past_f64");
-    let file = scratch.write("diverges.toml", &text);
+    let scratch = Scratch::new("a_formation_at_a_tenth_of_a_second");
+    let file = scratch.write("tenth.toml", &text);
     let out = scratch.path("out");
-    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
-    run.assert_status(1)
-        .assert_no_panic()
-        .assert_stderr("E of the followers' formation is not finite");
-    let t = failure_time(&run.stderr).unwrap();
-    assert!(t > 1.0 && t < 30.0, "{}", run.describe());
-    assert_eq!(files_in(&out), BTreeSet::new());
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out), "--no-figures"]);
+    run.assert_status(0).assert_no_panic();
+    let summary: Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let rms = summary["formation"]["final_position_rms"].as_f64().unwrap();
+    assert!(rms.is_finite() && rms < 10.0, "{rms}\n{}", run.describe());
 }
 
 #[test]
