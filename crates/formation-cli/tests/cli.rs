@@ -883,6 +883,7 @@ fn assert_run_fails(test: &str, text: &str, near: f64) {
     let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
     run.assert_status(1)
         .assert_no_panic()
+        .assert_stderr("the run diverged: ")
         .assert_stderr("not finite");
     assert!(
         ["reference", "leader", "follower"]
@@ -917,8 +918,9 @@ fn a_run_that_blows_up_exits_1_and_writes_nothing() {
 }
 
 /// Sampled-data agents at a 0.1 s period with the paper's gains diverge: the
-/// states stay finite (1e164 m) while `E` overflows. The run must stop rather
-/// than write a summary of infinities (which JSON cannot hold).
+/// states stay finite (they would reach 1e164 m, and `E` overflow) but pass
+/// their bounds first. The run must stop rather than write a summary of
+/// astronomical numbers.
 #[test]
 fn a_formation_that_diverges_past_f64_exits_1_and_writes_nothing() {
     let text = edit(BASE, "duration = 1.0", "duration = 30.0");
@@ -929,10 +931,51 @@ fn a_formation_that_diverges_past_f64_exits_1_and_writes_nothing() {
     let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
     run.assert_status(1)
         .assert_no_panic()
-        .assert_stderr("E of the followers' formation is not finite");
+        .assert_stderr("the run diverged: ")
+        .assert_stderr("follower");
     let t = failure_time(&run.stderr).unwrap();
     assert!(t > 1.0 && t < 30.0, "{}", run.describe());
     assert_eq!(files_in(&out), BTreeSet::new());
+}
+
+/// Follower 2 with backstepping gains `k1 = 100` integrated by explicit Euler
+/// at `dt = 0.05` s: its along-track error is multiplied by `1 − k1·dt = −4`
+/// every step. Every number stays finite over the 10 s (about 1e84 m at the
+/// end), so only the bounds stop it: exit 1, a message that it diverged naming
+/// follower 2 and the time, and no summary.json or timeseries.csv.
+#[test]
+fn a_run_that_diverges_while_finite_exits_1_and_writes_nothing() {
+    let text = edit(
+        BASE,
+        "duration = 1.0\ndt = 0.01\nsample = 0.1\n",
+        "duration = 10.0\ndt = 0.05\nsample = 0.05\nintegrator = \"euler\"\n",
+    );
+    let text = edit(&text, "mode = \"distributed\"", "mode = \"global\"");
+    let text = in_follower(
+        &text,
+        2,
+        "controller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]",
+        "controller = \"backstepping\"\ngains = [100.0, 3.0, 5.0]",
+    );
+    let scratch = Scratch::new("a_run_that_diverges_while_finite");
+    let file = scratch.write("diverges.toml", &text);
+    let out = scratch.path("out");
+    let run = scratch.formation(&["run", arg(&file), "--out", arg(&out)]);
+    run.assert_status(1)
+        .assert_no_panic()
+        .assert_stderr("the run diverged: ")
+        .assert_stderr(" of follower 2 is ")
+        .assert_stderr("(beyond ±1e6 ");
+    let t = failure_time(&run.stderr)
+        .unwrap_or_else(|| panic!("stderr names no time\n{}", run.describe()));
+    assert!(t > 0.0 && t < 5.0, "{}", run.describe());
+    let files = files_in(&out);
+    assert!(
+        !files.contains("summary.json") && !files.contains("timeseries.csv"),
+        "{files:?}"
+    );
+    assert_eq!(files, BTreeSet::new(), "a diverged run leaves nothing");
+    assert!(!out.exists(), "the output folder it created is removed");
 }
 
 #[test]

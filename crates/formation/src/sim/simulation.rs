@@ -2,7 +2,7 @@
 //! feeds the metrics and streams output rows to a [`Recorder`] (docs/method.md §8, §10).
 //! Memory stays constant whatever the duration.
 
-use crate::dynamics::closed_loop::{ClosedLoop, FollowerParams, Information, Snapshot};
+use crate::dynamics::closed_loop::{ClosedLoop, Commands, FollowerParams, Information, Snapshot};
 use crate::dynamics::integrator::{Integrator, Method};
 use crate::dynamics::layout;
 use crate::estimation::estimator::TeamEstimator;
@@ -10,7 +10,9 @@ use crate::metrics::{Metrics, Summary};
 use crate::model::robot::Robot;
 use crate::scenario::{Mode, Scenario};
 use crate::sim::sampled::SampledLoop;
-use crate::sim::system::{RunError, System};
+use crate::sim::system::{
+    HEADING_BOUND, POSITION_BOUND, RunError, SPEED_BOUND, System, TURN_RATE_BOUND,
+};
 use std::time::Instant;
 
 /// Receives the output rows `k = 0, m, 2m, …, N`.
@@ -132,7 +134,7 @@ impl Simulation {
             let t = k as f64 * self.dt;
             self.system.begin_step(k, t, &mut self.state);
             self.system.evaluate(t, &self.state, &mut k1);
-            self.check_finite(k, t)?;
+            check_divergence(&self.state, self.system.commands(), t, k)?;
             let snapshot = Snapshot {
                 step: k,
                 t,
@@ -141,8 +143,8 @@ impl Simulation {
                 global,
             };
             metrics.record(&snapshot);
-            // Every state can be finite while the formation error overflows (a
-            // team that diverged to 1e154 m): stop rather than summarize ∞.
+            // Positions within their bound keep E finite; should it overflow
+            // all the same, stop rather than summarize ∞.
             if !metrics.formation_error().is_finite() {
                 return Err(RunError::NonFinite {
                     robot: "the followers' formation".to_owned(),
@@ -180,37 +182,109 @@ impl Simulation {
         self.system.annotate(&mut summary);
         Ok(summary)
     }
+}
 
-    fn check_finite(&self, step: usize, t: f64) -> Result<(), RunError> {
-        let fail = |robot: Robot, quantity: &str| RunError::NonFinite {
-            robot: robot.to_string(),
-            quantity: quantity.to_owned(),
-            t,
-            step,
-        };
-        let c = self.system.commands();
-        let twists = [(Robot::Reference, c.reference), (Robot::Leader, c.leader)]
-            .into_iter()
-            .chain(
-                c.followers
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &tw)| (Robot::Follower(i), tw)),
-            );
-        for (robot, twist) in twists {
-            if !twist.v.is_finite() {
-                return Err(fail(robot, "command v"));
+/// A quantity's bound on its magnitude, and its unit.
+type Bound = (f64, &'static str);
+
+const POSITION: Bound = (POSITION_BOUND, "m");
+const HEADING: Bound = (HEADING_BOUND, "rad");
+const SPEED: Bound = (SPEED_BOUND, "m/s");
+const TURN_RATE: Bound = (TURN_RATE_BOUND, "rad/s");
+/// Filter states need no bound but finiteness: the shunting model keeps them
+/// within `[−D, B]`, and one that an integrator blew up drives the command it
+/// feeds (`k1·s_x`, `k2·s_θ`) past [`SPEED`] or [`TURN_RATE`].
+const FILTER: Bound = (f64::MAX, "");
+
+/// The bounds of a robot's slot (the reference robot's: the first three).
+const ROBOT_BOUNDS: [Bound; 5] = [POSITION, POSITION, HEADING, FILTER, FILTER];
+
+/// The bounds of a follower's columns, in the order of [`layout`].
+const FOLLOWER_BOUNDS: [Bound; layout::COMPONENTS] = [
+    POSITION, POSITION, HEADING, FILTER, FILTER, POSITION, POSITION, HEADING, SPEED,
+];
+
+/// Whether `x` is within `bound`: finite, and `|x| ≤ bound`. One comparison,
+/// false for NaN and ±∞ as for a finite `x` beyond the bound, so the scan for
+/// divergence costs what a scan for non-finite values did.
+#[inline]
+fn within(x: f64, bound: f64) -> bool {
+    x.abs() <= bound
+}
+
+/// Stops a run that diverged (docs/method.md §8): the first command, then the
+/// first state component, that is not finite ([`RunError::NonFinite`]) or beyond
+/// its bound ([`RunError::Diverged`]). One pass over the commands and the state.
+fn check_divergence(
+    state: &[f64],
+    commands: &Commands,
+    t: f64,
+    step: usize,
+) -> Result<(), RunError> {
+    let fail = |robot: Robot, quantity: &str, value: f64, (bound, unit): Bound| {
+        let (robot, quantity) = (robot.to_string(), quantity.to_owned());
+        if value.is_finite() {
+            RunError::Diverged {
+                robot,
+                quantity,
+                value,
+                bound,
+                unit,
+                t,
+                step,
             }
-            if !twist.omega.is_finite() {
-                return Err(fail(robot, "command omega"));
+        } else {
+            RunError::NonFinite {
+                robot,
+                quantity,
+                t,
+                step,
             }
         }
-        if let Some(index) = self.state.iter().position(|x| !x.is_finite()) {
-            let (robot, quantity) = layout::describe(index, c.followers.len());
-            return Err(fail(robot, quantity));
+    };
+    let n = commands.followers.len();
+    let twists = [
+        (Robot::Reference, commands.reference),
+        (Robot::Leader, commands.leader),
+    ]
+    .into_iter()
+    .chain(
+        commands
+            .followers
+            .iter()
+            .enumerate()
+            .map(|(i, &tw)| (Robot::Follower(i), tw)),
+    );
+    for (robot, twist) in twists {
+        if !within(twist.v, SPEED_BOUND) {
+            return Err(fail(robot, "command v", twist.v, SPEED));
         }
-        Ok(())
+        if !within(twist.omega, TURN_RATE_BOUND) {
+            return Err(fail(robot, "command omega", twist.omega, TURN_RATE));
+        }
     }
+    let at_index = |index: usize, bound: Bound| {
+        let (robot, quantity) = layout::describe(index, n);
+        fail(robot, quantity, state[index], bound)
+    };
+    let robots = [
+        (layout::REFERENCE, &ROBOT_BOUNDS[..3]),
+        (layout::LEADER, &ROBOT_BOUNDS[..]),
+    ];
+    for (first, bounds) in robots {
+        for (c, &bound) in bounds.iter().enumerate() {
+            if !within(state[first + c], bound.0) {
+                return Err(at_index(first + c, bound));
+            }
+        }
+    }
+    for (c, column) in layout::columns(state, n).into_iter().enumerate() {
+        let bound = FOLLOWER_BOUNDS[c];
+        if let Some(i) = column.iter().position(|&x| !within(x, bound.0)) {
+            return Err(at_index(layout::at(n, c, i), bound));
+        }
+    }
+    Ok(())
 }
 
 /// Rejects a time grid that cannot be stepped (a scenario built by hand rather
@@ -249,4 +323,169 @@ pub(crate) fn initial_state(scenario: &Scenario) -> Vec<f64> {
         }
     }
     state
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::unicycle::Twist;
+
+    /// A team of 2 at rest at the origin.
+    fn at_rest() -> (Vec<f64>, Commands) {
+        let commands = Commands {
+            followers: vec![Twist::default(); 2],
+            ..Commands::default()
+        };
+        (vec![0.0; layout::len(2)], commands)
+    }
+
+    /// The check of [`at_rest`] with `value` in state slot `index`.
+    fn check_slot(index: usize, value: f64) -> Result<(), RunError> {
+        let (mut state, commands) = at_rest();
+        state[index] = value;
+        check_divergence(&state, &commands, 1.5, 1500)
+    }
+
+    /// A Diverged error's robot, quantity, value, bound and unit.
+    fn diverged(r: Result<(), RunError>) -> (String, String, f64, f64, &'static str) {
+        match r {
+            Err(RunError::Diverged {
+                robot,
+                quantity,
+                value,
+                bound,
+                unit,
+                t,
+                step,
+            }) => {
+                assert_eq!((t, step), (1.5, 1500));
+                (robot, quantity, value, bound, unit)
+            }
+            other => panic!("expected Diverged, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_value_at_its_bound_passes_and_the_next_float_above_diverges() {
+        use layout::*;
+        let n = 2;
+        let cases = [
+            (at(n, X, 1), "follower 2", "x", POSITION_BOUND, "m"),
+            (
+                at(n, YHAT, 0),
+                "follower 1",
+                "estimate y_hat",
+                POSITION_BOUND,
+                "m",
+            ),
+            (LEADER + 2, "the leader", "theta", HEADING_BOUND, "rad"),
+            (
+                REFERENCE + 1,
+                "the reference robot",
+                "y",
+                POSITION_BOUND,
+                "m",
+            ),
+            (
+                at(n, THETAHAT, 1),
+                "follower 2",
+                "estimate theta_hat",
+                HEADING_BOUND,
+                "rad",
+            ),
+            (
+                at(n, VHAT, 0),
+                "follower 1",
+                "estimate v_hat",
+                SPEED_BOUND,
+                "m/s",
+            ),
+        ];
+        for (index, robot, quantity, bound, unit) in cases {
+            for sign in [1.0, -1.0] {
+                assert!(
+                    check_slot(index, sign * bound).is_ok(),
+                    "{quantity} at {bound}"
+                );
+                let above = sign * bound.next_up();
+                assert_eq!(
+                    diverged(check_slot(index, above)),
+                    (robot.to_owned(), quantity.to_owned(), above, bound, unit)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_command_at_its_bound_passes_and_the_next_float_above_diverges() {
+        let check = |robot: usize, v: f64, omega: f64| {
+            let (state, mut commands) = at_rest();
+            commands.followers[robot] = Twist { v, omega };
+            check_divergence(&state, &commands, 1.5, 1500)
+        };
+        assert!(check(1, SPEED_BOUND, -TURN_RATE_BOUND).is_ok());
+        let v = -SPEED_BOUND.next_up();
+        assert_eq!(
+            diverged(check(1, v, 0.0)),
+            (
+                "follower 2".to_owned(),
+                "command v".to_owned(),
+                v,
+                SPEED_BOUND,
+                "m/s"
+            )
+        );
+        let omega = TURN_RATE_BOUND.next_up();
+        assert_eq!(
+            diverged(check(0, 0.0, omega)),
+            (
+                "follower 1".to_owned(),
+                "command omega".to_owned(),
+                omega,
+                TURN_RATE_BOUND,
+                "rad/s"
+            )
+        );
+    }
+
+    /// Filter states are only checked for finiteness; anything not finite is
+    /// `NonFinite`, which also says the run diverged.
+    #[test]
+    fn filters_need_only_be_finite_and_non_finite_values_diverge_too() {
+        let (state, commands) = at_rest();
+        assert!(check_divergence(&state, &commands, 1.5, 1500).is_ok());
+        let filter = layout::at(2, layout::SX, 1);
+        assert!(check_slot(filter, 1e300).is_ok());
+        assert!(check_slot(layout::LEADER + 4, -f64::MAX).is_ok());
+        for (index, value, quantity) in [
+            (filter, f64::INFINITY, "filter s_x"),
+            (layout::at(2, layout::X, 0), f64::NAN, "x"),
+            (
+                layout::at(2, layout::VHAT, 1),
+                f64::NEG_INFINITY,
+                "estimate v_hat",
+            ),
+        ] {
+            let e = check_slot(index, value).unwrap_err();
+            assert!(
+                matches!(&e, RunError::NonFinite { quantity: q, .. } if q == quantity),
+                "{e:?}"
+            );
+            let message = e.to_string();
+            assert!(message.starts_with("the run diverged: "), "{message}");
+            assert!(
+                message.contains("is not finite at t = 1.5 s (step 1500)"),
+                "{message}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_message_names_the_robot_the_quantity_the_value_the_bound_and_the_time() {
+        let e = check_slot(layout::at(2, layout::X, 1), 1.2e6).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the run diverged: x of follower 2 is 1.2e6 m (beyond ±1e6 m) at t = 1.5 s (step 1500)"
+        );
+    }
 }

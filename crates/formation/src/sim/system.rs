@@ -1,6 +1,7 @@
 //! What the run loop steps, and why a run stops early (docs/method.md §8,
 //! §9): the [`System`] trait, which the continuous closed loop and the
-//! sampled-data agents with their plant both implement, and [`RunError`].
+//! sampled-data agents with their plant both implement, [`RunError`], and the
+//! bounds past which a run has diverged.
 
 use crate::dynamics::closed_loop::{ClosedLoop, Commands};
 use crate::metrics::Summary;
@@ -51,15 +52,63 @@ impl System for ClosedLoop {
     fn annotate(&self, _: &mut Summary) {}
 }
 
+/// Largest magnitude of a position — any robot's `x`, `y` and any follower's
+/// estimate `x̂`, `ŷ` of the leader's — in a run that has not diverged, m.
+///
+/// 1000 km: the paper's runs stay within about 1 km, a robot at 3 m/s needs
+/// 90 hours of simulated time to get this far, and `f64` still resolves 1e-10 m
+/// there. A larger magnitude stops the run with [`RunError::Diverged`]; the bound
+/// itself does not.
+pub const POSITION_BOUND: f64 = 1e6;
+
+/// Largest magnitude of a heading — any robot's `θ` and any follower's estimate
+/// `θ̂` — in a run that has not diverged, rad.
+///
+/// Headings are unwrapped (they grow by 2π a turn), so the bound is far above
+/// [`POSITION_BOUND`]: 1.6e8 turns, 32 years of simulated time at 1 rad/s, while
+/// `f64` still resolves 1e-7 rad there (so `wrap(θ)` still means something).
+pub const HEADING_BOUND: f64 = 1e9;
+
+/// Largest magnitude of a speed — any robot's command `v` (the reference
+/// robot's `v_r(t)` included) and any follower's estimate `v̂` — in a run that
+/// has not diverged, m/s.
+pub const SPEED_BOUND: f64 = 1e6;
+
+/// Largest magnitude of a turn rate — any robot's command `ω` (the reference
+/// robot's `ω_r(t)` included) — in a run that has not diverged, rad/s. The
+/// paper's gains ask for at most about 200 rad/s, right after a large initial
+/// error.
+pub const TURN_RATE_BOUND: f64 = 1e6;
+
 /// Why a run stopped early.
 #[derive(Debug)]
 pub enum RunError {
-    /// A state component or command became NaN or infinite.
+    /// A state component or command became NaN or infinite: the run diverged
+    /// (or, like `v = "ln(t)"` at `t = 0`, never had a finite value).
     NonFinite {
         /// "the reference robot", "the leader", "follower N" or "the followers' formation".
         robot: String,
         /// The quantity, such as `theta` or `command v`.
         quantity: String,
+        /// `t_k` where it was found, s.
+        t: f64,
+        /// `k`.
+        step: usize,
+    },
+    /// A state component or command is finite but beyond its bound
+    /// ([`POSITION_BOUND`], [`HEADING_BOUND`], [`SPEED_BOUND`],
+    /// [`TURN_RATE_BOUND`]): the run diverged.
+    Diverged {
+        /// "the reference robot", "the leader" or "follower N".
+        robot: String,
+        /// The quantity, such as `x` or `command omega`.
+        quantity: String,
+        /// Its value.
+        value: f64,
+        /// The bound its magnitude went beyond.
+        bound: f64,
+        /// The unit of both: `m`, `rad`, `m/s` or `rad/s`.
+        unit: &'static str,
         /// `t_k` where it was found, s.
         t: f64,
         /// `k`.
@@ -86,7 +135,19 @@ impl fmt::Display for RunError {
                 step,
             } => write!(
                 f,
-                "{quantity} of {robot} is not finite at t = {t} s (step {step}); the run stopped there"
+                "the run diverged: {quantity} of {robot} is not finite at t = {t} s (step {step})"
+            ),
+            RunError::Diverged {
+                robot,
+                quantity,
+                value,
+                bound,
+                unit,
+                t,
+                step,
+            } => write!(
+                f,
+                "the run diverged: {quantity} of {robot} is {value:e} {unit} (beyond ±{bound:e} {unit}) at t = {t} s (step {step})"
             ),
             RunError::Output(e) => write!(f, "cannot write the output: {e}"),
             RunError::TimeGrid => write!(
