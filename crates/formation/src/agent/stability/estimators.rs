@@ -524,6 +524,7 @@ mod tests {
                         heading: HeadingRule::Leader,
                         neighbours: g.neighbours(i).to_vec(),
                         leader_weight: g.leader_weight(i),
+                        body: crate::model::body::Body::UNICYCLE,
                         period: P,
                         timeout: 0.5,
                     };
