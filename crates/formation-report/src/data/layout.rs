@@ -1,6 +1,8 @@
 //! Where a time series keeps what: the columns of `timeseries.csv`, full or
-//! aggregate (docs/scenario-format.md §6), and the values of one row read
-//! through them.
+//! aggregate (docs/scenario-format.md §6), followed by the body columns of the
+//! robots whose body is not the ideal unicycle
+//! ([`BodyColumns`](formation::io::output::BodyColumns)), and the values of one
+//! row read through them.
 
 use formation::estimation::estimator::LeaderEstimate;
 use formation::io::output::{AGGREGATE_COLUMNS, Columns, RobotSelection, timeseries_header};
@@ -36,16 +38,137 @@ pub(super) struct Layout {
     /// `max_position_error` and the other team statistics (aggregate runs
     /// with followers).
     stats_at: Option<usize>,
+    /// The body columns, leader first (empty when every body is ideal).
+    pub(super) bodies: Vec<BodyAt>,
+}
+
+/// Where one robot's body columns are: `rk_v_cmd, rk_omega_cmd, rk_saturated`,
+/// then with wheels `rk_wheel_right, rk_wheel_left`, then with torque-level
+/// dynamics `rk_torque_right, rk_torque_left`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct BodyAt {
+    /// Its team number: 0 for the leader, `k` for follower `k`.
+    pub(super) robot: usize,
+    /// Its `rk_v_cmd` column (then `rk_omega_cmd`, `rk_saturated`).
+    command_at: usize,
+    /// Its `rk_wheel_right` column (then `rk_wheel_left`).
+    wheels_at: Option<usize>,
+    /// Its `rk_torque_right` column (then `rk_torque_left`).
+    torques_at: Option<usize>,
+}
+
+impl BodyAt {
+    /// Whether it has wheel-speed columns.
+    pub(super) fn has_wheels(&self) -> bool {
+        self.wheels_at.is_some()
+    }
+
+    /// Whether it has torque columns.
+    pub(super) fn has_torques(&self) -> bool {
+        self.torques_at.is_some()
+    }
+
+    /// Its `rk_saturated` column's name.
+    pub(super) fn saturated_name(&self) -> String {
+        format!("r{}_saturated", self.robot)
+    }
+}
+
+/// Why a header is not that of a time series of the team.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) enum LayoutError {
+    /// Its first columns are those of neither a full nor an aggregate run.
+    Columns,
+    /// They are, but what follows is not a well-formed block of body columns.
+    Bodies(String),
+}
+
+/// The body columns `header[start..]` (each robot's in the order
+/// [`BodyColumns`](formation::io::output::BodyColumns) writes them, robots in
+/// increasing team number); every robot must be one of `written` (team numbers
+/// whose own columns the file holds).
+fn body_columns(
+    header: &csv::StringRecord,
+    start: usize,
+    written: &[usize],
+) -> Result<Vec<BodyAt>, String> {
+    let name = |at: usize| header.get(at);
+    let mut bodies: Vec<BodyAt> = Vec::new();
+    let mut at = start;
+    while let Some(h) = name(at) {
+        let robot = h
+            .strip_prefix('r')
+            .and_then(|s| s.strip_suffix("_v_cmd"))
+            .and_then(|k| k.parse::<usize>().ok())
+            .filter(|k| format!("r{k}_v_cmd") == h)
+            .ok_or_else(|| {
+                format!(
+                    "column {} is `{h}` where a robot's body columns should start \
+                     (`rk_v_cmd, rk_omega_cmd, rk_saturated`)",
+                    at + 1
+                )
+            })?;
+        if !written.contains(&robot) {
+            return Err(format!(
+                "column {} is `{h}`, but robot {robot}'s own columns are not in the file",
+                at + 1
+            ));
+        }
+        if let Some(last) = bodies.last()
+            && last.robot >= robot
+        {
+            return Err(format!(
+                "column {} is `{h}`: the robots' body columns must come leader first, then \
+                 the followers in increasing order, each once",
+                at + 1
+            ));
+        }
+        let expect = |at: usize, quantity: &str| {
+            let wanted = format!("r{robot}_{quantity}");
+            match name(at) {
+                Some(h) if h == wanted => Ok(()),
+                Some(h) => Err(format!("column {} is `{h}`, expected `{wanted}`", at + 1)),
+                None => Err(format!(
+                    "the header ends after column {at}, expected `{wanted}`"
+                )),
+            }
+        };
+        expect(at + 1, "omega_cmd")?;
+        expect(at + 2, "saturated")?;
+        let command_at = at;
+        at += 3;
+        let mut pair = |first: &str, second: &str| -> Result<Option<usize>, String> {
+            if name(at) != Some(format!("r{robot}_{first}").as_str()) {
+                return Ok(None);
+            }
+            expect(at + 1, second)?;
+            at += 2;
+            Ok(Some(at - 2))
+        };
+        let wheels_at = pair("wheel_right", "wheel_left")?;
+        let torques_at = pair("torque_right", "torque_left")?;
+        bodies.push(BodyAt {
+            robot,
+            command_at,
+            wheels_at,
+            torques_at,
+        });
+    }
+    Ok(bodies)
 }
 
 impl Layout {
-    /// The layout of `header` for a team of `n`: full or aggregate.
-    pub(super) fn of(header: &csv::StringRecord, n: usize) -> Option<Layout> {
-        let columns = if header
-            .iter()
-            .eq(timeseries_header(n).iter().map(String::as_str))
-        {
-            Columns::Full
+    /// The layout of `header` for a team of `n`: full or aggregate, then the
+    /// body columns, if any.
+    pub(super) fn of(header: &csv::StringRecord, n: usize) -> Result<Layout, LayoutError> {
+        // Whether `header` starts with `expected`.
+        let starts_with = |expected: &[String]| {
+            header.len() >= expected.len()
+                && header.iter().zip(expected).all(|(h, e)| h == e.as_str())
+        };
+        let full = timeseries_header(n);
+        let (columns, start) = if starts_with(&full) {
+            (Columns::Full, full.len())
         } else {
             // The selected followers' numbers, from their `rk_x` columns.
             let robots = header
@@ -53,15 +176,19 @@ impl Layout {
                 .skip(FOLLOWERS)
                 .filter_map(|h| h.strip_prefix('r')?.strip_suffix("_x")?.parse().ok())
                 .collect();
-            let columns = Columns::for_team(n, Some(RobotSelection::List(robots))).ok()?;
-            if header
-                .iter()
-                .ne(columns.header(n).iter().map(String::as_str))
-            {
-                return None;
+            let columns = Columns::for_team(n, Some(RobotSelection::List(robots)))
+                .map_err(|_| LayoutError::Columns)?;
+            let expected = columns.header(n);
+            if !starts_with(&expected) {
+                return Err(LayoutError::Columns);
             }
-            columns
+            (columns, expected.len())
         };
+        let written: Vec<usize> = match &columns {
+            Columns::Full => (0..=n).collect(),
+            Columns::Aggregate { robots } => std::iter::once(0).chain(robots.clone()).collect(),
+        };
+        let bodies = body_columns(header, start, &written).map_err(LayoutError::Bodies)?;
         let layout = match &columns {
             // Every follower's pose and commands, then every estimate, then E.
             Columns::Full => Layout {
@@ -72,6 +199,7 @@ impl Layout {
                     .collect(),
                 total_at: (n > 0).then_some(FOLLOWERS + (ROBOT + ESTIMATE) * n),
                 stats_at: None,
+                bodies,
                 columns,
             },
             // Each selected follower's pose, commands and estimate, then E and
@@ -85,11 +213,12 @@ impl Layout {
                     estimate_at: (0..k).map(|j| at(j) + ROBOT).collect(),
                     total_at: (n > 0).then_some(at(k)),
                     stats_at: (n > 0).then_some(at(k) + 1),
+                    bodies,
                     columns,
                 }
             }
         };
-        Some(layout)
+        Ok(layout)
     }
 }
 
@@ -160,6 +289,31 @@ impl<'a> Row<'a> {
     /// `E` (with followers).
     pub(super) fn total_error(&self) -> Option<f64> {
         self.layout.total_at.map(|at| self.values[at])
+    }
+
+    /// Body `b`'s (of [`Layout::bodies`]) command `(v, ω)`, m/s and rad/s.
+    pub(super) fn command(&self, b: usize) -> [f64; 2] {
+        let at = self.layout.bodies[b].command_at;
+        [self.values[at], self.values[at + 1]]
+    }
+
+    /// Body `b`'s `rk_saturated` flag, as written (1 or 0).
+    pub(super) fn saturated(&self, b: usize) -> f64 {
+        self.values[self.layout.bodies[b].command_at + 2]
+    }
+
+    /// Body `b`'s wheel speeds `[ω_R, ω_L]`, rad/s, if it has wheels.
+    pub(super) fn wheels(&self, b: usize) -> Option<[f64; 2]> {
+        self.layout.bodies[b]
+            .wheels_at
+            .map(|at| [self.values[at], self.values[at + 1]])
+    }
+
+    /// Body `b`'s wheel torques `[τ_R, τ_L]`, N·m, if it has dynamics.
+    pub(super) fn torques(&self, b: usize) -> Option<[f64; 2]> {
+        self.layout.bodies[b]
+            .torques_at
+            .map(|at| [self.values[at], self.values[at + 1]])
     }
 
     /// The team statistics written after `E` (aggregate rows with followers):

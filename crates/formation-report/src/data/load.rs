@@ -3,9 +3,9 @@
 //! lines, paths and frames.
 
 use super::downsample::{Bucketed, FRAMES, PATH_POINTS, SNAPSHOTS, picked};
-use super::layout::{Layout, Row};
-use super::run::{Frame, RunData};
-use super::series::{Line, Path2};
+use super::layout::{Layout, LayoutError, Row};
+use super::run::{BodySeries, Frame, RunData};
+use super::series::{Intervals, Line, Path2};
 use formation::estimation::estimator::LeaderEstimate;
 use formation::io::output::AGGREGATE_COLUMNS;
 use formation::metrics::Summary;
@@ -85,12 +85,23 @@ impl RunData {
         };
         let mut reader = csv::Reader::from_path(&csv_path).map_err(|e| format(e.to_string()))?;
         let header = reader.headers().map_err(|e| format(e.to_string()))?.clone();
-        let layout = Layout::of(&header, n).ok_or_else(|| {
-            format(format!(
+        let layout = Layout::of(&header, n).map_err(|e| {
+            let columns = format!(
                 "its columns are those of neither a full nor an aggregate run of {n} followers"
-            ))
+            );
+            format(match e {
+                LayoutError::Columns => columns,
+                LayoutError::Bodies(reason) => {
+                    format!("{columns}, followed by the robots' body columns: {reason}")
+                }
+            })
         })?;
         let k = layout.ids.len();
+        let mut bodies: Vec<BodyLines> = layout
+            .bodies
+            .iter()
+            .map(|b| BodyLines::new(rows, b.has_wheels(), b.has_torques()))
+            .collect();
 
         let offsets: Vec<[f64; 2]> = layout
             .ids
@@ -206,6 +217,20 @@ impl RunData {
             if let Some(e) = r.total_error() {
                 total.push(row, t, e);
             }
+            for (b, lines) in bodies.iter_mut().enumerate() {
+                let saturated = match r.saturated(b) {
+                    0.0 => false,
+                    1.0 => true,
+                    other => {
+                        return Err(format(format!(
+                            "row {}: {} is {other}, not 0 or 1",
+                            row + 1,
+                            layout.bodies[b].saturated_name()
+                        )));
+                    }
+                };
+                lines.push(&r, b, row, t, saturated);
+            }
             // Read from an aggregate row, computed from a full one.
             let team = match r.team_statistics() {
                 Some(team) => Some(team),
@@ -261,6 +286,12 @@ impl RunData {
         let [ex, ey, eth, ev, epos, ehead, espeed] = est.map(finish);
         let [max_rho, mean_rho, max_est_pos, max_est_head, max_est_speed] =
             stats.map(Bucketed::finish);
+        let bodies = layout
+            .bodies
+            .iter()
+            .zip(bodies)
+            .map(|(at, lines)| lines.finish(at.robot))
+            .collect();
         Ok(Self {
             name: scenario.name.clone(),
             dir: dir.to_owned(),
@@ -304,8 +335,64 @@ impl RunData {
             estimation_position_error: epos,
             estimation_heading_error: ehead,
             estimation_speed_error: espeed,
+            bodies,
             scenario,
         })
+    }
+}
+
+/// One robot's body columns, being read.
+struct BodyLines {
+    v_cmd: Bucketed,
+    omega_cmd: Bucketed,
+    saturated: Intervals,
+    saturated_rows: usize,
+    wheels: Option<[Bucketed; 2]>,
+    torques: Option<[Bucketed; 2]>,
+}
+
+impl BodyLines {
+    fn new(rows: usize, wheels: bool, torques: bool) -> Self {
+        let pair = || [Bucketed::new(rows), Bucketed::new(rows)];
+        Self {
+            v_cmd: Bucketed::new(rows),
+            omega_cmd: Bucketed::new(rows),
+            saturated: Intervals::default(),
+            saturated_rows: 0,
+            wheels: wheels.then(pair),
+            torques: torques.then(pair),
+        }
+    }
+
+    /// Body `b` of row `r`, row number `row` at time `t`, its flag read.
+    fn push(&mut self, r: &Row<'_>, b: usize, row: usize, t: f64, saturated: bool) {
+        let [v, omega] = r.command(b);
+        self.v_cmd.push(row, t, v);
+        self.omega_cmd.push(row, t, omega);
+        self.saturated.push(t, saturated);
+        self.saturated_rows += usize::from(saturated);
+        for (lines, values) in [
+            (&mut self.wheels, r.wheels(b)),
+            (&mut self.torques, r.torques(b)),
+        ] {
+            if let (Some(lines), Some(values)) = (lines, values) {
+                for (line, value) in lines.iter_mut().zip(values) {
+                    line.push(row, t, value);
+                }
+            }
+        }
+    }
+
+    fn finish(self, robot: usize) -> BodySeries {
+        BodySeries {
+            robot,
+            v_cmd: self.v_cmd.finish(),
+            omega_cmd: self.omega_cmd.finish(),
+            saturated: self.saturated.finish(),
+            saturated_rows: self.saturated_rows,
+            wheels: self.wheels.map(|w| w.map(Bucketed::finish)),
+            torques: self.torques.map(|w| w.map(Bucketed::finish)),
+        }
     }
 }
 

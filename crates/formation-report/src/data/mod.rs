@@ -10,6 +10,11 @@
 //! ([`FollowerErrors`](formation::metrics::formation_error::FollowerErrors),
 //! docs/method.md §10).
 //!
+//! When some robot's body is not the ideal unicycle, the time series ends with
+//! the body columns of each such robot written (docs/scenario-format.md §6):
+//! they load into [`RunData::bodies`], and `summary.json`'s `limits` object
+//! into [`Summary::limits`](formation::metrics::Summary::limits).
+//!
 //! Time series are downsampled for drawing without hiding peaks: the rows are cut
 //! into at most [`BUCKETS`] buckets and each line keeps, per bucket, its minimum
 //! and its maximum (in time order). Paths and replay frames are decimated
@@ -23,6 +28,6 @@ mod series;
 
 pub use downsample::{BUCKETS, FRAMES, PATH_POINTS, SNAPSHOTS};
 pub use load::LoadError;
-pub use run::{Frame, RunData, RunMode};
+pub use run::{BodySeries, Frame, RunData, RunMode, robot_name, robot_number};
 pub(crate) use series::finite_bounds;
-pub use series::{Line, Path2};
+pub use series::{Interval, Line, Path2, set_intervals};

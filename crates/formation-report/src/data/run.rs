@@ -1,9 +1,11 @@
 //! A run loaded for drawing: its scenario and summary, and its time series
 //! reduced to what a figure or a replay needs.
 
-use super::series::{Line, Path2};
+use super::series::{Interval, Line, Path2};
 use formation::io::output::Columns;
 use formation::metrics::Summary;
+use formation::metrics::limits::RobotLimits;
+use formation::model::robot::Robot;
 use formation::model::unicycle::Pose;
 use formation::scenario::Scenario;
 use std::path::PathBuf;
@@ -21,6 +23,31 @@ pub struct Frame {
     pub followers: Vec<Pose>,
     /// Their true formation points `p_0 + R(θ_0) o_i`.
     pub formation_points: Vec<[f64; 2]>,
+}
+
+/// A robot's body over a run: its columns of `timeseries.csv` (written for each
+/// robot whose body is not the ideal unicycle), downsampled like the other
+/// lines except the saturated intervals, which are exact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodySeries {
+    /// Its team number: 0 for the leader, `k` for follower `k`.
+    pub robot: usize,
+    /// The controller's command `v`, m/s (`rk_v_cmd`; the robot moved at
+    /// `rk_v`).
+    pub v_cmd: Line,
+    /// The controller's command `ω`, rad/s (`rk_omega_cmd`).
+    pub omega_cmd: Line,
+    /// The intervals during which a limit acted (`rk_saturated = 1`), each
+    /// row's flag holding until the next row ([`set_intervals`](super::set_intervals)).
+    pub saturated: Vec<Interval>,
+    /// How many rows have `rk_saturated = 1`.
+    pub saturated_rows: usize,
+    /// Its wheel speeds `ω_R`, `ω_L`, rad/s (`rk_wheel_right`, `rk_wheel_left`),
+    /// with wheels.
+    pub wheels: Option<[Line; 2]>,
+    /// Its wheel torques `τ_R`, `τ_L`, N·m (`rk_torque_right`,
+    /// `rk_torque_left`), with torque-level dynamics.
+    pub torques: Option<[Line; 2]>,
 }
 
 /// A run loaded from its output folder.
@@ -119,12 +146,55 @@ pub struct RunData {
     pub estimation_heading_error: Vec<Line>,
     /// `v̂_i − v_0`, m/s (empty in global mode).
     pub estimation_speed_error: Vec<Line>,
+
+    /// The bodies of the robots in the file whose body is not the ideal
+    /// unicycle, leader first, then by follower number (empty when every body
+    /// is ideal).
+    pub bodies: Vec<BodySeries>,
 }
 
 impl RunData {
     /// Whether the time series is aggregate (only some followers in it).
     pub fn is_aggregate(&self) -> bool {
         matches!(self.columns, Columns::Aggregate { .. })
+    }
+
+    /// Robot `robot`'s (team number) body series, if it has one.
+    pub fn body(&self, robot: usize) -> Option<&BodySeries> {
+        self.bodies.iter().find(|b| b.robot == robot)
+    }
+
+    /// Robot `robot`'s (team number) line of `summary.json`'s
+    /// `limits.per_robot`, if listed.
+    pub fn robot_limits(&self, robot: usize) -> Option<&RobotLimits> {
+        let name = robot_name(robot);
+        self.summary
+            .limits
+            .as_ref()?
+            .per_robot
+            .as_ref()?
+            .iter()
+            .find(|r| r.robot == name)
+    }
+
+    /// Robot `robot`'s largest wheel speed, rad/s: from `summary.json`'s
+    /// `limits`, or else from its body in the scenario.
+    pub fn wheel_speed_limit(&self, robot: usize) -> Option<f64> {
+        self.robot_limits(robot)
+            .and_then(|l| l.wheel_speed_limit)
+            .or_else(|| self.scenario_body(robot)?.wheels.map(|w| w.max_speed))
+    }
+
+    /// Robot `robot`'s largest wheel torque, N·m: from `summary.json`'s
+    /// `limits`, or else from its body in the scenario.
+    pub fn torque_limit(&self, robot: usize) -> Option<f64> {
+        self.robot_limits(robot)
+            .and_then(|l| l.torque_limit)
+            .or_else(|| self.scenario_body(robot)?.drive.map(|d| d.max_torque))
+    }
+
+    fn scenario_body(&self, robot: usize) -> Option<formation::model::body::Body> {
+        self.scenario.bodies().get(robot).copied()
     }
 
     /// How its followers know the leader.
@@ -134,6 +204,26 @@ impl RunData {
             (_, true) => RunMode::Global,
             (_, false) => RunMode::Distributed,
         }
+    }
+}
+
+/// Robot `robot`'s (team number) name in `summary.json`'s `limits.per_robot`:
+/// `leader` or `follower k`.
+pub fn robot_name(robot: usize) -> String {
+    let name = Robot::numbered(robot).to_string();
+    name.trim_start_matches("the ").to_owned()
+}
+
+/// The team number of the robot named `name` in `limits.per_robot` (`leader`
+/// or `follower k`).
+pub fn robot_number(name: &str) -> Option<usize> {
+    match name {
+        "leader" => Some(0),
+        _ => name
+            .strip_prefix("follower ")?
+            .parse()
+            .ok()
+            .filter(|&k: &usize| k > 0),
     }
 }
 

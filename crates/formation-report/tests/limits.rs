@@ -1,0 +1,308 @@
+//! Runs of robots with bodies: the body columns and the `limits` object of
+//! `summary.json` load.
+
+mod common;
+mod robots;
+
+use formation::io::output::Columns;
+use formation::model::body::Body;
+use formation_report::data::{Interval, Line, RunData, set_intervals};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The leader and follower 3 with torque-level dynamics, follower 1 with
+/// wheels and caps only, follower 2 the ideal unicycle.
+fn mixed() -> Vec<Body> {
+    vec![
+        robots::turtlebot(true),
+        robots::turtlebot(false),
+        Body::UNICYCLE,
+        robots::turtlebot(true),
+    ]
+}
+
+/// Every column of `timeseries.csv`, by name, read on its own.
+fn columns(folder: &Path) -> BTreeMap<String, Vec<f64>> {
+    let mut reader = csv::Reader::from_path(folder.join("timeseries.csv")).unwrap();
+    let names: Vec<String> = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let mut out: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for record in reader.records() {
+        for (name, field) in names.iter().zip(record.unwrap().iter()) {
+            out.entry(name.clone())
+                .or_default()
+                .push(field.parse().unwrap());
+        }
+    }
+    out
+}
+
+/// `line`, every row kept, is the column `name`.
+fn assert_column(line: &Line, table: &BTreeMap<String, Vec<f64>>, name: &str) {
+    assert_eq!(&line.t, &table["t"], "{name}: times");
+    assert_eq!(&line.v, &table[name], "{name}");
+}
+
+#[test]
+fn a_run_with_bodies_loads_its_body_columns_and_limits() {
+    let dir = common::scratch("limits-load");
+    let folder = robots::run(&dir, "bodies", 30.0, &mixed(), &Columns::Full);
+    let run = RunData::load(&folder).unwrap();
+    let table = columns(&folder);
+    assert_eq!(run.rows, 601);
+    // The ideal follower 2 has no body columns.
+    let robots: Vec<usize> = run.bodies.iter().map(|b| b.robot).collect();
+    assert_eq!(robots, [0, 1, 3]);
+    assert!(run.body(2).is_none());
+    let shape: Vec<(bool, bool)> = run
+        .bodies
+        .iter()
+        .map(|b| (b.wheels.is_some(), b.torques.is_some()))
+        .collect();
+    assert_eq!(shape, [(true, true), (true, false), (true, true)]);
+    // 601 rows are fewer than the buckets: every row is kept, as written.
+    for body in &run.bodies {
+        let k = body.robot;
+        assert_column(&body.v_cmd, &table, &format!("r{k}_v_cmd"));
+        assert_column(&body.omega_cmd, &table, &format!("r{k}_omega_cmd"));
+        let [right, left] = body.wheels.as_ref().unwrap();
+        assert_column(right, &table, &format!("r{k}_wheel_right"));
+        assert_column(left, &table, &format!("r{k}_wheel_left"));
+        if let Some([right, left]) = &body.torques {
+            assert_column(right, &table, &format!("r{k}_torque_right"));
+            assert_column(left, &table, &format!("r{k}_torque_left"));
+        }
+        // The saturated intervals, from the column by hand: a row's flag holds
+        // until the next row.
+        let flags = &table[&format!("r{k}_saturated")];
+        let t = &table["t"];
+        let mut expected = Vec::new();
+        for (i, &flag) in flags.iter().enumerate() {
+            let before = i > 0 && flags[i - 1] == 1.0;
+            if flag == 1.0 && !before {
+                expected.push(Interval {
+                    start: t[i],
+                    end: None,
+                });
+            }
+            if flag == 0.0 && before {
+                expected.last_mut().unwrap().end = Some(t[i]);
+            }
+        }
+        assert_eq!(body.saturated, expected, "robot {k}");
+        assert_eq!(
+            body.saturated_rows,
+            flags.iter().filter(|&&f| f == 1.0).count()
+        );
+    }
+    // The followers far from their formation points are held back at first.
+    assert!(run.body(1).unwrap().saturated_rows > 0);
+    // The robots moved at `rk_v`, which the velocity lines hold.
+    assert_column(&run.follower_v[0], &table, "r1_v");
+
+    // `limits`, as summary.json holds it.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
+            .unwrap();
+    let limits = run.summary.limits.as_ref().expect("a limits object");
+    assert_eq!(limits.robots_with_limits, 3);
+    assert_eq!(json["limits"]["robots_with_limits"], 3);
+    let per = limits.per_robot.as_ref().unwrap();
+    let listed: Vec<&str> = per.iter().map(|r| r.robot.as_str()).collect();
+    assert_eq!(listed, ["leader", "follower 1", "follower 3"]);
+    assert_eq!(
+        run.robot_limits(3).unwrap().max_wheel_speed,
+        json["limits"]["per_robot"][2]["max_wheel_speed"].as_f64()
+    );
+    assert_eq!(run.wheel_speed_limit(1), Some(6.67));
+    assert_eq!(run.torque_limit(3), Some(1.4));
+    assert_eq!(run.torque_limit(1), None);
+    assert!(run.robot_limits(2).is_none());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_without_bodies_has_no_body_data() {
+    let dir = common::scratch("limits-none");
+    let run = RunData::load(&common::run_folder(&dir, "paper-formation", 2.0)).unwrap();
+    assert!(run.bodies.is_empty() && run.body(0).is_none());
+    assert!(run.summary.limits.is_none() && run.robot_limits(0).is_none());
+    assert_eq!(run.wheel_speed_limit(1), None);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn shading_intervals_run_from_a_set_row_to_the_next_clear_one() {
+    // By hand: 0, 1, 1, 0, 1 at t0…t4 is [t1, t3) and [t4, end).
+    let t = [0.0, 0.05, 0.1, 0.15, 0.2];
+    let flags = [false, true, true, false, true];
+    let expected = [
+        Interval {
+            start: t[1],
+            end: Some(t[3]),
+        },
+        Interval {
+            start: t[4],
+            end: None,
+        },
+    ];
+    assert_eq!(set_intervals(t.into_iter().zip(flags)), expected);
+    assert_eq!(set_intervals(t.into_iter().zip([false; 5])), []);
+    assert_eq!(
+        set_intervals(t.into_iter().zip([true; 5])),
+        [Interval {
+            start: 0.0,
+            end: None
+        }]
+    );
+
+    // The same column written into a run's time series of five rows.
+    let dir = common::scratch("limits-intervals");
+    let folder = robots::run(&dir, "bodies", 0.2, &mixed(), &Columns::Full);
+    let path = folder.join("timeseries.csv");
+    let mut reader = csv::Reader::from_path(&path).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let at = header.iter().position(|h| h == "r1_saturated").unwrap();
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer.write_record(&header).unwrap();
+    let mut times = Vec::new();
+    for (record, flag) in reader.records().zip(["0", "1", "1", "0", "1"]) {
+        let record = record.unwrap();
+        times.push(record[0].parse::<f64>().unwrap());
+        let fields: Vec<&str> = record
+            .iter()
+            .enumerate()
+            .map(|(i, f)| if i == at { flag } else { f })
+            .collect();
+        writer.write_record(fields).unwrap();
+    }
+    assert_eq!(times.len(), 5);
+    std::fs::write(&path, writer.into_inner().unwrap()).unwrap();
+    let run = RunData::load(&folder).unwrap();
+    let body = run.body(1).unwrap();
+    assert_eq!(
+        body.saturated,
+        [
+            Interval {
+                start: times[1],
+                end: Some(times[3]),
+            },
+            Interval {
+                start: times[4],
+                end: None,
+            },
+        ]
+    );
+    assert_eq!(body.saturated_rows, 3);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A function of a line of `timeseries.csv` and its number (the header is
+/// line 0).
+type Edit = Box<dyn Fn(usize, &str) -> String>;
+
+/// `folder`'s time series with `edit` applied to its header and `rows` to
+/// its rows, loaded; the error.
+fn load_edited(folder: &Path, edit: &Edit, rows: &Edit) -> String {
+    let path = folder.join("timeseries.csv");
+    let original = std::fs::read_to_string(&path).unwrap();
+    let mut edited = String::new();
+    for (k, line) in original.lines().enumerate() {
+        edited.push_str(&if k == 0 { edit(k, line) } else { rows(k, line) });
+        edited.push('\n');
+    }
+    std::fs::write(&path, edited).unwrap();
+    let err = RunData::load(folder).map(|_| ()).unwrap_err().to_string();
+    std::fs::write(&path, original).unwrap();
+    err
+}
+
+#[test]
+fn a_malformed_body_block_is_rejected_clearly() {
+    let dir = common::scratch("limits-malformed");
+    let folder: PathBuf = robots::run(&dir, "bodies", 1.0, &mixed(), &Columns::Full);
+    RunData::load(&folder).unwrap();
+    // 39 columns of a full run of 3 followers, then the leader's body columns
+    // (40–46, wheels and torques), follower 1's (47–51, wheels) and follower
+    // 3's (52–58).
+    let same = || -> Edit { Box::new(|_, line| line.to_owned()) };
+    let columns = "its columns are those of neither a full nor an aggregate run of 3 followers";
+    let cases: [(&str, Edit, Edit); 6] = [
+        (
+            "column 49 is `r1_saturation`, expected `r1_saturated`",
+            Box::new(|_, h| h.replace("r1_saturated", "r1_saturation")),
+            same(),
+        ),
+        (
+            "column 51 is `r1_wheel_lft`, expected `r1_wheel_left`",
+            Box::new(|_, h| h.replace("r1_wheel_left", "r1_wheel_lft")),
+            same(),
+        ),
+        (
+            "column 52 is `r4_v_cmd`, but robot 4's own columns are not in the file",
+            Box::new(|_, h| h.replace("r3_v_cmd", "r4_v_cmd")),
+            same(),
+        ),
+        (
+            "column 47 is `r0_v_cmd`: the robots' body columns must come leader first, then \
+             the followers in increasing order",
+            Box::new(|_, h| {
+                let (before, body) = h.split_at(h.find("r0_v_cmd").unwrap());
+                let swapped = body
+                    .replace("r0_", "rX_")
+                    .replace("r1_", "r0_")
+                    .replace("rX_", "r1_");
+                format!("{before}{swapped}")
+            }),
+            same(),
+        ),
+        (
+            "column 59 is `extra` where a robot's body columns should start",
+            Box::new(|_, h| format!("{h},extra")),
+            Box::new(|_, l| format!("{l},0")),
+        ),
+        (
+            "row 2: r1_saturated is 0.5, not 0 or 1",
+            same(),
+            Box::new(|k, l| {
+                // Row 2 only; r1_saturated is column 49.
+                let mut fields: Vec<String> = l.split(',').map(str::to_owned).collect();
+                if k == 2 {
+                    fields[48] = "0.5".to_owned();
+                }
+                fields.join(",")
+            }),
+        ),
+    ];
+    for (k, (reason, header, rows)) in cases.iter().enumerate() {
+        let err = load_edited(&folder, header, rows);
+        assert!(err.contains("timeseries.csv"), "case {k}: {err}");
+        assert!(err.contains(reason), "case {k}: {err}");
+        if k < 5 {
+            assert!(
+                err.contains(&format!(
+                    "{columns}, followed by the robots' body columns: "
+                )),
+                "case {k}: {err}"
+            );
+        }
+    }
+    // A header cut inside a robot's block, rows and all.
+    let drop_last: Edit = Box::new(|_, l| l.rsplit_once(',').unwrap().0.to_owned());
+    let cut = load_edited(&folder, &drop_last, &drop_last);
+    assert!(
+        cut.contains("the header ends after column 57, expected `r3_torque_left`"),
+        "{cut}"
+    );
+    // The base columns are checked first, as without bodies.
+    let no_e: Edit = Box::new(|_, h| h.replace(",E,", ",F,"));
+    let err = load_edited(&folder, &no_e, &same());
+    assert!(err.ends_with(columns), "{err}");
+    // The file is intact again.
+    RunData::load(&folder).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
