@@ -1,5 +1,6 @@
 //! Runs of robots with bodies: the body columns and the `limits` object of
-//! `summary.json` load.
+//! `summary.json` load, and the body figures are drawn (and only for such
+//! runs).
 
 mod common;
 mod robots;
@@ -7,8 +8,23 @@ mod robots;
 use formation::io::output::Columns;
 use formation::model::body::Body;
 use formation_report::data::{Interval, Line, RunData, set_intervals};
+use formation_report::figures::{Format, SvgFigure, draw_run, run_svgs};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// The figures of a formation run without bodies.
+const PAPER: [&str; 10] = [
+    "trajectories",
+    "leader_tracking_errors",
+    "leader_velocities",
+    "estimates",
+    "estimation_errors",
+    "formation_errors",
+    "speed_estimates",
+    "speed_estimation_errors",
+    "follower_velocities",
+    "formation_error_total",
+];
 
 /// The leader and follower 3 with torque-level dynamics, follower 1 with
 /// wheels and caps only, follower 2 the ideal unicycle.
@@ -45,6 +61,35 @@ fn columns(folder: &Path) -> BTreeMap<String, Vec<f64>> {
 fn assert_column(line: &Line, table: &BTreeMap<String, Vec<f64>>, name: &str) {
     assert_eq!(&line.t, &table["t"], "{name}: times");
     assert_eq!(&line.v, &table[name], "{name}");
+}
+
+fn names(svgs: &[SvgFigure]) -> Vec<&str> {
+    svgs.iter().map(|f| f.name.as_str()).collect()
+}
+
+fn svg<'a>(svgs: &'a [SvgFigure], name: &str) -> &'a str {
+    &svgs.iter().find(|f| f.name == name).unwrap().svg
+}
+
+/// The texts of an SVG document.
+fn texts(svg: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").trim().to_owned())
+        .collect()
+}
+
+/// The `rect` elements of an SVG filled with `fill` at `opacity`.
+fn rects(svg: &str, fill: &str, opacity: &str) -> usize {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    doc.descendants()
+        .filter(|n| {
+            n.has_tag_name("rect")
+                && n.attribute("fill") == Some(fill)
+                && n.attribute("opacity") == Some(opacity)
+        })
+        .count()
 }
 
 #[test]
@@ -126,6 +171,35 @@ fn a_run_with_bodies_loads_its_body_columns_and_limits() {
 }
 
 #[test]
+fn an_aggregate_run_loads_the_bodies_of_the_robots_it_writes() {
+    let dir = common::scratch("limits-aggregate");
+    let columns_written = Columns::Aggregate { robots: vec![3] };
+    let folder = robots::run(&dir, "bodies", 5.0, &mixed(), &columns_written);
+    let run = RunData::load(&folder).unwrap();
+    assert!(run.is_aggregate());
+    let robots: Vec<usize> = run.bodies.iter().map(|b| b.robot).collect();
+    assert_eq!(robots, [0, 3]);
+    let table = columns(&folder);
+    assert_column(&run.body(3).unwrap().v_cmd, &table, "r3_v_cmd");
+    let svgs = run_svgs(&run).unwrap();
+    assert_eq!(
+        names(&svgs),
+        [
+            "trajectories",
+            "leader_tracking_errors",
+            "leader_velocities",
+            "follower_velocities",
+            "formation_error_total",
+            "position_error_team",
+            "estimation_error_team",
+            "wheel_speeds",
+            "wheel_torques",
+        ]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn a_run_without_bodies_has_no_body_data() {
     let dir = common::scratch("limits-none");
     let run = RunData::load(&common::run_folder(&dir, "paper-formation", 2.0)).unwrap();
@@ -198,6 +272,12 @@ fn shading_intervals_run_from_a_set_row_to_the_next_clear_one() {
         ]
     );
     assert_eq!(body.saturated_rows, 3);
+    // Follower 1's shading on its velocity figure: one band per panel, and
+    // its strip (the last interval, to the end, has no width).
+    let svgs = run_svgs(&run).unwrap();
+    let velocities = svg(&svgs, "follower_velocities");
+    assert_eq!(rects(velocities, "#1F77B4", "0.12"), 2);
+    assert_eq!(rects(velocities, "#1F77B4", "0.75"), 2);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -304,5 +384,112 @@ fn a_malformed_body_block_is_rejected_clearly() {
     assert!(err.ends_with(columns), "{err}");
     // The file is intact again.
     RunData::load(&folder).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_body_figures_are_drawn_only_for_runs_with_bodies() {
+    let dir = common::scratch("limits-figures");
+    let run = RunData::load(&robots::run(&dir, "bodies", 30.0, &mixed(), &Columns::Full)).unwrap();
+    let out = dir.join("figures");
+    let files = draw_run(&run, &out, &[Format::Png, Format::Svg]).unwrap();
+    let stems: Vec<&str> = PAPER
+        .iter()
+        .copied()
+        .chain(["wheel_speeds", "wheel_torques"])
+        .collect();
+    let wanted: Vec<PathBuf> = stems
+        .iter()
+        .flat_map(|s| ["png", "svg"].map(|e| out.join(format!("{s}.{e}"))))
+        .collect();
+    assert_eq!(files, wanted);
+    for file in &files {
+        assert!(
+            std::fs::metadata(file).unwrap().len() > 1000,
+            "{}",
+            file.display()
+        );
+    }
+    for stem in ["wheel_speeds", "wheel_torques"] {
+        let png = png::Decoder::new(std::fs::File::open(out.join(format!("{stem}.png"))).unwrap());
+        let info = png.read_info().unwrap().info().clone();
+        assert_eq!((info.width, info.height), (1200, 1000), "{stem}");
+    }
+    let svgs = run_svgs(&run).unwrap();
+    assert_eq!(names(&svgs), stems);
+    // The wheel speeds against their limit, the robots' from summary.json.
+    let wheels = texts(svg(&svgs, "wheel_speeds"));
+    for text in [
+        "leader",
+        "r1",
+        "r3",
+        "±max wheel speed (6.67 rad/s)",
+        "Right wheel speed",
+    ] {
+        assert!(wheels.iter().any(|t| t == text), "{text} not in {wheels:?}");
+    }
+    assert!(!wheels.iter().any(|t| t == "r2"), "{wheels:?}");
+    // The torques are far below their limit of 1.4 N·m: it is only named.
+    let torques = texts(svg(&svgs, "wheel_torques"));
+    assert!(
+        torques
+            .iter()
+            .any(|t| t == "±max torque (1.4 N·m, off the axis)"),
+        "{torques:?}"
+    );
+    assert!(!torques.iter().any(|t| t == "r1"), "{torques:?}");
+    // Commands dashed and limits shaded on the velocity figures.
+    let followers = texts(svg(&svgs, "follower_velocities"));
+    for text in ["controller command", "limit acting"] {
+        assert!(followers.iter().any(|t| t == text), "{followers:?}");
+    }
+    let leader = texts(svg(&svgs, "leader_velocities"));
+    assert!(leader.iter().any(|t| t == "v₀ command"), "{leader:?}");
+    assert!(rects(svg(&svgs, "follower_velocities"), "#1F77B4", "0.12") > 0);
+
+    // Without bodies: none of this.
+    let plain = RunData::load(&common::run_folder(&dir, "paper-formation", 5.0)).unwrap();
+    assert!(plain.bodies.is_empty() && plain.summary.limits.is_none());
+    let svgs = run_svgs(&plain).unwrap();
+    assert_eq!(names(&svgs), PAPER);
+    for f in &svgs {
+        let t = texts(&f.svg);
+        assert!(
+            !t.iter()
+                .any(|t| t.contains("command") || t.contains("limit")),
+            "{}: {t:?}",
+            f.name
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bodies_without_wheels_or_dynamics_draw_only_what_they_have() {
+    let dir = common::scratch("limits-partial");
+    // Caps only: shading and commands, no wheel figure.
+    let capped = Body {
+        max_speed: Some(0.2),
+        max_turn_rate: Some(1.0),
+        ..Body::UNICYCLE
+    };
+    let bodies = vec![Body::UNICYCLE, capped, capped, capped];
+    let run = RunData::load(&robots::run(&dir, "capped", 5.0, &bodies, &Columns::Full)).unwrap();
+    assert!(
+        run.bodies
+            .iter()
+            .all(|b| b.wheels.is_none() && b.torques.is_none())
+    );
+    let svgs = run_svgs(&run).unwrap();
+    assert_eq!(names(&svgs), PAPER);
+    assert!(texts(svg(&svgs, "follower_velocities")).contains(&"controller command".to_owned()));
+    // The leader is ideal: its figure has no command.
+    assert!(!texts(svg(&svgs, "leader_velocities")).contains(&"v₀ command".to_owned()));
+    // Wheels without dynamics: wheel speeds, no torques.
+    let wheeled = vec![robots::turtlebot(false); 4];
+    let run = RunData::load(&robots::run(&dir, "wheels", 5.0, &wheeled, &Columns::Full)).unwrap();
+    let svgs = run_svgs(&run).unwrap();
+    assert_eq!(names(&svgs).last(), Some(&"wheel_speeds"));
+    assert_eq!(svgs.len(), PAPER.len() + 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }

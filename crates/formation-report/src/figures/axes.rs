@@ -129,6 +129,7 @@ pub(super) fn legend_corner(
         .curves
         .iter()
         .filter_map(|c| c.label.as_deref())
+        .chain(panel.band_legend.iter().map(|(l, _)| l.as_str()))
         .chain(panel.marker_legend.iter().map(|(l, _)| l.as_str()))
         .collect();
     let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;

@@ -10,7 +10,14 @@
 //! holds only some followers in full, draws their trajectories and velocities
 //! and the team's largest and mean errors instead of the per-follower errors and
 //! estimates.
+//!
+//! A run in which some robot's body is not the ideal unicycle also shades, on
+//! the velocity figures, the intervals during which a robot's limits acted and
+//! dashes its controller's command beside the velocity it moved at; it ends
+//! with its wheel speeds against their limits and, with torque-level dynamics,
+//! its wheel torques against theirs (`bodies`).
 
+use super::bodies::{body_figures, decorate_velocities};
 use super::model::{
     Curve, Figure, Marker, Note, Panel, Shape, ends, log_if_wide, path_points, plane,
     start_end_legend,
@@ -32,6 +39,7 @@ pub(super) fn run_figures(run: &RunData) -> Vec<Figure> {
     ];
     if run.is_aggregate() {
         figures.extend(aggregate_figures(run, followers, distributed));
+        figures.extend(body_figures(run));
         return figures;
     }
     if distributed {
@@ -49,6 +57,7 @@ pub(super) fn run_figures(run: &RunData) -> Vec<Figure> {
         figures.push(follower_velocities(run));
         figures.push(formation_error_total(run));
     }
+    figures.extend(body_figures(run));
     figures
 }
 
@@ -165,9 +174,9 @@ fn reference_line(label: &str, line: &Line) -> Curve {
     Curve::line(label, REFERENCE, line).stroked(2, REFERENCE_STROKE)
 }
 
-/// The leader's commands over the reference's (Fig. 7).
+/// The leader's velocities over the reference's (Fig. 7).
 fn leader_velocities(run: &RunData) -> Figure {
-    Figure::new(
+    let mut figure = Figure::new(
         "leader_velocities",
         format!("{}: leader velocities", run.name),
         velocity_panels(
@@ -182,7 +191,15 @@ fn leader_velocities(run: &RunData) -> Figure {
                 reference_line("ωᵣ (reference)", &run.reference_omega),
             ],
         ),
-    )
+    );
+    decorate_velocities(
+        run,
+        &mut figure,
+        &[0],
+        Some(["v₀ command", "ω₀ command"]),
+        "limit acting",
+    );
+    figure
 }
 
 /// A linear velocity panel over an angular velocity panel.
@@ -344,9 +361,9 @@ fn speed_estimation_errors(run: &RunData) -> Figure {
     )
 }
 
-/// The followers' commands (Fig. 14).
+/// The followers' velocities (Fig. 14).
 fn follower_velocities(run: &RunData) -> Figure {
-    per_follower_figure(
+    let mut figure = per_follower_figure(
         run,
         "follower_velocities",
         "follower velocities",
@@ -354,7 +371,9 @@ fn follower_velocities(run: &RunData) -> Figure {
             ("Linear velocity", "vᵢ (m/s)", &run.follower_v),
             ("Angular velocity", "ωᵢ (rad/s)", &run.follower_omega),
         ],
-    )
+    );
+    decorate_velocities(run, &mut figure, &run.follower_ids, None, "limit acting");
+    figure
 }
 
 /// The y axis of `E(t)`, a sum of distances and angles.

@@ -87,6 +87,20 @@ pub(super) struct Note {
     pub(super) at: (f64, f64),
 }
 
+/// A shaded time interval: a light band of the chart's whole height, and a
+/// strip of its colour along the top in its lane (one lane per robot, so that
+/// overlapping bands stay told apart).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Band {
+    /// s
+    pub(super) from: f64,
+    /// s; `None`: to the end of the x axis.
+    pub(super) to: Option<f64>,
+    pub(super) color: RGBColor,
+    /// Its strip's lane, from the top.
+    pub(super) lane: usize,
+}
+
 /// One chart.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Panel {
@@ -99,6 +113,10 @@ pub(super) struct Panel {
     /// Legend entries for marker shapes (drawn black).
     pub(super) marker_legend: Vec<(String, Shape)>,
     pub(super) notes: Vec<Note>,
+    /// Shaded intervals, under the curves.
+    pub(super) bands: Vec<Band>,
+    /// Legend entries for the bands: a label and the colour of its swatch.
+    pub(super) band_legend: Vec<(String, RGBColor)>,
     /// Logarithmic y axis (every finite y must be positive).
     pub(super) log_y: bool,
     /// Same scale on both axes (a plane).

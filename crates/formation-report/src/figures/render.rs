@@ -5,8 +5,8 @@
 use super::axes::{legend_corner, linear_tick, log_tick, plot_size, ranges};
 use super::model::{Curve, Figure, Panel, Shape};
 use super::style::{
-    AXIS_SIZE, CAPTION_SIZE, FONT, LEGEND_SIZE, MARGIN, MARGIN_RIGHT, MIN_TITLE_SIZE, NOTE_SIZE,
-    Stroke, TICK_SIZE, TITLE_SIZE, X_LABEL_AREA, Y_LABEL_AREA,
+    AXIS_SIZE, BAND_OPACITY, CAPTION_SIZE, FONT, LEGEND_SIZE, MARGIN, MARGIN_RIGHT, MIN_TITLE_SIZE,
+    NOTE_SIZE, STRIP, STRIP_OPACITY, Stroke, TICK_SIZE, TITLE_SIZE, X_LABEL_AREA, Y_LABEL_AREA,
 };
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
@@ -216,6 +216,29 @@ where
         .y_label_formatter(y_format);
     mesh.draw()?;
 
+    // The bands, clipped to the x axis, under everything else; their strips
+    // in pixels from the top of the plotting area.
+    let (xs, ys) = (chart.x_range(), chart.y_range());
+    let (bx, by) = chart.plotting_area().get_base_pixel();
+    let screen = chart.plotting_area().strip_coord_spec();
+    for band in &panel.bands {
+        let from = band.from.max(xs.start);
+        let to = band.to.unwrap_or(xs.end).min(xs.end);
+        if to > from {
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(from, ys.end), (to, ys.start)],
+                band.color.mix(BAND_OPACITY).filled(),
+            )))?;
+            let (x0, top) = chart.backend_coord(&(from, ys.end));
+            let (x1, _) = chart.backend_coord(&(to, ys.end));
+            let y0 = top - by + STRIP * band.lane as i32;
+            screen.draw(&Rectangle::new(
+                [(x0 - bx, y0), (x1 - bx, y0 + STRIP - 1)],
+                band.color.mix(STRIP_OPACITY).filled(),
+            ))?;
+        }
+    }
+
     for curve in &panel.curves {
         draw_curve(chart.plotting_area(), curve, raster)?;
         let Some(label) = &curve.label else { continue };
@@ -235,6 +258,13 @@ where
                 });
             }
         }
+    }
+
+    for (label, color) in &panel.band_legend {
+        let swatch = color.mix(BAND_OPACITY * 2.0).filled();
+        let anno = chart.draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())?;
+        anno.label(label.as_str())
+            .legend(move |(lx, ly)| Rectangle::new([(lx, ly - 7), (lx + 24, ly + 7)], swatch));
     }
 
     for m in &panel.markers {
@@ -273,8 +303,9 @@ where
         ))?;
     }
 
-    let has_legend =
-        panel.curves.iter().any(|c| c.label.is_some()) || !panel.marker_legend.is_empty();
+    let has_legend = panel.curves.iter().any(|c| c.label.is_some())
+        || !panel.band_legend.is_empty()
+        || !panel.marker_legend.is_empty();
     if has_legend {
         chart
             .configure_series_labels()

@@ -51,10 +51,29 @@ pub(super) const REFERENCE: RGBColor = rgb(REFERENCE_COLOR);
 pub(super) const LEADER: RGBColor = rgb(LEADER_COLOR);
 /// Formation snapshot links.
 pub(super) const LINK: RGBColor = RGBColor(150, 150, 150);
+/// Legend entries that stand for every robot's curves of a kind.
+pub(super) const ANY_ROBOT: RGBColor = RGBColor(110, 110, 110);
+/// A limit's lines, when the robots share it.
+pub(super) const LIMIT: RGBColor = RGBColor(40, 40, 40);
+/// The opacity of a shaded interval.
+pub(super) const BAND_OPACITY: f64 = 0.12;
+/// The opacity of a shaded interval's strip along the top of the chart.
+pub(super) const STRIP_OPACITY: f64 = 0.75;
+/// The height of that strip, px.
+pub(super) const STRIP: i32 = 5;
 
 /// Follower number `id`'s (from 1) colour.
 pub(super) fn id_color(id: usize) -> RGBColor {
     rgb(palette::robot_color(Robot::numbered(id)))
+}
+
+/// Robot number `k`'s (0 the leader) name in a legend: `leader` or `r<k>`.
+pub(super) fn robot_label(k: usize) -> String {
+    if k == 0 {
+        "leader".to_owned()
+    } else {
+        follower_name(k)
+    }
 }
 
 /// Follower number `id`'s (from 1) name: `r<id>`.
@@ -77,6 +96,10 @@ pub(super) enum Stroke {
 
 /// The reference's stroke.
 pub(super) const REFERENCE_STROKE: Stroke = Stroke::Dashed(10, 6);
+/// The stroke of a controller's command beside the velocity applied.
+pub(super) const COMMAND_STROKE: Stroke = Stroke::Dashed(7, 5);
+/// The stroke of a limit's lines.
+pub(super) const LIMIT_STROKE: Stroke = Stroke::Dashed(12, 6);
 
 /// Run `k` of a comparison, when colours stand for robots: solid, then dashed.
 pub(super) fn run_stroke(k: usize) -> Stroke {
