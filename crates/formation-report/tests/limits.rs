@@ -1,14 +1,16 @@
-//! Runs of robots with bodies: the body columns and the `limits` object of
-//! `summary.json` load, and the body figures are drawn (and only for such
-//! runs).
+//! Runs of robots with bodies: the body columns and the `limits` object load,
+//! the body figures are drawn (and only for such runs), and the report shows
+//! the limits.
 
 mod common;
 mod robots;
 
 use formation::io::output::Columns;
+use formation::metrics::limits::{LimitsSummary, RobotLimits};
 use formation::model::body::Body;
 use formation_report::data::{Interval, Line, RunData, set_intervals};
 use formation_report::figures::{Format, SvgFigure, draw_run, run_svgs};
+use formation_report::report::run_report;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -491,5 +493,131 @@ fn bodies_without_wheels_or_dynamics_draw_only_what_they_have() {
     let svgs = run_svgs(&run).unwrap();
     assert_eq!(names(&svgs).last(), Some(&"wheel_speeds"));
     assert_eq!(svgs.len(), PAPER.len() + 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The cells' texts of each row of the table `id` of `html`, tags dropped.
+fn table_rows(html: &str, id: &str) -> Vec<Vec<String>> {
+    let open = format!("id=\"{id}\"");
+    let start = html.find(&open).unwrap_or_else(|| panic!("no table {id}"));
+    let end = start + html[start..].find("</table>").unwrap();
+    let table = &html[start..end];
+    let text = |cell: &str| -> String {
+        let mut out = String::new();
+        let mut tag = false;
+        for c in cell.chars() {
+            match c {
+                '<' => tag = true,
+                '>' => tag = false,
+                c if !tag => out.push(c),
+                _ => {}
+            }
+        }
+        out.replace("&amp;", "&").trim().to_owned()
+    };
+    table
+        .split("<tr>")
+        .skip(1)
+        .map(|row| {
+            let mut rest = row.split("</tr>").next().unwrap();
+            let mut cells = Vec::new();
+            while let Some(i) = rest.find("<t") {
+                let close = format!("</t{}>", &rest[i + 2..i + 3]);
+                let end = i + rest[i..].find(&close).unwrap();
+                cells.push(text(&rest[i..end]));
+                rest = &rest[end + close.len()..];
+            }
+            cells
+        })
+        .collect()
+}
+
+/// The caption of the table `id` of `html`.
+fn caption(html: &str, id: &str) -> String {
+    let start = html.find(&format!("id=\"{id}\"")).unwrap();
+    let from = start + html[start..].find("<caption>").unwrap() + "<caption>".len();
+    let to = from + html[from..].find("</caption>").unwrap();
+    html[from..to].to_owned()
+}
+
+fn robot(
+    name: &str,
+    fraction: f64,
+    wheels: Option<(f64, f64)>,
+    torque: Option<(f64, f64)>,
+) -> RobotLimits {
+    RobotLimits {
+        robot: name.to_owned(),
+        saturated_fraction: fraction,
+        max_wheel_speed: wheels.map(|w| w.0),
+        wheel_speed_limit: wheels.map(|w| w.1),
+        max_torque: torque.map(|t| t.0),
+        torque_limit: torque.map(|t| t.1),
+        max_speed: 0.2,
+        max_turn_rate: 1.0,
+    }
+}
+
+#[test]
+fn the_report_shows_the_limits_table() {
+    let dir = common::scratch("limits-report");
+    let mut run =
+        RunData::load(&robots::run(&dir, "bodies", 2.0, &mixed(), &Columns::Full)).unwrap();
+    let html = run_report(&run, &[]);
+    assert_eq!(
+        table_rows(&html, "metrics-limits").len(),
+        4,
+        "a header and 3 robots"
+    );
+
+    // Hand-made limits, hand-checked cells.
+    run.summary.limits = Some(LimitsSummary {
+        robots_with_limits: 3,
+        robots_saturated: 2,
+        max_saturated_fraction: 0.125,
+        max_wheel_speed: 6.67,
+        max_torque: 0.5,
+        per_robot: Some(vec![
+            robot("leader", 0.125, Some((6.2, 6.67)), Some((0.5, 1.4))),
+            robot("follower 1", 0.0, Some((3.5, 6.67)), None),
+            robot("follower 3", 0.0421875, None, None),
+        ]),
+    });
+    let html = run_report(&run, &[]);
+    assert_eq!(
+        caption(&html, "metrics-limits"),
+        "Limits (a limit acted on 2 of the 3 robots with limits)"
+    );
+    assert_eq!(
+        table_rows(&html, "metrics-limits"),
+        [
+            vec![
+                "robot",
+                "limit acting% of the steps",
+                "largest wheel speed / limitrad/s",
+                "largest torque / limitN·m"
+            ],
+            vec!["leader", "12.5 %", "6.2 / 6.67", "0.5 / 1.4"],
+            vec!["follower 1", "0 %", "3.5 / 6.67", "–"],
+            vec!["follower 3", "4.219 %", "–", "–"],
+        ]
+    );
+    // The leader's swatch is its colour.
+    assert!(html.contains("<tr><th scope=\"row\"><span class=\"swatch\" style=\"background:#d62728\"></span>leader</th>"));
+
+    // A team too large to list: the largest of each.
+    if let Some(l) = run.summary.limits.as_mut() {
+        l.per_robot = None;
+        l.robots_with_limits = 61;
+    }
+    let html = run_report(&run, &[]);
+    assert_eq!(
+        table_rows(&html, "metrics-limits")[1],
+        ["largest of the 61 robots", "12.5 %", "6.67", "0.5"]
+    );
+
+    // Without limits, no table.
+    run.summary.limits = None;
+    assert!(!run_report(&run, &[]).contains("metrics-limits"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

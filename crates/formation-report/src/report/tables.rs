@@ -1,14 +1,16 @@
 //! The metrics as HTML tables: one run's summary (leader, formation,
-//! estimation, run, per follower or their distribution) and the comparison's
-//! table of several runs.
+//! estimation, run, per follower or their distribution, and the robots' limits
+//! when some body is not the ideal unicycle) and the comparison's table of
+//! several runs.
 
 use super::html::escape;
 use crate::compare::Table;
-use crate::data::RunData;
+use crate::data::{RunData, robot_number};
 use crate::numbers::format_value;
 use crate::palette::robot_color;
 use formation::metrics::Summary;
 use formation::metrics::distribution::Distribution;
+use formation::metrics::limits::LimitsSummary;
 use formation::metrics::summary::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use formation::model::robot::Robot;
 use std::fmt::Write as _;
@@ -190,6 +192,100 @@ pub(super) fn summary_tables(run: &RunData) -> String {
         }
         out.push_str("</tbody>\n</table></div>\n");
     }
+    if let Some(limits) = &s.limits {
+        out.push_str(&limits_table(limits));
+    }
+    out
+}
+
+/// A cell of `text`, with `exact` on hover.
+fn text_cell(text: &str, exact: &str) -> String {
+    format!(
+        "<td class=\"num\" title=\"{}\">{}</td>",
+        escape(exact),
+        escape(text)
+    )
+}
+
+/// A fraction as a percentage: `12.5 %`.
+fn percent_cell(fraction: f64) -> String {
+    text_cell(
+        &format!("{} %", format_value(100.0 * fraction)),
+        &format!("{fraction:?}"),
+    )
+}
+
+/// The largest value and its limit: `6.2 / 6.67`; `–` without either.
+fn of_limit_cell(largest: Option<f64>, limit: Option<f64>) -> String {
+    match (largest, limit) {
+        (Some(x), Some(l)) => text_cell(
+            &format!("{} / {}", format_value(x), format_value(l)),
+            &format!("{x:?} / {l:?}"),
+        ),
+        (Some(x), None) => value_cell(Some(x), "–"),
+        _ => value_cell(None, "–"),
+    }
+}
+
+/// What the robots' limits did (`summary.json`'s `limits`): per robot with
+/// limits, the share of the steps during which a limit acted, its largest
+/// wheel speed and wheel torque against their limits; for a team too large to
+/// list, the largest of each.
+fn limits_table(limits: &LimitsSummary) -> String {
+    let with = match limits.robots_with_limits {
+        1 => "the robot".to_owned(),
+        n => format!("the {n} robots"),
+    };
+    let mut out = format!(
+        "<div class=\"wide\"><table class=\"metrics\" id=\"metrics-limits\">\n\
+         <caption>Limits (a limit acted on {} of {with} with limits)</caption>\n\
+         <thead><tr><th>robot</th>",
+        limits.robots_saturated
+    );
+    for (name, unit) in [
+        ("limit acting", "% of the steps"),
+        ("largest wheel speed / limit", "rad/s"),
+        ("largest torque / limit", "N·m"),
+    ] {
+        let _ = write!(
+            out,
+            "<th class=\"num\">{}<br><span class=\"unit\">{}</span></th>",
+            escape(name),
+            escape(unit)
+        );
+    }
+    out.push_str("</tr></thead>\n<tbody>\n");
+    match &limits.per_robot {
+        Some(per) => {
+            for r in per {
+                out.push_str("<tr><th scope=\"row\">");
+                if let Some(k) = robot_number(&r.robot) {
+                    let _ = write!(
+                        out,
+                        "<span class=\"swatch\" style=\"background:{}\"></span>",
+                        robot_color(Robot::numbered(k))
+                    );
+                }
+                let _ = write!(out, "{}</th>", escape(&r.robot));
+                out.push_str(&percent_cell(r.saturated_fraction));
+                out.push_str(&of_limit_cell(r.max_wheel_speed, r.wheel_speed_limit));
+                out.push_str(&of_limit_cell(r.max_torque, r.torque_limit));
+                out.push_str("</tr>\n");
+            }
+        }
+        None => {
+            let _ = write!(
+                out,
+                "<tr><th scope=\"row\">largest of the {} robots</th>",
+                limits.robots_with_limits
+            );
+            out.push_str(&percent_cell(limits.max_saturated_fraction));
+            out.push_str(&value_cell(Some(limits.max_wheel_speed), "–"));
+            out.push_str(&value_cell(Some(limits.max_torque), "–"));
+            out.push_str("</tr>\n");
+        }
+    }
+    out.push_str("</tbody>\n</table></div>\n");
     out
 }
 
