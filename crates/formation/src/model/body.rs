@@ -160,9 +160,9 @@ impl Body {
     ///     wheels: Some(Wheels { radius: 0.05, separation: 0.2, max_speed: 10.0 }),
     ///     ..Body::UNICYCLE
     /// };
-    /// // (1, 5) needs wheels (25, 15) rad/s: scaled by 10/25 to (0.4, 2).
+    /// // (1, 5) needs wheels ((1 ± 0.5)/0.05) = (30, 10) rad/s: scaled by 10/30.
     /// let t = body.limit(Twist { v: 1.0, omega: 5.0 });
-    /// assert!((t.v - 0.4).abs() < 1e-12 && (t.omega - 2.0).abs() < 1e-12);
+    /// assert!((t.v - 1.0 / 3.0).abs() < 1e-12 && (t.omega - 5.0 / 3.0).abs() < 1e-12);
     /// // Clipped: wheels (10, 10): straight ahead at 0.5 m/s.
     /// let clip = Body { saturation: Saturation::Clip, ..body };
     /// let t = clip.limit(Twist { v: 1.0, omega: 5.0 });
