@@ -13,6 +13,8 @@ use common::{
     BASE, Invalid, edit, edit_in, in_follower, insert_after, invalid, leader_only, line_col,
     remove_section, scratch,
 };
+use formation::model::body::{Body, Saturation, Wheels};
+use formation::model::drive::Drive;
 use formation::scenario::{Scenario, ScenarioError};
 
 /// Loads `text` as the file `source`.
@@ -1042,4 +1044,766 @@ fn weights_that_overflow_h_are_rejected_before_the_run() {
     );
     let shown = message(&text, "huge.toml");
     assert!(shown.contains("`topology"), "{shown}");
+}
+
+// ---------------------------------------------------------------------------
+// 6. Robot bodies: `[robot]` and the `robot = { ... }` overrides
+// ---------------------------------------------------------------------------
+
+/// A TurtleBot3 Burger, every key of `[robot]` given: the wheels, the caps of
+/// its spec sheet (whose 2.84 rad/s the wheels cannot reach), the acceleration
+/// limits and made-up dynamics with values other than the defaults.
+const BURGER: [(&str, &str); 14] = [
+    ("model", "\"differential_drive\""),
+    ("wheel_radius", "0.033"),
+    ("wheel_separation", "0.160"),
+    ("max_wheel_speed", "6.67"),
+    ("max_speed", "0.22"),
+    ("max_turn_rate", "2.84"),
+    ("max_accel", "2.5"),
+    ("max_turn_accel", "8.0"),
+    ("saturation", "\"clip\""),
+    ("mass", "1.0"),
+    ("inertia", "0.0035"),
+    ("com_offset", "0.01"),
+    ("max_torque", "1.4"),
+    ("dynamics_gain", "12.0"),
+];
+
+/// The Burger's body by hand.
+fn burger() -> Body {
+    Body {
+        wheels: Some(Wheels {
+            radius: 0.033,
+            separation: 0.16,
+            max_speed: 6.67,
+        }),
+        max_speed: Some(0.22),
+        max_turn_rate: Some(2.84),
+        max_accel: Some(2.5),
+        max_turn_accel: Some(8.0),
+        saturation: Saturation::Clip,
+        drive: Some(Drive {
+            mass: 1.0,
+            inertia: 0.0035,
+            com_offset: 0.01,
+            max_torque: 1.4,
+            gain: 12.0,
+        }),
+    }
+}
+
+/// The wheels alone: a differential drive with nothing else given.
+const WHEELS: [(&str, &str); 4] = [
+    ("model", "\"differential_drive\""),
+    ("wheel_radius", "0.033"),
+    ("wheel_separation", "0.160"),
+    ("max_wheel_speed", "6.67"),
+];
+
+/// `keys` with `changes` applied: a key of `changes` replaces the value of the same key or
+/// is added; a change to `""` removes the key.
+fn keys_with(keys: &[(&str, &str)], changes: &[(&str, &str)]) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = keys
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    for (k, v) in changes {
+        match out.iter().position(|(name, _)| name == k) {
+            Some(i) => out[i].1 = v.to_string(),
+            None => out.push((k.to_string(), v.to_string())),
+        }
+    }
+    out.retain(|(_, v)| !v.is_empty());
+    out
+}
+
+/// [`BASE`] with a `[robot]` table of `keys` with `changes` ([`keys_with`]).
+fn with_robot(keys: &[(&str, &str)], changes: &[(&str, &str)]) -> String {
+    let lines: Vec<String> = keys_with(keys, changes)
+        .iter()
+        .map(|(k, v)| format!("{k} = {v}\n"))
+        .collect();
+    format!("{BASE}\n[robot]\n{}", lines.concat())
+}
+
+/// `robot = { ... }` of `keys` with `changes` ([`keys_with`]).
+fn inline(keys: &[(&str, &str)], changes: &[(&str, &str)]) -> String {
+    let pairs: Vec<String> = keys_with(keys, changes)
+        .iter()
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect();
+    format!("robot = {{ {} }}", pairs.join(", "))
+}
+
+/// `text` with the leader given `robot`, a `robot = { ... }` line.
+fn leader_robot(text: &str, robot: &str) -> String {
+    edit_in(
+        text,
+        "[leader]",
+        1,
+        "gains = [0.5, 1.6, 2.0]\n",
+        &format!("gains = [0.5, 1.6, 2.0]\n{robot}\n"),
+    )
+}
+
+/// `text` with follower `i` given `robot`, a `robot = { ... }` line.
+fn follower_robot(text: &str, i: usize, robot: &str) -> String {
+    in_follower(
+        text,
+        i,
+        "gains = [2.0, 3.0, 5.0]\n",
+        &format!("gains = [2.0, 3.0, 5.0]\n{robot}\n"),
+    )
+}
+
+/// A valid scenario's every body, the leader's first.
+fn bodies(text: &str) -> Vec<Body> {
+    let s = load(text, "bodies.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
+    s.bodies().copied().collect()
+}
+
+/// A valid scenario's warnings.
+fn warnings(text: &str) -> Vec<String> {
+    load(text, "warnings.toml")
+        .unwrap_or_else(|e| panic!("{e}\n{text}"))
+        .warnings
+}
+
+#[test]
+fn without_robot_keys_every_robot_is_the_ideal_unicycle() {
+    let s = load(BASE, "base.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.bodies().count(), 4);
+    assert!(s.bodies().all(|b| *b == Body::UNICYCLE));
+    assert!(s.warnings.is_empty());
+    assert_eq!(s.body_report(), "");
+    // An empty [robot] is the default too.
+    assert!(
+        bodies(&format!("{BASE}\n[robot]\n"))
+            .iter()
+            .all(|b| *b == Body::UNICYCLE)
+    );
+}
+
+#[test]
+fn a_full_robot_table_maps_to_the_body() {
+    let text = with_robot(&BURGER, &[]);
+    assert_eq!(bodies(&text), vec![burger(); 4]);
+    // Expressions and integers, as for every real.
+    let text = with_robot(
+        &BURGER,
+        &[
+            ("wheel_separation", "\"2*0.08\""),
+            ("max_torque", "\"7/5\""),
+        ],
+    );
+    assert_eq!(bodies(&text), vec![burger(); 4]);
+}
+
+#[test]
+fn defaults_of_a_robot_table() {
+    // The wheels alone: no cap of its own, scaled, no dynamics.
+    let wheels = Body {
+        wheels: Some(Wheels {
+            radius: 0.033,
+            separation: 0.16,
+            max_speed: 6.67,
+        }),
+        ..Body::UNICYCLE
+    };
+    assert_eq!(bodies(&with_robot(&WHEELS, &[]))[0], wheels);
+    // The dynamics without com_offset and dynamics_gain: 0 m and 10 1/s.
+    let text = with_robot(
+        &WHEELS,
+        &[("mass", "2"), ("inertia", "0.01"), ("max_torque", "0.5")],
+    );
+    let expected = Body {
+        drive: Some(Drive {
+            mass: 2.0,
+            inertia: 0.01,
+            com_offset: 0.0,
+            max_torque: 0.5,
+            gain: 10.0,
+        }),
+        ..wheels
+    };
+    assert_eq!(bodies(&text)[0], expected);
+    // A capped unicycle: the caps and the saturation without wheels, with and
+    // without model = "unicycle".
+    let capped = [
+        ("max_speed", "1.5"),
+        ("max_turn_rate", "2"),
+        ("max_accel", "3"),
+        ("max_turn_accel", "4"),
+        ("saturation", "\"clip\""),
+    ];
+    let expected = Body {
+        max_speed: Some(1.5),
+        max_turn_rate: Some(2.0),
+        max_accel: Some(3.0),
+        max_turn_accel: Some(4.0),
+        saturation: Saturation::Clip,
+        ..Body::UNICYCLE
+    };
+    assert_eq!(bodies(&with_robot(&capped, &[])), vec![expected; 4]);
+    let text = with_robot(&capped, &[("model", "\"unicycle\"")]);
+    assert_eq!(bodies(&text), vec![expected; 4]);
+}
+
+#[test]
+fn a_robot_table_overrides_the_team_key_by_key() {
+    let team = with_robot(&BURGER, &[]);
+    // The leader: faster wheels and scaling, the rest the team's.
+    let text = leader_robot(
+        &team,
+        "robot = { max_wheel_speed = 10.0, saturation = \"scale\" }",
+    );
+    // Follower 2: heavier, with its centre of mass behind the axle.
+    let text = follower_robot(&text, 2, "robot = { mass = 2.5, com_offset = -0.02 }");
+    // Follower 3: a unicycle, which inherits no key of the team's (a model of
+    // its own starts afresh).
+    let text = follower_robot(
+        &text,
+        3,
+        "robot = { model = \"unicycle\", max_speed = 1.0 }",
+    );
+    let team = burger();
+    let leader = Body {
+        wheels: team.wheels.map(|w| Wheels {
+            max_speed: 10.0,
+            ..w
+        }),
+        saturation: Saturation::Scale,
+        ..team
+    };
+    let heavier = Body {
+        drive: team.drive.map(|d| Drive {
+            mass: 2.5,
+            com_offset: -0.02,
+            ..d
+        }),
+        ..team
+    };
+    let unicycle = Body {
+        max_speed: Some(1.0),
+        ..Body::UNICYCLE
+    };
+    assert_eq!(bodies(&text), vec![leader, team, heavier, unicycle]);
+    // Giving the team's own model changes nothing.
+    let same = follower_robot(
+        &with_robot(&BURGER, &[]),
+        1,
+        "robot = { model = \"differential_drive\" }",
+    );
+    assert_eq!(bodies(&same), vec![burger(); 4]);
+    // Over the default unicycle team, a robot can be a differential drive.
+    let text = leader_robot(BASE, &inline(&WHEELS, &[("max_accel", "1")]));
+    let wheels = Body {
+        wheels: burger().wheels,
+        max_accel: Some(1.0),
+        ..Body::UNICYCLE
+    };
+    let all = bodies(&text);
+    assert_eq!(all[0], wheels);
+    assert!(all[1..].iter().all(|b| *b == Body::UNICYCLE), "{all:?}");
+    // And over a capped unicycle team, an override that does not name a model
+    // adds to the team's caps.
+    let text = follower_robot(
+        &with_robot(&[("max_speed", "2")], &[]),
+        1,
+        "robot = { max_turn_rate = 3 }",
+    );
+    assert_eq!(
+        bodies(&text)[1],
+        Body {
+            max_speed: Some(2.0),
+            max_turn_rate: Some(3.0),
+            ..Body::UNICYCLE
+        }
+    );
+}
+
+#[test]
+fn swarm_followers_take_the_team_body() {
+    let swarm = format!(
+        "{}\n[swarm]\nfollowers = 40\nshape = \"grid\"\ntopology = \"grid\"\ncontroller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n",
+        common::head()
+    );
+    let text = format!("{swarm}\n[robot]\n{}", {
+        let lines: Vec<String> = keys_with(&BURGER, &[])
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}\n"))
+            .collect();
+        lines.concat()
+    });
+    let all = bodies(&text);
+    assert_eq!(all.len(), 41);
+    assert!(all.iter().all(|b| *b == burger()));
+    // The leader may still have its own.
+    let text = leader_robot(&text, "robot = { model = \"unicycle\" }");
+    let all = bodies(&text);
+    assert_eq!(all[0], Body::UNICYCLE);
+    assert!(all[1..].iter().all(|b| *b == burger()));
+    let report = load(&text, "swarm.toml").unwrap().body_report();
+    assert!(
+        report.starts_with(
+            "  body of the leader: ideal unicycle\n  body of followers 1–40: differential drive"
+        ),
+        "{report}"
+    );
+    // [swarm] has no robot key of its own.
+    let shown = message(
+        &edit(
+            &swarm,
+            "shape = \"grid\"\n",
+            "shape = \"grid\"\nrobot = { mass = 1 }\n",
+        ),
+        "swarm.toml",
+    );
+    assert!(shown.contains("`swarm.robot`"), "{shown}");
+}
+
+/// The reason a bad value of a key is rejected with, by kind.
+const NEGATIVE: (&str, &str) = ("-1.5", "must be positive, found -1.5");
+const ZERO: (&str, &str) = ("0", "must be positive, found 0");
+const NAN: (&str, &str) = ("nan", "NaN is not a finite number");
+const NAN_EXPRESSION: (&str, &str) = ("\"sqrt(-1)\"", "NaN is not a finite number");
+const INFINITE: (&str, &str) = ("\"1/0\"", "inf is not a finite number");
+const UNKNOWN_SYMBOL: (&str, &str) = ("\"fast\"", "cannot read expression \"fast\"");
+const WRONG_TYPE: (&str, &str) = (
+    "true",
+    "invalid type: boolean `true`, expected a number or an expression string",
+);
+
+#[test]
+fn every_bad_value_of_a_robot_key_is_named_with_its_reason() {
+    let positive = [
+        "wheel_radius",
+        "wheel_separation",
+        "max_wheel_speed",
+        "max_speed",
+        "max_turn_rate",
+        "max_accel",
+        "max_turn_accel",
+        "mass",
+        "inertia",
+        "max_torque",
+        "dynamics_gain",
+    ];
+    let mut cases: Vec<(String, String, String)> = Vec::new();
+    for key in positive {
+        for (value, reason) in [
+            NEGATIVE,
+            ZERO,
+            NAN,
+            NAN_EXPRESSION,
+            INFINITE,
+            UNKNOWN_SYMBOL,
+            WRONG_TYPE,
+        ] {
+            cases.push((
+                with_robot(&BURGER, &[(key, value)]),
+                format!("`robot.{key}`"),
+                reason.to_owned(),
+            ));
+        }
+    }
+    // com_offset may be 0 or negative, but not more than the wheel separation
+    // in magnitude.
+    for (value, reason) in [NAN, NAN_EXPRESSION, INFINITE, UNKNOWN_SYMBOL, WRONG_TYPE] {
+        cases.push((
+            with_robot(&BURGER, &[("com_offset", value)]),
+            "`robot.com_offset`".to_owned(),
+            reason.to_owned(),
+        ));
+    }
+    for value in ["0.16", "-0.2"] {
+        cases.push((
+            with_robot(&BURGER, &[("com_offset", value)]),
+            "`robot.com_offset`".to_owned(),
+            format!("must be less than wheel_separation = 0.16 m in magnitude, found {value}"),
+        ));
+    }
+    // The names.
+    for (key, value, reason) in [
+        (
+            "model",
+            "\"tank\"",
+            "unknown variant `tank`, expected `unicycle` or `differential_drive`",
+        ),
+        ("model", "1", "wanted string or table"),
+        (
+            "saturation",
+            "\"wrap\"",
+            "unknown variant `wrap`, expected `scale` or `clip`",
+        ),
+    ] {
+        cases.push((
+            with_robot(&BURGER, &[(key, value)]),
+            format!("`robot.{key}`"),
+            reason.to_owned(),
+        ));
+    }
+    // The same in a robot's own table, named by its path.
+    for (key, (value, reason)) in [
+        ("max_wheel_speed", NEGATIVE),
+        ("mass", ZERO),
+        ("inertia", NAN),
+        ("max_turn_rate", WRONG_TYPE),
+    ] {
+        let own = inline(&[(key, value)], &[]);
+        cases.push((
+            leader_robot(&with_robot(&BURGER, &[]), &own),
+            format!("`leader.robot.{key}`"),
+            reason.to_owned(),
+        ));
+        cases.push((
+            follower_robot(&with_robot(&BURGER, &[]), 2, &own),
+            format!("`follower[2].robot.{key}`"),
+            reason.to_owned(),
+        ));
+    }
+    cases.push((
+        leader_robot(
+            &with_robot(&BURGER, &[]),
+            "robot = { saturation = \"wrap\" }",
+        ),
+        "`leader.robot.saturation`".to_owned(),
+        "unknown variant `wrap`".to_owned(),
+    ));
+    let mut failures = Vec::new();
+    for (i, (text, key, reason)) in cases.iter().enumerate() {
+        let source = format!("robot-{i:02}.toml");
+        let shown = match load(text, &source) {
+            Ok(_) => {
+                failures.push(format!("case {i} ({key} {reason}): accepted"));
+                continue;
+            }
+            Err(e) => e.to_string(),
+        };
+        let line = format!("{key}: {reason}");
+        if !shown.contains(&source) || !shown.contains(&line) {
+            failures.push(format!("case {i}: no {line:?} in\n{shown}"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases:\n\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n\n")
+    );
+}
+
+#[test]
+fn wheel_and_dynamics_keys_need_a_differential_drive() {
+    let wheels = "needs model = \"differential_drive\": a unicycle has no wheels";
+    let dynamics = "needs model = \"differential_drive\": the torque-level dynamics drive wheels";
+    let cases = [
+        (
+            with_robot(&[("wheel_radius", "0.033")], &[]),
+            format!("`robot.wheel_radius`: {wheels}"),
+        ),
+        (
+            with_robot(&WHEELS, &[("model", "\"unicycle\"")]),
+            format!("`robot.max_wheel_speed`: {wheels}"),
+        ),
+        (
+            with_robot(&[("model", "\"unicycle\""), ("mass", "1")], &[]),
+            format!("`robot.mass`: {dynamics}"),
+        ),
+        (
+            with_robot(&[("dynamics_gain", "5")], &[]),
+            format!("`robot.dynamics_gain`: {dynamics}"),
+        ),
+        (
+            leader_robot(BASE, "robot = { wheel_separation = 0.2 }"),
+            format!("`leader.robot.wheel_separation`: {wheels}"),
+        ),
+        (
+            follower_robot(
+                &with_robot(&BURGER, &[]),
+                3,
+                "robot = { model = \"unicycle\", inertia = 0.1 }",
+            ),
+            format!("`follower[3].robot.inertia`: {dynamics}"),
+        ),
+    ];
+    for (i, (text, expected)) in cases.iter().enumerate() {
+        let shown = message(text, "unicycle.toml");
+        assert!(
+            shown.contains(expected),
+            "case {i}: no {expected:?} in\n{shown}"
+        );
+    }
+    // Every wheel key of a unicycle [robot] is named, each once.
+    let shown = message(
+        &with_robot(&WHEELS, &[("model", "\"unicycle\"")]),
+        "unicycle.toml",
+    );
+    assert!(shown.contains(": 3 problems"), "{shown}");
+}
+
+#[test]
+fn missing_and_partial_robot_keys_name_what_is_missing() {
+    let dd = "missing: required with model = \"differential_drive\"";
+    let partial =
+        "missing: the torque-level dynamics need mass, inertia and max_torque together, found only";
+    let cases: Vec<(String, Vec<String>, usize)> = vec![
+        (
+            with_robot(&WHEELS, &[("wheel_separation", "")]),
+            vec![format!("`robot.wheel_separation`: {dd}")],
+            1,
+        ),
+        (
+            with_robot(&[("model", "\"differential_drive\"")], &[]),
+            vec![
+                format!("`robot.wheel_radius`: {dd}"),
+                format!("`robot.wheel_separation`: {dd}"),
+                format!("`robot.max_wheel_speed`: {dd}"),
+            ],
+            3,
+        ),
+        (
+            with_robot(&WHEELS, &[("mass", "1.0"), ("max_torque", "1.4")]),
+            vec![format!("`robot.inertia`: {partial} mass and max_torque")],
+            1,
+        ),
+        (
+            with_robot(&WHEELS, &[("mass", "1.0")]),
+            vec![
+                format!("`robot.inertia`: {partial} mass"),
+                format!("`robot.max_torque`: {partial} mass"),
+            ],
+            2,
+        ),
+        (
+            with_robot(&BURGER, &[("inertia", "")]),
+            vec![format!("`robot.inertia`: {partial} mass and max_torque")],
+            1,
+        ),
+        (
+            with_robot(&WHEELS, &[("com_offset", "0.01")]),
+            vec![
+                "`robot.com_offset`: applies only with the torque-level dynamics (mass, inertia and max_torque)"
+                    .to_owned(),
+            ],
+            1,
+        ),
+        (
+            with_robot(&WHEELS, &[("dynamics_gain", "5")]),
+            vec!["`robot.dynamics_gain`: applies only with the torque-level dynamics".to_owned()],
+            1,
+        ),
+        // A robot's own table: what it lacks is named under its own path.
+        (
+            follower_robot(&with_robot(&WHEELS, &[]), 2, "robot = { mass = 2.0 }"),
+            vec![
+                format!("`follower[2].robot.inertia`: {partial} mass"),
+                format!("`follower[2].robot.max_torque`: {partial} mass"),
+            ],
+            2,
+        ),
+        (
+            leader_robot(BASE, "robot = { model = \"differential_drive\", wheel_radius = 0.05, max_wheel_speed = 4 }"),
+            vec![format!("`leader.robot.wheel_separation`: {dd}")],
+            1,
+        ),
+        // Switching the model starts afresh: the team's wheels are not inherited.
+        (
+            follower_robot(
+                &with_robot(&[("max_speed", "1")], &[]),
+                1,
+                "robot = { model = \"differential_drive\", wheel_radius = 0.05 }",
+            ),
+            vec![
+                format!("`follower[1].robot.wheel_separation`: {dd}"),
+                format!("`follower[1].robot.max_wheel_speed`: {dd}"),
+            ],
+            2,
+        ),
+    ];
+    for (i, (text, expected, count)) in cases.iter().enumerate() {
+        let shown = message(text, "partial.toml");
+        for line in expected {
+            assert!(shown.contains(line), "case {i}: no {line:?} in\n{shown}");
+        }
+        let problems = format!(": {count} problem{}\n", if *count == 1 { "" } else { "s" });
+        assert!(shown.contains(&problems), "case {i}: not {count}:\n{shown}");
+    }
+}
+
+#[test]
+fn a_problem_of_the_team_table_is_reported_once() {
+    // Three followers and the leader inherit the bad value; one of them
+    // overrides another key. The message lists the problem once.
+    let text = with_robot(&BURGER, &[("mass", "-1.0")]);
+    let text = follower_robot(&text, 2, "robot = { max_torque = 2.0 }");
+    let shown = message(&text, "once.toml");
+    assert!(shown.contains(": 1 problem\n"), "{shown}");
+    assert!(
+        shown.contains("`robot.mass`: must be positive, found -1"),
+        "{shown}"
+    );
+    // A robot's override fixes nothing of the team's: [robot] must be valid
+    // on its own.
+    let text = with_robot(&WHEELS, &[("mass", "1.0")]);
+    let text = leader_robot(&text, "robot = { inertia = 0.1, max_torque = 1 }");
+    let shown = message(&text, "once.toml");
+    assert!(shown.contains("`robot.inertia`: missing"), "{shown}");
+    assert!(!shown.contains("`leader.robot"), "{shown}");
+}
+
+#[test]
+fn unknown_robot_keys_are_rejected() {
+    assert_all_rejected(&[
+        invalid(
+            "misspelt in [robot]",
+            with_robot(&BURGER, &[("wheel_radus", "0.033")]),
+            &["`robot.wheel_radus`", "unknown field `wheel_radus`"],
+        ),
+        invalid(
+            "in the leader's table",
+            leader_robot(BASE, "robot = { colour = \"red\" }"),
+            &["`leader.robot.colour`", "unknown field `colour`"],
+        ),
+        invalid(
+            "in a follower's table",
+            follower_robot(BASE, 2, "robot = { masss = 1.0 }"),
+            &["`follower[2].robot.masss`", "unknown field `masss`"],
+        ),
+        invalid(
+            "robot as a table of tables",
+            format!("{BASE}\n[[robot]]\nmass = 1.0\n"),
+            &["`robot[1]`"],
+        ),
+    ]);
+}
+
+#[test]
+fn robot_problems_point_at_the_bad_value() {
+    let cases: Vec<(String, &str, &str)> = vec![
+        (
+            with_robot(&BURGER, &[("max_wheel_speed", "-6.5")]),
+            "-6.5",
+            "robot.max_wheel_speed",
+        ),
+        (
+            follower_robot(&with_robot(&BURGER, &[]), 2, "robot = { mass = -2.5 }"),
+            "-2.5",
+            "follower[2].robot.mass",
+        ),
+        (
+            leader_robot(BASE, "robot = { saturation = \"wrap\" }"),
+            "\"wrap\"",
+            "leader.robot.saturation",
+        ),
+        (
+            with_robot(&[("wheel_radius", "0.0331")], &[]),
+            "0.0331",
+            "robot.wheel_radius",
+        ),
+        // A missing key is located at the key that requires it.
+        (
+            with_robot(&WHEELS, &[("wheel_radius", "")]),
+            "\"differential_drive\"",
+            "robot.wheel_radius",
+        ),
+        (
+            with_robot(&WHEELS, &[("mass", "1.25")]),
+            "1.25",
+            "robot.inertia",
+        ),
+    ];
+    for (i, (text, needle, key)) in cases.iter().enumerate() {
+        let source = format!("robot-loc-{i}.toml");
+        let (line, col) = line_col(text, needle);
+        let expected = format!("{source}:{line}:{col}: `{key}`");
+        let shown = message(text, &source);
+        assert!(shown.contains(&expected), "no {expected:?}:\n{shown}");
+    }
+}
+
+#[test]
+fn caps_the_wheels_cannot_reach_are_named_as_warnings() {
+    // The Burger's spec sheet: its wheels allow r·ω_max = 0.033·6.67 =
+    // 0.22011 m/s, above the 0.22 m/s cap (no warning), and
+    // 2·0.033·6.67/0.16 = 2.751375 rad/s, below the 2.84 rad/s cap.
+    let burger = with_robot(&BURGER, &[]);
+    assert_eq!(
+        warnings(&burger),
+        [
+            "robot.max_turn_rate = 2.84 rad/s is unreachable: the wheels allow 2.751 rad/s, which is the limit that acts"
+        ]
+    );
+    // It is a warning, not an error: the cap that acts is the wheels'.
+    let turn_cap = load(&burger, "b.toml").unwrap().leader.body.turn_cap();
+    assert_eq!(turn_cap, Some(2.0 * 0.033 * 6.67 / 0.16));
+    // A max_speed above 0.22011 m/s.
+    assert_eq!(
+        warnings(&with_robot(
+            &BURGER,
+            &[("max_speed", "0.25"), ("max_turn_rate", "")]
+        )),
+        [
+            "robot.max_speed = 0.25 m/s is unreachable: the wheels allow 0.2201 m/s, which is the limit that acts"
+        ]
+    );
+    // Consistent numbers, and caps written as the wheels' own limits: none.
+    for changes in [
+        [("max_speed", "0.22"), ("max_turn_rate", "2.75")],
+        [
+            ("max_speed", "\"0.033*6.67\""),
+            ("max_turn_rate", "\"2*0.033*6.67/0.160\""),
+        ],
+        [("max_speed", ""), ("max_turn_rate", "")],
+    ] {
+        let text = with_robot(&BURGER, &changes);
+        assert_eq!(warnings(&text), Vec::<String>::new(), "{changes:?}");
+    }
+    // A unicycle's caps are its only limits: no warning.
+    assert!(warnings(&with_robot(&[("max_turn_rate", "100")], &[])).is_empty());
+    // The team's warning is given once, however many robots inherit it; a
+    // robot whose own wheels make the team's cap unreachable is named.
+    let consistent = with_robot(&BURGER, &[("max_turn_rate", "2.7")]);
+    let text = follower_robot(&consistent, 2, "robot = { max_wheel_speed = 6.0 }");
+    let text = follower_robot(&text, 3, "robot = { max_turn_rate = 3.0 }");
+    assert_eq!(
+        warnings(&text),
+        [
+            // 0.033·6 = 0.198 m/s, 2·0.198/0.16 = 2.475 rad/s.
+            "robot.max_speed = 0.22 m/s is unreachable with the wheels of follower[2].robot: they allow 0.198 m/s, which is the limit that acts",
+            "robot.max_turn_rate = 2.7 rad/s is unreachable with the wheels of follower[2].robot: they allow 2.475 rad/s, which is the limit that acts",
+            "follower[3].robot.max_turn_rate = 3 rad/s is unreachable: the wheels allow 2.751 rad/s, which is the limit that acts",
+        ]
+    );
+    assert_eq!(
+        warnings(&follower_robot(&burger, 1, "robot = { mass = 2 }")).len(),
+        1
+    );
+}
+
+#[test]
+fn the_body_report_names_each_distinct_body() {
+    let burger = with_robot(&BURGER, &[]);
+    let s = load(&burger, "b.toml").unwrap();
+    assert_eq!(
+        s.body_report(),
+        "  bodies: differential drive r = 0.033 m, W = 0.16 m, wheels ≤ 6.67 rad/s, \
+         |v| ≤ 0.22 m/s, |ω| ≤ 2.751 rad/s, |v̇| ≤ 2.5 m/s², |ω̇| ≤ 8 rad/s², clip; \
+         torque dynamics m = 1 kg, I = 0.0035 kg·m², d = 0.01 m, τ ≤ 1.4 N·m, K = 12 1/s\n  \
+         warning: robot.max_turn_rate = 2.84 rad/s is unreachable: the wheels allow 2.751 rad/s, \
+         which is the limit that acts\n"
+    );
+    // Differing bodies: one line each, naming the robots.
+    let text = leader_robot(BASE, &inline(&WHEELS, &[]));
+    let text = follower_robot(&text, 2, "robot = { max_speed = 1, max_accel = 2 }");
+    let s = load(&text, "mixed.toml").unwrap();
+    assert_eq!(
+        s.body_report(),
+        "  body of the leader: differential drive r = 0.033 m, W = 0.16 m, wheels ≤ 6.67 rad/s, \
+         |v| ≤ 0.2201 m/s, |ω| ≤ 2.751 rad/s, scale\n  \
+         body of followers 1, 3: ideal unicycle\n  \
+         body of follower 2: unicycle, |v| ≤ 1 m/s, |v̇| ≤ 2 m/s², scale\n"
+    );
 }

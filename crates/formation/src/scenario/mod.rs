@@ -2,10 +2,14 @@
 //! serde form (the private `raw` module) and the validated [`Scenario`], with
 //! every problem reported with its file, key, line and column.
 //!
+//! Each robot has a body (`[robot]`, overridden by a robot's own
+//! `robot = { ... }`); [`Scenario::body_report`] describes them.
+//!
 //! A `[swarm]` section generates the followers and their graph with the pure
 //! functions of [`swarm`]; the CSV tables it names are read relative to the
 //! scenario file's directory and listed in [`Scenario::inputs`].
 
+pub mod bodies;
 pub mod expr;
 pub mod presets;
 mod raw;
@@ -136,6 +140,10 @@ pub struct Scenario {
     /// `[swarm]`: `offsets`, `edges`, `poses`, in that order); empty for most
     /// scenarios.
     pub inputs: Vec<InputFile>,
+    /// What validation found worth saying of a valid scenario, one sentence
+    /// each, such as a `max_turn_rate` above what the wheels allow
+    /// (docs/scenario-format.md §5); `formation check` prints them.
+    pub warnings: Vec<String>,
 }
 
 /// A file a scenario reads besides itself, such as `offsets = "offsets.csv"` of

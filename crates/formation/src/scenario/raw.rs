@@ -101,6 +101,7 @@ pub struct RawScenario {
     pub topology: Option<Spanned<RawTopology>>,
     pub network: Option<Spanned<RawNetwork>>,
     pub swarm: Option<Spanned<RawSwarm>>,
+    pub robot: Option<RawRobot>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -117,6 +118,7 @@ pub struct RawLeader {
     pub pose: SReals,
     pub controller: LeaderControllerName,
     pub gains: Option<SReals>,
+    pub robot: Option<RawRobot>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -158,6 +160,42 @@ pub struct RawFollower {
     pub controller: FollowerControllerName,
     pub gains: SReals,
     pub xi: Option<SReals>,
+    pub robot: Option<RawRobot>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelName {
+    Unicycle,
+    DifferentialDrive,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SaturationName {
+    Scale,
+    Clip,
+}
+
+/// `[robot]`, and the `robot = { ... }` override of `[leader]` or a
+/// `[[follower]]`: every key optional (which are required depends on `model`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRobot {
+    pub model: Option<Spanned<ModelName>>,
+    pub wheel_radius: Option<SReal>,
+    pub wheel_separation: Option<SReal>,
+    pub max_wheel_speed: Option<SReal>,
+    pub max_speed: Option<SReal>,
+    pub max_turn_rate: Option<SReal>,
+    pub max_accel: Option<SReal>,
+    pub max_turn_accel: Option<SReal>,
+    pub saturation: Option<Spanned<SaturationName>>,
+    pub mass: Option<SReal>,
+    pub inertia: Option<SReal>,
+    pub com_offset: Option<SReal>,
+    pub max_torque: Option<SReal>,
+    pub dynamics_gain: Option<SReal>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -35,6 +35,9 @@ pub(super) struct Checker<'a> {
     pub text: &'a str,
     /// Every problem found so far, in the order found.
     pub problems: Vec<Problem>,
+    /// Every warning so far (a valid value with a consequence worth naming, such
+    /// as a cap the wheels cannot reach), in the order found.
+    pub warnings: Vec<String>,
 }
 
 impl Checker<'_> {

@@ -3,6 +3,7 @@
 //! collected with its key and position. Problems are listed in the order the
 //! sections are checked here, which is mostly the file's.
 
+mod body;
 mod checker;
 mod estimator;
 mod formation;
@@ -17,6 +18,7 @@ use super::raw::{RawScenario, RawSwarm};
 use super::{FollowerSpec, InputFile, Mode, Problem, Scenario};
 use crate::estimation::graph::CommunicationGraph;
 use crate::model::unicycle::Pose;
+use body::TeamBody;
 use checker::{Checker, item};
 use std::ops::Range;
 use std::path::Path;
@@ -33,6 +35,7 @@ pub(super) fn scenario(
     let mut c = Checker {
         text,
         problems: Vec::new(),
+        warnings: Vec::new(),
     };
     let raw = match parse(text) {
         Ok(raw) => raw,
@@ -102,14 +105,15 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -
     let time = top_level::time_grid(c, &raw);
     let integrator = top_level::integrator(raw.integrator);
     let reference = reference::reference(c, &raw.reference);
-    let (leader_pose, leader) = robots::leader(c, &raw.leader);
+    let bodies = body::team(c, raw.robot.as_ref());
+    let (leader_pose, leader) = robots::leader(c, &raw.leader, &bodies);
     let shunting = robots::shunting(c, raw.shunting.as_ref());
     let estimator_table = raw.estimator.as_ref().map(|e| e.get_ref());
     let estimator = estimator::estimator(c, estimator_table);
     let mode = estimator::mode(estimator_table);
     let heading = formation::heading(raw.formation.as_ref());
     let settle = formation::settle(c, raw.metrics.as_ref());
-    let team = team(c, &raw, base, leader_pose, mode);
+    let team = team(c, &raw, base, leader_pose, mode, &bodies);
     let network = raw
         .network
         .as_ref()
@@ -135,6 +139,7 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -
             None => None,
         },
         inputs: team.inputs,
+        warnings: std::mem::take(&mut c.warnings),
     })
 }
 
@@ -153,17 +158,24 @@ struct Team {
 /// The followers and their graph: the `[[follower]]` tables and `[topology]`,
 /// or `[swarm]` alone (which cannot be combined with them). `[estimator]` is
 /// required when there are followers, `[topology]` too in distributed mode.
-/// `leader` is the leader's initial pose, if valid.
-fn team(c: &mut Checker, raw: &RawScenario, base: &Path, leader: Option<Pose>, mode: Mode) -> Team {
+/// `leader` is the leader's initial pose, if valid; `bodies` the team's body.
+fn team(
+    c: &mut Checker,
+    raw: &RawScenario,
+    base: &Path,
+    leader: Option<Pose>,
+    mode: Mode,
+    bodies: &TeamBody,
+) -> Team {
     let followers: Vec<Option<FollowerSpec>> = raw
         .follower
         .iter()
         .enumerate()
-        .map(|(i, f)| robots::follower(c, &item("follower", i), f))
+        .map(|(i, f)| robots::follower(c, &item("follower", i), f, bodies))
         .collect();
     let swarm = raw.swarm.as_ref().map(|section| {
         alone(c, raw, section, !followers.is_empty());
-        swarm::swarm(c, section, base, leader, mode)
+        swarm::swarm(c, section, base, leader, mode, bodies.body)
     });
     let n = swarm.as_ref().map_or(followers.len(), |s| s.followers);
     if n > 0 && raw.estimator.is_none() {

@@ -2,11 +2,11 @@
 //! robot on the bioinspired controller) and each `[[follower]]`
 //! (docs/scenario-format.md §3).
 
+use super::body::TeamBody;
 use super::checker::{Checker, Rule};
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, Gains};
 use crate::estimation::estimator::LeaderEstimate;
-use crate::model::body::Body;
 use crate::model::unicycle::Pose;
 use crate::scenario::raw::{
     FollowerControllerName, LeaderControllerName, RawFollower, RawLeader, RawShunting,
@@ -23,7 +23,11 @@ pub const DEFAULT_SHUNTING_D: f64 = 1.0;
 /// `[leader]`: its pose on its own (`[swarm]` places the followers around it
 /// even when the controller is invalid) and the whole leader, each `None` where
 /// invalid.
-pub(super) fn leader(c: &mut Checker, raw: &RawLeader) -> (Option<Pose>, Option<LeaderSpec>) {
+pub(super) fn leader(
+    c: &mut Checker,
+    raw: &RawLeader,
+    bodies: &TeamBody,
+) -> (Option<Pose>, Option<LeaderSpec>) {
     let pose = c.pose("leader.pose", &raw.pose);
     let controller = match (raw.controller, &raw.gains) {
         (LeaderControllerName::OpenLoop, gains) => {
@@ -46,11 +50,14 @@ pub(super) fn leader(c: &mut Checker, raw: &RawLeader) -> (Option<Pose>, Option<
             None
         }
     };
-    let spec = pose.zip(controller).map(|(pose, controller)| LeaderSpec {
-        pose,
-        controller,
-        body: Body::UNICYCLE,
-    });
+    let body = bodies.of(c, "leader.robot", raw.robot.as_ref());
+    let spec = (|| {
+        Some(LeaderSpec {
+            pose: pose?,
+            controller: controller?,
+            body: body?,
+        })
+    })();
     (pose, spec)
 }
 
@@ -77,8 +84,14 @@ pub(super) fn shunting(c: &mut Checker, raw: Option<&RawShunting>) -> Option<Shu
     Shunting::new(a?, b?, d?)
 }
 
-/// One `[[follower]]`, its keys under `key` (such as `follower[2]`).
-pub(super) fn follower(c: &mut Checker, key: &str, f: &RawFollower) -> Option<FollowerSpec> {
+/// One `[[follower]]`, its keys under `key` (such as `follower[2]`); `bodies`
+/// the team's body.
+pub(super) fn follower(
+    c: &mut Checker,
+    key: &str,
+    f: &RawFollower,
+    bodies: &TeamBody,
+) -> Option<FollowerSpec> {
     let pose = c.pose(&format!("{key}.pose"), &f.pose);
     let offset = c.array::<2>(&format!("{key}.offset"), &f.offset, Rule::Finite);
     let estimate = match &f.estimate {
@@ -89,16 +102,19 @@ pub(super) fn follower(c: &mut Checker, key: &str, f: &RawFollower) -> Option<Fo
     };
     let gains = c.gains(&format!("{key}.gains"), &f.gains);
     let xi = match &f.xi {
-        Some(x) => Some(c.array::<3>(&format!("{key}.xi"), x, Rule::Positive)?),
-        None => None,
+        Some(x) => c
+            .array::<3>(&format!("{key}.xi"), x, Rule::Positive)
+            .map(Some),
+        None => Some(None),
     };
+    let body = bodies.of(c, &format!("{key}.robot"), f.robot.as_ref());
     Some(FollowerSpec {
         pose: pose?,
         offset: offset?,
         estimate: estimate?,
         controller: controller(f.controller, gains?),
-        xi,
-        body: Body::UNICYCLE,
+        xi: xi?,
+        body: body?,
     })
 }
 

@@ -69,13 +69,15 @@ struct Values {
 }
 
 /// Checks `[swarm]` and generates what it describes. `leader` is the leader's
-/// initial pose, if valid.
+/// initial pose, if valid; `body` the team's body (of `[robot]`), which every
+/// follower gets, if valid.
 pub(super) fn swarm(
     c: &mut Checker,
     section: &Spanned<RawSwarm>,
     base: &Path,
     leader: Option<Pose>,
     mode: Mode,
+    body: Option<Body>,
 ) -> Swarm {
     let s = section.get_ref();
     let at = Section {
@@ -129,7 +131,7 @@ pub(super) fn swarm(
     let specs = (|| {
         let gains = values.gains?;
         let controller = robots::controller(s.controller, gains);
-        let (estimate, xi) = (values.estimate?, values.xi?);
+        let (estimate, xi, body) = (values.estimate?, values.xi?, body?);
         let specs = offsets?
             .into_iter()
             .zip(poses?)
@@ -139,7 +141,7 @@ pub(super) fn swarm(
                 estimate,
                 controller,
                 xi,
-                body: Body::UNICYCLE,
+                body,
             })
             .collect();
         Some(specs)
