@@ -19,6 +19,7 @@ pub fn check(s: &Scenario) -> String {
     );
     let n = s.followers.len();
     let _ = writeln!(o, "  followers: {n}");
+    o.push_str(&s.body_report());
     if n == 0 {
         return o;
     }
