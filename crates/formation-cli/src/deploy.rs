@@ -25,7 +25,7 @@ pub struct TeamArgs {
     #[arg(long)]
     team: Option<String>,
     /// Control period of the agents, s [default: the scenario's network.period,
-    /// else 0.02].
+    /// else 0.1].
     #[arg(long)]
     period: Option<f64>,
     /// Seconds to wait for the other processes to come up before starting

@@ -134,8 +134,13 @@ fn simulate(
     columns: &Columns,
 ) -> Result<(Summary, [PathBuf; 2])> {
     let cannot_write = || format!("cannot write to {}", dir.display());
-    let mut output =
-        RunOutput::create(dir, offsets, columns, &scenario.bodies()).with_context(cannot_write)?;
+    let mut output = RunOutput::create(
+        dir,
+        offsets,
+        columns,
+        &scenario.bodies().copied().collect::<Vec<_>>(),
+    )
+    .with_context(cannot_write)?;
     let mut recorder = WithProgress {
         inner: output.recorder(),
         bar: bar.clone(),

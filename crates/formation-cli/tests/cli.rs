@@ -19,12 +19,14 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The four built-in presets, in the order `formation presets` lists them.
-const PRESETS: [&str; 4] = [
+/// The built-in presets, in the order `formation presets` lists them.
+const PRESETS: [&str; 6] = [
     "paper-leader-tracking",
     "paper-formation",
     "paper-comparison-global",
     "paper-comparison-distributed",
+    "paper-formation-10hz",
+    "turtlebot3-formation",
 ];
 
 // ---------------------------------------------------------------------------
@@ -678,12 +680,12 @@ fn check_prints_the_sampled_margins_and_warns_for_a_long_period() {
 // ---------------------------------------------------------------------------
 
 #[test]
-fn presets_lists_the_four_presets() {
-    let scratch = Scratch::new("presets_lists_the_four_presets");
+fn presets_lists_every_preset() {
+    let scratch = Scratch::new("presets_lists_every_preset");
     let run = scratch.formation(&["presets"]);
     run.assert_status(0);
     let lines: Vec<&str> = run.stdout.lines().collect();
-    assert_eq!(lines.len(), 4, "{}", run.describe());
+    assert_eq!(lines.len(), PRESETS.len(), "{}", run.describe());
     for (line, name) in lines.iter().zip(PRESETS) {
         let first = line.split_whitespace().next().unwrap_or("");
         assert_eq!(first, name, "{}", run.describe());

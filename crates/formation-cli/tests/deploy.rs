@@ -26,12 +26,17 @@ fn temp_dir(label: &str) -> PathBuf {
 }
 
 /// `paper-formation` shortened to 30 s, with its agents' period given
-/// explicitly so that `formation run` simulates the same sampled-data agents.
+/// explicitly so that `formation run` simulates the same sampled-data agents,
+/// and differential-drive bodies with acceleration limits, so that the world
+/// steps the same bodies as the simulation.
 fn scenario(dir: &Path) -> PathBuf {
     let text = PRESET.replace("duration = 300.0", "duration = 30.0");
     assert_ne!(text, PRESET);
     let path = dir.join("paper-formation-30s.toml");
-    fs::write(&path, format!("{text}\n[network]\nperiod = 0.02\n")).unwrap();
+    let body = "[robot]\nmodel = \"differential_drive\"\nwheel_radius = 0.1\n\
+        wheel_separation = 0.5\nmax_wheel_speed = 60.0\nmax_accel = 20.0\n\
+        max_turn_accel = 50.0\n";
+    fs::write(&path, format!("{text}\n{body}\n[network]\nperiod = 0.02\n")).unwrap();
     path
 }
 
@@ -118,6 +123,10 @@ fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
     let (deployed, simulated): (Vec<&str>, Vec<&str>) =
         (deployed.lines().collect(), simulated.lines().collect());
     assert_eq!(deployed[0], simulated[0], "the header");
+    assert!(
+        deployed[0].contains("r1_wheel_right"),
+        "the bodies' columns"
+    );
     let mut compared = 0;
     for (a, b) in deployed[1..].iter().zip(&simulated[1..]) {
         let t: f64 = a.split(',').next().unwrap().parse().unwrap();

@@ -6,7 +6,7 @@ use anyhow::{Result, bail};
 use formation::scenario::Scenario;
 
 /// The control period of a scenario without a `[network]` section, s.
-pub const DEFAULT_PERIOD: f64 = 0.02;
+pub const DEFAULT_PERIOD: f64 = 0.1;
 
 /// A team's shared settings.
 #[derive(Debug, Clone, PartialEq)]

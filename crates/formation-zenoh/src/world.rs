@@ -136,7 +136,7 @@ impl World {
         Ok(Self {
             plant: Plant::new(
                 scenario.reference.clone(),
-                Bodies::new(scenario.bodies(), scenario.dt),
+                Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
             ),
             period_steps: deployment.period_steps(scenario.dt),
             steps: scenario.steps(),

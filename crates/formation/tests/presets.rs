@@ -56,7 +56,8 @@ fn built_in_presets_are_the_files_under_scenarios() {
 #[test]
 fn presets_match_the_golden_scenarios_but_for_resolution() {
     let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
-    for p in &PRESETS {
+    // The paper's four experiments; the others have no independent outputs.
+    for p in &PRESETS[..4] {
         let coarse =
             std::fs::read_to_string(golden.join(format!("{}-coarse/scenario.toml", p.name)))
                 .unwrap();
@@ -227,4 +228,44 @@ fn bioinspired_followers_jump_less_than_backstepping() {
             q_plain,
         );
     }
+}
+
+/// The README's figures for `paper-formation-10hz`: the paper's team as agents
+/// at 10 Hz, turn rates capped at 5 rad/s, converges — slowly: the pose
+/// estimates lag by about 3 cm at this period.
+#[test]
+fn the_paper_formation_converges_at_10_hz() {
+    let s = run(&preset("paper-formation-10hz"));
+    let f = s.formation.as_ref().unwrap();
+    assert_near("final position RMS, m", f.final_position_rms, 0.0541);
+    assert_near(
+        "convergence time, s",
+        f.convergence_time.unwrap_or(f64::NAN),
+        298.6,
+    );
+    let e = s.estimation.as_ref().unwrap();
+    assert_near("estimation error, m", e.final_max_position_error, 0.0282);
+}
+
+/// The README's figures for `turtlebot3-formation`: Burger bodies at 10 Hz over
+/// a lossy network settle within 0.1 m in 20 s and end 5 mm from their places,
+/// every wheel within its 6.67 rad/s.
+#[test]
+fn turtlebots_converge_within_their_limits() {
+    let s = run(&preset("turtlebot3-formation"));
+    let f = s.formation.as_ref().unwrap();
+    assert_near("final position RMS, m", f.final_position_rms, 0.0048);
+    assert_near(
+        "convergence time, s",
+        f.convergence_time.unwrap_or(f64::NAN),
+        19.64,
+    );
+    let limits = s.limits.as_ref().unwrap();
+    assert_eq!(limits.robots_with_limits, 4);
+    assert!(limits.max_wheel_speed <= 6.67 * (1.0 + 1e-12), "{limits:?}");
+    assert_near(
+        "largest saturated fraction",
+        limits.max_saturated_fraction,
+        0.236,
+    );
 }

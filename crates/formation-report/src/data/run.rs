@@ -194,7 +194,7 @@ impl RunData {
     }
 
     fn scenario_body(&self, robot: usize) -> Option<formation::model::body::Body> {
-        self.scenario.bodies().get(robot).copied()
+        self.scenario.bodies().nth(robot).copied()
     }
 
     /// How its followers know the leader.

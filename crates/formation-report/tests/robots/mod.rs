@@ -63,7 +63,13 @@ pub fn run(dir: &Path, name: &str, duration: f64, bodies: &[Body], columns: &Col
     }
     let out = dir.join(name);
     let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
-    let mut output = RunOutput::create(&out, &offsets, columns, &scenario.bodies()).unwrap();
+    let mut output = RunOutput::create(
+        &out,
+        &offsets,
+        columns,
+        &scenario.bodies().copied().collect::<Vec<_>>(),
+    )
+    .unwrap();
     let summary = Simulation::of(&scenario, false)
         .unwrap()
         .run(output.recorder())

@@ -159,13 +159,6 @@ pub struct InputFile {
 }
 
 impl Scenario {
-    /// Every robot's body by team number: the leader's, then each follower's.
-    pub fn bodies(&self) -> Vec<Body> {
-        std::iter::once(self.leader.body)
-            .chain(self.followers.iter().map(|f| f.body))
-            .collect()
-    }
-
     /// `N = round(duration/dt)`.
     pub fn steps(&self) -> usize {
         (self.duration / self.dt).round() as usize

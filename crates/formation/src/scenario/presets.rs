@@ -17,7 +17,7 @@ pub struct Preset {
 }
 
 /// The built-in presets.
-pub const PRESETS: [Preset; 4] = [
+pub const PRESETS: [Preset; 6] = [
     Preset {
         name: "paper-leader-tracking",
         summary: "Sect. 5 part 1, Figs. 5-7: the bioinspired leader tracks the reference robot alone (350 s)",
@@ -37,6 +37,16 @@ pub const PRESETS: [Preset; 4] = [
         name: "paper-comparison-distributed",
         summary: "Figs. 17-18: the proposed method (distributed estimator, bioinspired followers) on the same leader (60 s)",
         toml: include_str!("presets/paper-comparison-distributed.toml"),
+    },
+    Preset {
+        name: "paper-formation-10hz",
+        summary: "paper-formation with every robot as its own agent at 10 Hz, turn rates capped at 5 rad/s (300 s)",
+        toml: include_str!("presets/paper-formation-10hz.toml"),
+    },
+    Preset {
+        name: "turtlebot3-formation",
+        summary: "four TurtleBot3 Burger bodies, agents at 10 Hz over a network with 30 ms latency and 10 % loss (120 s)",
+        toml: include_str!("presets/turtlebot3-formation.toml"),
     },
 ];
 

@@ -228,7 +228,7 @@ impl SampledLoop {
             spec: spec.clone(),
             plant: Plant::new(
                 scenario.reference.clone(),
-                Bodies::new(scenario.bodies(), scenario.dt),
+                Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
             ),
             arrived: vec![Vec::new(); n + 1],
             inbox: Vec::new(),

@@ -82,7 +82,7 @@ impl Simulation {
             params,
             information,
             scenario.heading,
-            Bodies::new(scenario.bodies(), scenario.dt),
+            Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
         );
         Self::with_system(scenario, Box::new(system))
     }
