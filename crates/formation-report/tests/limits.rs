@@ -6,7 +6,7 @@ mod common;
 mod robots;
 
 use formation::io::output::Columns;
-use formation::metrics::limits::{LimitsSummary, RobotLimits};
+use formation::metrics::summary::{LimitsSummary, RobotLimits};
 use formation::model::body::Body;
 use formation_report::data::{Interval, Line, RunData, set_intervals};
 use formation_report::figures::{Format, SvgFigure, draw_run, run_svgs};

@@ -31,7 +31,7 @@ use formation::agent::message::{CommandMessage, Message, PoseMessage, ReferenceM
 use formation::dynamics::bodies::Bodies;
 use formation::dynamics::closed_loop::Commands;
 use formation::dynamics::layout::{self, mirror_follower, mirror_leader};
-use formation::metrics::limits::LimitsSummary;
+use formation::metrics::summary::LimitsSummary;
 use formation::metrics::{
     AgentReport, DeploymentSummary, FailureSummary, LatencySummary, RobotDeployment, Summary,
 };

@@ -5,7 +5,7 @@
 //! share of a robot-step in a run).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use formation::model::body::{Body, Saturation, Wheels};
+use formation::model::body::Body;
 use formation::model::drive::Drive;
 use formation::model::unicycle::Twist;
 use formation::scenario::Scenario;
@@ -13,18 +13,11 @@ use formation::scenario::presets;
 use formation::sim::simulation::{Discard, Simulation};
 use std::hint::black_box;
 
+/// A Burger's wheels and caps, without its acceleration limits.
 const BURGER: Body = Body {
-    wheels: Some(Wheels {
-        radius: 0.033,
-        separation: 0.160,
-        max_speed: 6.67,
-    }),
-    max_speed: Some(0.22),
-    max_turn_rate: Some(2.84),
     max_accel: None,
     max_turn_accel: None,
-    saturation: Saturation::Scale,
-    drive: None,
+    ..Body::TURTLEBOT3_BURGER
 };
 
 fn bodies() -> [(&'static str, Body); 4] {
@@ -35,11 +28,8 @@ fn bodies() -> [(&'static str, Body); 4] {
     };
     let dynamic = Body {
         drive: Some(Drive {
-            mass: 1.0,
-            inertia: 0.0035,
             com_offset: 0.01,
-            max_torque: 1.4,
-            gain: 10.0,
+            ..Drive::TURTLEBOT3_BURGER
         }),
         ..limited
     };

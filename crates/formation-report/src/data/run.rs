@@ -4,7 +4,7 @@
 use super::series::{Interval, Line, Path2};
 use formation::io::output::Columns;
 use formation::metrics::Summary;
-use formation::metrics::limits::RobotLimits;
+use formation::metrics::summary::RobotLimits;
 use formation::model::robot::Robot;
 use formation::model::unicycle::Pose;
 use formation::scenario::Scenario;

@@ -10,7 +10,7 @@ use crate::numbers::format_value;
 use crate::palette::robot_color;
 use formation::metrics::Summary;
 use formation::metrics::distribution::Distribution;
-use formation::metrics::limits::LimitsSummary;
+use formation::metrics::summary::LimitsSummary;
 use formation::metrics::summary::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use formation::model::robot::Robot;
 use std::fmt::Write as _;

@@ -2,7 +2,7 @@
 //! differential-drive robot can follow, its bodies set in Rust.
 
 use formation::io::output::{Columns, RunOutput};
-use formation::model::body::{Body, Saturation, Wheels};
+use formation::model::body::Body;
 use formation::model::drive::Drive;
 use formation::scenario::Scenario;
 use formation::scenario::presets;
@@ -14,23 +14,8 @@ use std::path::{Path, PathBuf};
 /// torque-level dynamics (1.4 N·m at most).
 pub fn turtlebot(dynamics: bool) -> Body {
     Body {
-        wheels: Some(Wheels {
-            radius: 0.033,
-            separation: 0.16,
-            max_speed: 6.67,
-        }),
-        max_speed: Some(0.22),
-        max_turn_rate: Some(2.84),
-        max_accel: Some(2.5),
-        max_turn_accel: Some(8.0),
-        saturation: Saturation::Scale,
-        drive: dynamics.then_some(Drive {
-            mass: 1.0,
-            inertia: 0.0035,
-            com_offset: 0.0,
-            max_torque: 1.4,
-            gain: 10.0,
-        }),
+        drive: dynamics.then_some(Drive::TURTLEBOT3_BURGER),
+        ..Body::TURTLEBOT3_BURGER
     }
 }
 

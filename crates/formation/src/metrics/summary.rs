@@ -286,7 +286,7 @@ pub struct Summary {
     /// What the robots' limits did (only when some body is not the ideal
     /// unicycle).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub limits: Option<crate::metrics::limits::LimitsSummary>,
+    pub limits: Option<LimitsSummary>,
     /// Smallest distance between two robots (leader and followers) over the output
     /// rows, m; `None` with fewer than two robots.
     pub min_separation: Option<f64>,
@@ -359,6 +359,50 @@ impl FollowerDistribution {
             .clone()
             .or_else(|| Self::of(summary.per_follower.as_deref()?))
     }
+}
+
+/// The team-level `limits` object of `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LimitsSummary {
+    /// Robots whose body is not the ideal unicycle.
+    pub robots_with_limits: usize,
+    /// Of those, the robots a limit acted on at least once.
+    pub robots_saturated: usize,
+    /// The largest fraction of the steps during which a robot's limits acted.
+    pub max_saturated_fraction: f64,
+    /// The largest wheel speed of any robot, rad/s (0 without wheels).
+    pub max_wheel_speed: f64,
+    /// The largest wheel torque of any robot, N·m (0 without dynamics).
+    pub max_torque: f64,
+    /// Each robot with limits, leader first (when there are at most
+    /// [`PER_FOLLOWER_LIST_UP_TO`] of them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub per_robot: Option<Vec<RobotLimits>>,
+}
+
+/// One robot's line of [`LimitsSummary`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotLimits {
+    /// "leader" or "follower N".
+    pub robot: String,
+    /// Fraction of the steps during which a limit acted.
+    pub saturated_fraction: f64,
+    /// Largest `|ω_R|, |ω_L|`, rad/s (differential drive only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_wheel_speed: Option<f64>,
+    /// Its `max_wheel_speed`, rad/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheel_speed_limit: Option<f64>,
+    /// Largest `|τ_R|, |τ_L|`, N·m (with dynamics only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_torque: Option<f64>,
+    /// Its `max_torque`, N·m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_limit: Option<f64>,
+    /// Largest `|v|` it moved at, m/s.
+    pub max_speed: f64,
+    /// Largest `|ω|` it moved at, rad/s.
+    pub max_turn_rate: f64,
 }
 
 #[cfg(test)]

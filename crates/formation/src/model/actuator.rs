@@ -166,32 +166,16 @@ fn torque_scale(free: Torques, full: Torques, max: f64) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::body::{Saturation, Wheels};
     use crate::model::drive::Drive;
 
     fn burger() -> Body {
-        Body {
-            wheels: Some(Wheels {
-                radius: 0.033,
-                separation: 0.160,
-                max_speed: 6.67,
-            }),
-            max_speed: Some(0.22),
-            max_turn_rate: Some(2.84),
-            max_accel: Some(2.5),
-            max_turn_accel: Some(8.0),
-            saturation: Saturation::Scale,
-            drive: None,
-        }
+        Body::TURTLEBOT3_BURGER
     }
 
     fn drive(d: f64) -> Drive {
         Drive {
-            mass: 1.0,
-            inertia: 0.0035,
             com_offset: d,
-            max_torque: 1.4,
-            gain: 10.0,
+            ..Drive::TURTLEBOT3_BURGER
         }
     }
 

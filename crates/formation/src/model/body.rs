@@ -107,6 +107,25 @@ impl Default for Body {
 }
 
 impl Body {
+    /// A TurtleBot3 Burger as its datasheet gives it: wheels of 33 mm radius
+    /// 160 mm apart turning at up to 6.67 rad/s, `|v| ≤ 0.22` m/s,
+    /// `|ω| ≤ 2.84` rad/s (above the 2.75 rad/s its wheels allow), `|v̇| ≤ 2.5`
+    /// m/s², `|ω̇| ≤ 8` rad/s², scaled; kinematic (see [`Drive::TURTLEBOT3_BURGER`]
+    /// for its dynamics).
+    pub const TURTLEBOT3_BURGER: Body = Body {
+        wheels: Some(Wheels {
+            radius: 0.033,
+            separation: 0.160,
+            max_speed: 6.67,
+        }),
+        max_speed: Some(0.22),
+        max_turn_rate: Some(2.84),
+        max_accel: Some(2.5),
+        max_turn_accel: Some(8.0),
+        saturation: Saturation::Scale,
+        drive: None,
+    };
+
     /// The ideal unicycle: no limit, no dynamics.
     pub const UNICYCLE: Body = Body {
         wheels: None,
@@ -256,17 +275,8 @@ mod tests {
     use super::*;
 
     /// TurtleBot3 Burger: r = 0.033 m, W = 0.160 m, 6.67 rad/s a wheel.
-    pub(crate) fn burger() -> Body {
-        Body {
-            wheels: Some(Wheels {
-                radius: 0.033,
-                separation: 0.160,
-                max_speed: 6.67,
-            }),
-            max_speed: Some(0.22),
-            max_turn_rate: Some(2.84),
-            ..Body::UNICYCLE
-        }
+    fn burger() -> Body {
+        Body::TURTLEBOT3_BURGER
     }
 
     /// Wheel speeds of given commands, by hand.

@@ -40,6 +40,16 @@ pub struct Drive {
 pub type Torques = [f64; 2];
 
 impl Drive {
+    /// A TurtleBot3 Burger's: 1 kg, 0.0035 kg·m², its centre of mass on the
+    /// axle, 1.4 N·m a wheel, an inner loop of 10 1/s.
+    pub const TURTLEBOT3_BURGER: Drive = Drive {
+        mass: 1.0,
+        inertia: 0.0035,
+        com_offset: 0.0,
+        max_torque: 1.4,
+        gain: 10.0,
+    };
+
     /// `I + m·d²`: the inertia about the axle's midpoint, kg·m².
     fn axle_inertia(&self) -> f64 {
         self.inertia + self.mass * self.com_offset * self.com_offset
@@ -86,11 +96,8 @@ mod tests {
 
     fn drive(d: f64) -> Drive {
         Drive {
-            mass: 1.0,
-            inertia: 0.0035,
             com_offset: d,
-            max_torque: 1.4,
-            gain: 10.0,
+            ..Drive::TURTLEBOT3_BURGER
         }
     }
 

@@ -22,7 +22,7 @@ use crate::dynamics::closed_loop::{Commands, VelocityProfile};
 use crate::dynamics::layout::{self, mirror_follower, mirror_leader};
 use crate::estimation::estimator::LeaderState;
 use crate::estimation::graph::CommunicationGraph;
-use crate::metrics::limits::LimitsSummary;
+use crate::metrics::summary::LimitsSummary;
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
 use crate::model::actuator::Actuation;
 use crate::model::robot::Robot;

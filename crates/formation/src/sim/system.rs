@@ -5,7 +5,7 @@
 
 use crate::dynamics::closed_loop::{ClosedLoop, Commands};
 use crate::metrics::Summary;
-use crate::metrics::limits::LimitsSummary;
+use crate::metrics::summary::LimitsSummary;
 use std::fmt;
 
 /// What the run loop steps: the state's rate, the commands of the last
