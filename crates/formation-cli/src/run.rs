@@ -74,6 +74,11 @@ pub fn run(
     options: &Options,
 ) -> Result<String, Failure> {
     let dir = out_dir(scenario, out);
+    if !options.quiet {
+        for w in &scenario.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
     let columns = Columns::for_team(scenario.followers.len(), options.robots.clone())
         .map_err(|e| crate::invalid(anyhow::Error::new(e).context("invalid --robots")))?;
     let simulation = Simulation::of(scenario, options.continuous).map_err(crate::invalid)?;

@@ -982,12 +982,15 @@ fn a_run_that_blows_up_exits_1_and_writes_nothing() {
 
 /// Sampled-data agents at a 0.1 s period with the paper's gains used to
 /// diverge past `f64` (explicit Euler on the speed estimator, `α d P = 4`); with
-/// the exact step (docs/method.md §9) the same run completes and writes its
-/// summary with finite figures.
+/// the exact step (docs/method.md §9) the same run, its robots' turn rates
+/// capped at half a radian a period, completes and writes its summary with
+/// finite figures.
 #[test]
 fn a_formation_at_a_tenth_of_a_second_no_longer_diverges() {
     let text = edit(BASE, "duration = 1.0", "duration = 30.0");
-    let text = format!("{text}\n[network]\nperiod = 0.1\n");
+    let text = format!(
+        "{text}\n[robot]\nmax_turn_rate = 5.0\nsaturation = \"clip\"\n\n[network]\nperiod = 0.1\n"
+    );
     let scratch = Scratch::new("a_formation_at_a_tenth_of_a_second");
     let file = scratch.write("tenth.toml", &text);
     let out = scratch.path("out");
@@ -1502,4 +1505,31 @@ fn a_swarm_run_folder_carries_its_csv_inputs() {
     let check = scratch.formation(&["check", arg(&out.join("scenario.toml"))]);
     check.assert_status(0).assert_stdout("followers: 3");
     assert!(out.join("report.html").exists());
+}
+
+/// `formation run` names a cap the wheels cannot reach, as `formation check`
+/// does, and writes the bodies' columns and `limits`.
+#[test]
+fn a_run_with_bodies_warns_of_unreachable_caps_and_records_its_limits() {
+    let scratch = Scratch::new("a_run_with_bodies_warns");
+    let out = scratch.path("out");
+    let run = scratch.formation(&[
+        "run",
+        "turtlebot3-formation",
+        "--out",
+        arg(&out),
+        "--no-figures",
+    ]);
+    run.assert_status(0)
+        .assert_no_panic()
+        .assert_stderr("warning: robot.max_turn_rate = 2.84 rad/s is unreachable");
+    let header = fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header = header.lines().next().unwrap();
+    assert!(
+        header.ends_with("r3_saturated,r3_wheel_right,r3_wheel_left"),
+        "{header}"
+    );
+    let summary: Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["limits"]["robots_with_limits"], 4);
 }

@@ -36,7 +36,7 @@ fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
         .scenario()
         .unwrap();
     let endpoint = free_endpoint();
-    let deployment = Deployment::of(&scenario, Some("garbage-test"), None).unwrap();
+    let deployment = Deployment::of(&scenario, Some("garbage-test"), Some(0.02)).unwrap();
     let team = deployment.team.clone();
     let world = Network {
         listen: vec![endpoint.clone()],
