@@ -374,7 +374,7 @@ fn body(c: &mut Checker, t: &Table, judged: &str) -> Option<Body> {
     if !ok {
         return None;
     }
-    Some(Body {
+    let body = Body {
         wheels,
         max_speed: value(Key::MaxSpeed),
         max_turn_rate: value(Key::MaxTurnRate),
@@ -386,7 +386,30 @@ fn body(c: &mut Checker, t: &Table, judged: &str) -> Option<Body> {
             .and_then(|s| s.value)
             .unwrap_or(DEFAULT_SATURATION),
         drive,
-    })
+    };
+    let judged_here = [
+        Key::Mass,
+        Key::ComOffset,
+        Key::MaxTorque,
+        Key::MaxSpeed,
+        Key::MaxTurnRate,
+    ]
+    .into_iter()
+    .chain(WHEEL_KEYS)
+    .any(own);
+    if let (Some(need), Some(d)) = (body.offset_torque(), body.drive)
+        && need > d.max_torque
+        && judged_here
+    {
+        c.warnings.push(format!(
+            "{judged}: max_torque = {} N·m cannot hold the centre of mass's offset at full speed \
+             and turn rate, which needs up to {} N·m a wheel: there the torques saturate and the \
+             robot moves as they make it (docs/method.md §1.3)",
+            number(d.max_torque),
+            number(need)
+        ));
+    }
+    Some(body)
 }
 
 /// The torque-level dynamics of a differential drive `t`, if its keys give
