@@ -1813,7 +1813,11 @@ fn a_torque_limit_that_cannot_hold_the_offset_is_named_as_a_warning() {
     // r/2·m·|d|·(ω̄² + 2·v̄·ω̄/W) with r = 0.033, m = 10, d = 0.1, v̄ = 0.22
     // (the cap), ω̄ = 2.751375 (the wheels'), W = 0.16:
     // 0.0165·(7.570064 + 7.566281) = 0.24975 N·m, above 0.2 N·m.
-    let heavy = [("mass", "10.0"), ("com_offset", "0.1"), ("max_torque", "0.2")];
+    let heavy = [
+        ("mass", "10.0"),
+        ("com_offset", "0.1"),
+        ("max_torque", "0.2"),
+    ];
     let w = warnings(&with_robot(&BURGER, &heavy));
     assert_eq!(w.len(), 2, "{w:?}");
     assert!(
@@ -1824,7 +1828,11 @@ fn a_torque_limit_that_cannot_hold_the_offset_is_named_as_a_warning() {
     // 0.25 N·m holds it.
     let w = warnings(&with_robot(
         &BURGER,
-        &[("mass", "10.0"), ("com_offset", "0.1"), ("max_torque", "0.25")],
+        &[
+            ("mass", "10.0"),
+            ("com_offset", "0.1"),
+            ("max_torque", "0.25"),
+        ],
     ));
     assert_eq!(w.len(), 1, "{w:?}");
 }

@@ -9,7 +9,7 @@
 //!    towards `c` by `Δ = s·(c − x)`, with the largest `s ≤ 1` that keeps
 //!    `|Δv| ≤ max_accel·dt` and `|Δω| ≤ max_turn_accel·dt` (a rate limiter that
 //!    keeps the direction of the change).
-//! 4. A body with torque-level dynamics ([`Drive`]) asks for the accelerations
+//! 4. A body with torque-level dynamics ([`Drive`](crate::model::drive::Drive)) asks for the accelerations
 //!    `u = (c − x)·(1 − e^{−K·dt})/dt` of its inner velocity loop, scaled like
 //!    `Δ` for the acceleration limits, and for the torques that give them (the
 //!    computed torque). The torques are affine in a scale `s` of `u`; the largest
