@@ -169,3 +169,21 @@ fn the_same_seed_gives_the_same_run_and_another_seed_another() {
     };
     assert_ne!(lost(&a.1), lost(&c.1), "the loss patterns are the same");
 }
+
+/// The README's and docs/method.md §9's margins of `paper-formation`'s pose
+/// estimators (ξ = 1 on the path leader→1, 1–2, 2–3): the team iteration's
+/// spectral radius is 0.957 at P = 0.1 s and 1.058 at 0.2 s, so no step makes
+/// the team converge at 0.2 s.
+#[test]
+fn the_pose_estimators_are_stable_at_10_hz_and_not_at_5() {
+    use formation::agent::stability::estimators::pose_radius;
+    let s = presets::find("paper-formation")
+        .unwrap()
+        .scenario()
+        .unwrap();
+    let g = s.graph.as_ref().unwrap();
+    let xi = [1.0; 3];
+    let at = |p: f64| pose_radius(g, &xi, p).unwrap();
+    assert!((at(0.1) - 0.957).abs() < 0.001, "{}", at(0.1));
+    assert!((at(0.2) - 1.058).abs() < 0.001, "{}", at(0.2));
+}
