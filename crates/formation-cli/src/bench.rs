@@ -2,7 +2,7 @@
 //! grid graphs, on one or more threads, with the factorization time, the peak
 //! heap per robot and the hardware floor (see `formation::sim::benchmark`).
 
-use formation::sim::benchmark::{self, Floor, Graph, HeapProbe, Measurement};
+use formation::sim::benchmark::{self, FilterBench, Floor, Graph, HeapProbe, Measurement};
 use formation::sim::system::RunError;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::fmt::Write as _;
@@ -74,6 +74,8 @@ pub struct Plan {
     pub repeats: usize,
     /// Also measure the floor kernel.
     pub floor: bool,
+    /// Also measure the safety filter's cost per robot-step.
+    pub safety: bool,
 }
 
 fn rate(x: f64) -> String {
@@ -163,6 +165,32 @@ pub fn bench(plan: &Plan, print: &mut dyn FnMut(&str)) -> Result<String, RunErro
                 let _ = write!(text, " {} robot-steps/s on {threads}", rate(r));
             }
             line(text, &mut out);
+        }
+    }
+    if plan.safety {
+        line(String::new(), &mut out);
+        line(
+            "safety filter: the cells and every robot's program, once per step, on a crowded grid (12 robots in range each)"
+                .to_owned(),
+            &mut out,
+        );
+        for &n in &plan.sizes {
+            // About 10^6 robot-samples, at least 3 steps; the median of the repeats.
+            let steps = (1_000_000 / n).max(3);
+            let mut bench = FilterBench::new(n);
+            let mut times: Vec<f64> = (0..plan.repeats)
+                .map(|_| bench.run(steps).0.as_secs_f64())
+                .collect();
+            times.sort_by(f64::total_cmp);
+            let median = times[times.len() / 2];
+            line(
+                format!(
+                    "  {n:>9} robots: {:.2} µs per robot-step ({steps} steps, median of {})",
+                    1e6 * median / (n * steps) as f64,
+                    plan.repeats
+                ),
+                &mut out,
+            );
         }
     }
     Ok(out)

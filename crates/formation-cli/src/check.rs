@@ -37,6 +37,7 @@ fn facts(s: &Scenario) -> String {
     let n = s.followers.len();
     let _ = writeln!(o, "  followers: {n}");
     o.push_str(&s.body_report());
+    o.push_str(&s.safety_report());
     if n == 0 {
         return o;
     }

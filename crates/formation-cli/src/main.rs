@@ -128,6 +128,9 @@ enum Command {
         /// Skip the floor kernel.
         #[arg(long)]
         no_floor: bool,
+        /// Also measure the safety filter's cost per robot-step (docs/method.md §14).
+        #[arg(long)]
+        safety: bool,
     },
     /// Run one robot's agent in real time over Zenoh: it reads its pose on
     /// formation/TEAM/pose/ID and its neighbours' messages, and publishes its
@@ -266,6 +269,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             steps,
             repeats,
             no_floor,
+            safety,
         } => {
             if let Some(bad) = sizes.iter().find(|&&n| n == 0 || n > 10_000_000) {
                 return Err(invalid(anyhow::anyhow!(
@@ -284,6 +288,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
                 steps,
                 repeats,
                 floor: !no_floor,
+                safety,
             };
             let mut stdout = std::io::stdout();
             bench::bench(&plan, &mut |line| {

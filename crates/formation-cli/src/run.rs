@@ -4,7 +4,7 @@ use crate::failure::Failure;
 use anyhow::{Context, Result};
 use formation::dynamics::closed_loop::Snapshot;
 use formation::dynamics::integrator::Method;
-use formation::io::output::{Columns, RobotSelection, RunOutput, write_file};
+use formation::io::output::{Columns, Extras, RobotSelection, RunOutput, write_file};
 use formation::metrics::distribution::Distribution;
 use formation::metrics::summary::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use formation::metrics::{DeploymentSummary, Summary};
@@ -139,13 +139,8 @@ fn simulate(
     columns: &Columns,
 ) -> Result<(Summary, [PathBuf; 2])> {
     let cannot_write = || format!("cannot write to {}", dir.display());
-    let mut output = RunOutput::create(
-        dir,
-        offsets,
-        columns,
-        &scenario.bodies().copied().collect::<Vec<_>>(),
-    )
-    .with_context(cannot_write)?;
+    let mut output = RunOutput::create(dir, offsets, columns, &Extras::of(scenario))
+        .with_context(cannot_write)?;
     let mut recorder = WithProgress {
         inner: output.recorder(),
         bar: bar.clone(),

@@ -20,13 +20,16 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The built-in presets, in the order `formation presets` lists them.
-const PRESETS: [&str; 6] = [
+const PRESETS: [&str; 9] = [
     "paper-leader-tracking",
     "paper-formation",
     "paper-comparison-global",
     "paper-comparison-distributed",
     "paper-formation-10hz",
     "turtlebot3-formation",
+    "formation-swap",
+    "obstacle-field",
+    "robotarium-swap",
 ];
 
 // ---------------------------------------------------------------------------
@@ -1532,4 +1535,30 @@ fn a_run_with_bodies_warns_of_unreachable_caps_and_records_its_limits() {
     let summary: Value =
         serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["limits"]["robots_with_limits"], 4);
+}
+
+/// The README's comparison of `formation-swap` with and without its
+/// `[safety]` section (the file's last lines): the crossing followers come
+/// within 0.009 m of each other without it, 0.4768 m with it, and the safety
+/// rows show the filter's run only.
+#[test]
+fn formation_swap_compared_without_its_safety_section() {
+    let scratch = Scratch::new("formation_swap_compared_without_its_safety_section");
+    let preset = scratch.formation(&["preset", "formation-swap"]);
+    preset.assert_status(0);
+    let cut = preset.stdout.find("# Without this section").unwrap();
+    let bare = preset.stdout[..cut].replace(
+        "name = \"formation-swap\"",
+        "name = \"formation-swap-bare\"",
+    );
+    let (swap, bare) = (
+        scratch.write("swap.toml", &preset.stdout),
+        scratch.write("bare.toml", &bare),
+    );
+    let out = scratch.path("cmp");
+    scratch
+        .formation(&["compare", arg(&bare), arg(&swap), "--out", arg(&out)])
+        .assert_status(0)
+        .assert_stdout("| min separation | m | 0.009094 | 0.4768 |")
+        .assert_stdout("| violations (centres < distance) | steps | – | 0 |");
 }

@@ -61,14 +61,82 @@ fn formation_process_alive(pid: u64) -> bool {
         .is_ok_and(|c| String::from_utf8_lossy(&c).contains("formation"))
 }
 
-/// Launches the team at `rate` times real time (the period of 0.02 s is
-/// then `20 / rate` ms of wall clock).
-fn launch(dir: &Path, rate: &str, extra: &[&str]) -> (Value, Value) {
+/// Two followers whose places are mirrored across the leader's path: each
+/// starts on the side of the other's place, so they cross each other's path
+/// head-on, with a `[safety]` section keeping every centre 0.5 m from the
+/// others (unicycle bodies with speed and turn-rate caps, as the filter needs).
+fn crossing(dir: &Path) -> PathBuf {
+    let path = dir.join("safety-crossing.toml");
+    let text = r#"name = "safety-crossing"
+description = "Two followers cross the leader's path to reach their mirrored places; the safety filter keeps them apart"
+duration = 4.0
+dt = 0.001
+sample = 0.02
+
+[reference]
+pose = [0.0, 0.0, 0.0]
+v = 1.0
+omega = 0.0
+
+[leader]
+pose = [0.0, 0.0, 0.0]
+controller = "bioinspired"
+gains = [0.5, 1.6, 2.0]
+
+[shunting]
+a = 1.0
+b = 1.0
+d = 1.0
+
+[estimator]
+mode = "distributed"
+xi = [1.0, 1.0, 1.0]
+alpha = 20.0
+beta = 5.0
+sign_width = 0.0
+
+[robot]
+model = "unicycle"
+max_speed = 3.0
+max_turn_rate = 4.0
+
+[[follower]]
+pose = [-2.0, -1.5, 0.0]
+offset = [-2.0, 1.5]
+estimate = [0.0, 0.0, 0.0]
+controller = "bioinspired"
+gains = [2.0, 3.0, 5.0]
+
+[[follower]]
+pose = [-2.0, 1.5, 0.0]
+offset = [-2.0, -1.5]
+estimate = [0.0, 0.0, 0.0]
+controller = "bioinspired"
+gains = [2.0, 3.0, 5.0]
+
+[topology]
+leader = [1, 2]
+edges = [[1, 2]]
+
+[network]
+period = 0.02
+
+[safety]
+filter = "cbf"
+distance = 0.5
+"#;
+    fs::write(&path, text).unwrap();
+    path
+}
+
+/// Launches the team of `scenario` at `rate` times real time (the period of
+/// 0.02 s is then `20 / rate` ms of wall clock).
+fn launch_file(dir: &Path, scenario: &Path, rate: &str, extra: &[&str]) -> (Value, Value) {
     let out = dir.join("launch");
     run_ok(
         formation()
             .arg("launch")
-            .arg(scenario(dir))
+            .arg(scenario)
             .args(["--rate", rate, "--quiet", "--out"])
             .arg(&out)
             .args(extra),
@@ -77,6 +145,60 @@ fn launch(dir: &Path, rate: &str, extra: &[&str]) -> (Value, Value) {
         json(&out.join("summary.json")),
         json(&out.join("launch.json")),
     )
+}
+
+/// Launches the shortened `paper-formation` (see [`scenario`]).
+fn launch(dir: &Path, rate: &str, extra: &[&str]) -> (Value, Value) {
+    launch_file(dir, &scenario(dir), rate, extra)
+}
+
+/// Runs `scenario` with `formation run` into `dir/sim` and compares the
+/// deployed run's `timeseries.csv` (in `dir/launch`, summarized by `summary`)
+/// with it row by row, bit for bit, up to the first period a message missed —
+/// a command, another agent's message, or a robot's surroundings. Returns the
+/// simulation's summary, the rows compared, the rows, and the cutoff (s).
+fn compare_with_simulation(
+    dir: &Path,
+    scenario: &Path,
+    summary: &Value,
+) -> (Value, usize, usize, f64) {
+    let d = &summary["deployment"];
+    let mut cutoff = d["first_missed_at"].as_f64().unwrap_or(f64::INFINITY);
+    for r in d["robots"].as_array().unwrap() {
+        let agent = &r["agent"];
+        assert!(agent.is_object(), "robot {} sent its report", r["robot"]);
+        assert_eq!(agent["malformed"], 0);
+        for late in ["first_late_at", "first_stale_surroundings_at"] {
+            if let Some(t) = agent[late].as_f64() {
+                cutoff = cutoff.min(t);
+            }
+        }
+    }
+    run_ok(
+        formation()
+            .arg("run")
+            .arg(scenario)
+            .args(["--no-figures", "--quiet", "--out"])
+            .arg(dir.join("sim")),
+    );
+    let deployed = fs::read_to_string(dir.join("launch/timeseries.csv")).unwrap();
+    let simulated = fs::read_to_string(dir.join("sim/timeseries.csv")).unwrap();
+    let (deployed, simulated): (Vec<&str>, Vec<&str>) =
+        (deployed.lines().collect(), simulated.lines().collect());
+    assert_eq!(deployed[0], simulated[0], "the header");
+    assert_eq!(deployed.len(), simulated.len(), "the rows");
+    let mut compared = 0;
+    for (a, b) in deployed[1..].iter().zip(&simulated[1..]) {
+        let t: f64 = a.split(',').next().unwrap().parse().unwrap();
+        if t >= cutoff {
+            break;
+        }
+        assert_eq!(a, b, "t = {t} s (first miss at {cutoff} s)");
+        compared += 1;
+    }
+    let rows = simulated.len() - 1;
+    println!("{compared} of {rows} rows bit for bit (cutoff {cutoff} s)");
+    (json(&dir.join("sim/summary.json")), compared, rows, cutoff)
 }
 
 #[test]
@@ -101,50 +223,74 @@ fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
 
     // Until the first period a message missed, the deployed run is the
     // in-process simulation of the same agents, bit for bit.
-    let d = &summary["deployment"];
-    let mut cutoff = d["first_missed_at"].as_f64().unwrap_or(f64::INFINITY);
-    for r in d["robots"].as_array().unwrap() {
-        let agent = &r["agent"];
-        assert!(agent.is_object(), "robot {} sent its report", r["robot"]);
-        assert_eq!(agent["malformed"], 0);
-        if let Some(t) = agent["first_late_at"].as_f64() {
-            cutoff = cutoff.min(t);
-        }
-    }
-    run_ok(
-        formation()
-            .arg("run")
-            .arg(scenario(&dir))
-            .args(["--no-figures", "--quiet", "--out"])
-            .arg(dir.join("sim")),
-    );
-    let deployed = fs::read_to_string(dir.join("launch/timeseries.csv")).unwrap();
-    let simulated = fs::read_to_string(dir.join("sim/timeseries.csv")).unwrap();
-    let (deployed, simulated): (Vec<&str>, Vec<&str>) =
-        (deployed.lines().collect(), simulated.lines().collect());
-    assert_eq!(deployed[0], simulated[0], "the header");
+    let header = fs::read_to_string(dir.join("launch/timeseries.csv")).unwrap();
     assert!(
-        deployed[0].contains("r1_wheel_right"),
+        header.lines().next().unwrap().contains("r1_wheel_right"),
         "the bodies' columns"
     );
-    let mut compared = 0;
-    for (a, b) in deployed[1..].iter().zip(&simulated[1..]) {
-        let t: f64 = a.split(',').next().unwrap().parse().unwrap();
-        if t >= cutoff {
-            break;
-        }
-        assert_eq!(a, b, "t = {t} s (first miss at {cutoff} s)");
-        compared += 1;
-    }
-    println!(
-        "{compared} of {} rows bit for bit (cutoff {cutoff} s)",
-        simulated.len() - 1
-    );
+    assert!(summary.get("safety").is_none(), "no [safety] section");
+    let (_, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario(&dir), &summary);
     assert!(
         compared >= 100,
-        "only {compared} of {} rows compared bit for bit: a message was late at {cutoff} s",
-        simulated.len() - 1
+        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
     );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_launched_team_runs_the_safety_filter_like_the_simulator() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("safety");
+    let scenario = crossing(&dir);
+    // At real time every period has 20 ms of wall clock for its messages.
+    let (summary, processes) = launch_file(&dir, &scenario, "1", &[]);
+    for p in processes.as_array().unwrap() {
+        assert_eq!(p["exit_code"], 0, "{p}");
+    }
+    let (simulated, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario, &summary);
+    assert!(
+        compared >= 50,
+        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
+    );
+
+    // Every agent filtered against fresh surroundings and reported its
+    // filter's counts.
+    for r in summary["deployment"]["robots"].as_array().unwrap() {
+        let agent = &r["agent"];
+        let ticks = agent["ticks"].as_u64().unwrap();
+        assert!(ticks >= 190, "robot {}: {ticks} ticks", r["robot"]);
+        let received = agent["surroundings_received"].as_u64().unwrap();
+        assert!(received >= ticks, "robot {}: {agent}", r["robot"]);
+        assert_eq!(agent["surroundings_refused"], 0, "{agent}");
+        for count in ["safety_changed", "safety_infeasible", "safety_blocked"] {
+            assert!(agent[count].is_u64(), "robot {}: {count}", r["robot"]);
+        }
+    }
+
+    // The filter kept them apart, and had to: in both runs.
+    let (deployed, simulated) = (&summary["safety"], &simulated["safety"]);
+    for s in [deployed, simulated] {
+        assert_eq!(s["violations"], 0, "{s}");
+        assert!(s["changed"].as_u64().unwrap() > 0, "{s}");
+        assert!(s["min_distance"].as_f64().unwrap() >= 0.5, "{s}");
+    }
+    // The separations are the world's, the filter's counts the agents': when
+    // no message missed its period, they are the simulation's.
+    if cutoff.is_infinite() {
+        for key in [
+            "changed",
+            "infeasible",
+            "blocked_time",
+            "min_distance",
+            "violations",
+            "period",
+            "drift",
+        ] {
+            assert_eq!(deployed[key], simulated[key], "safety.{key}");
+        }
+    } else {
+        println!("a message missed its period at {cutoff} s: the safety summaries may differ");
+    }
     let _ = fs::remove_dir_all(&dir);
 }
 

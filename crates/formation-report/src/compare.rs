@@ -1,8 +1,12 @@
 //! The metrics of several runs side by side, as Markdown and CSV.
+//!
+//! When some run has a safety filter (`summary.json`'s `safety`), the rows
+//! after `min separation` (which every run has, from its output rows) say what
+//! the filter did: `–` for a run without one.
 
 use crate::data::RunData;
 use crate::numbers::format_value;
-use formation::metrics::summary::FollowerDistribution;
+use formation::metrics::summary::{FollowerDistribution, SafetySummary};
 use formation::metrics::{EstimationSummary, FollowerSummary, FormationSummary};
 
 /// One row of the table: a metric, its unit, and how to read it from a run.
@@ -53,6 +57,80 @@ const METRICS: [Metric; 20] = [
     ("wall time", "s", |r| Some(r.summary.wall_time_s)),
 ];
 
+/// The row after which the safety rows come.
+const BEFORE_SAFETY: &str = "min separation";
+
+/// A row of the safety object: a metric, its unit, and how to read it.
+type SafetyMetric = (
+    &'static str,
+    &'static str,
+    fn(&SafetySummary) -> Option<f64>,
+);
+
+#[rustfmt::skip]
+const SAFETY_METRICS: [SafetyMetric; 3] = [
+    ("safety distance d", "m", |s| Some(s.distance)),
+    ("violations (centres < distance)", "steps", |s| Some(s.violations as f64)),
+    ("smallest distance between centres", "m", |s| s.min_distance),
+];
+
+#[rustfmt::skip]
+const BLOCKED_METRICS: [SafetyMetric; 2] = [
+    ("blocked time", "s", |s| Some(s.blocked_time)),
+    ("longest blocked time (one robot)", "s", |s| Some(s.max_blocked_time)),
+];
+
+/// The row of `values` (one per run, `None` when absent).
+fn value_row(metric: &'static str, unit: &'static str, values: &[Option<f64>]) -> TableRow {
+    TableRow {
+        metric,
+        unit,
+        shown: values
+            .iter()
+            .map(|v| v.map_or("–".to_owned(), format_value))
+            .collect(),
+        exact: values
+            .iter()
+            .map(|v| v.map_or(String::new(), |x| format!("{x:?}")))
+            .collect(),
+    }
+}
+
+/// The rows of the runs' safety objects, when one has one: the distance the
+/// filter keeps, the violations, the smallest distance between centres, how
+/// often the filter changed a command and found none, and how long it held
+/// robots back; `–` for a run without a safety filter.
+fn safety_rows(runs: &[RunData]) -> Vec<TableRow> {
+    let safety: Vec<Option<&SafetySummary>> =
+        runs.iter().map(|r| r.summary.safety.as_ref()).collect();
+    if safety.iter().all(Option::is_none) {
+        return Vec::new();
+    }
+    let row = |&(metric, unit, value): &SafetyMetric| {
+        let values: Vec<Option<f64>> = safety.iter().map(|s| s.and_then(value)).collect();
+        value_row(metric, unit, &values)
+    };
+    let mut rows: Vec<TableRow> = SAFETY_METRICS.iter().map(row).collect();
+    let counts = |s: &Option<&SafetySummary>, exact: bool| match s {
+        Some(s) if exact => format!("{} / {}", s.changed, s.infeasible),
+        Some(s) => format!(
+            "{} / {}",
+            format_value(s.changed as f64),
+            format_value(s.infeasible as f64)
+        ),
+        None if exact => String::new(),
+        None => "–".to_owned(),
+    };
+    rows.push(TableRow {
+        metric: "filter changed / infeasible",
+        unit: "robot-samples",
+        shown: safety.iter().map(|s| counts(s, false)).collect(),
+        exact: safety.iter().map(|s| counts(s, true)).collect(),
+    });
+    rows.extend(BLOCKED_METRICS.iter().map(row));
+    rows
+}
+
 /// One metric of every run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TableRow {
@@ -72,7 +150,8 @@ pub struct TableRow {
 pub struct Table {
     /// The runs' names, in order.
     pub runs: Vec<String>,
-    /// The rows, the mode first.
+    /// The rows, the mode first (then the safety rows, after `min
+    /// separation`, when a run has a safety filter).
     pub rows: Vec<TableRow>,
 }
 
@@ -85,21 +164,13 @@ pub fn table(runs: &[RunData]) -> Table {
         shown: modes.clone(),
         exact: modes,
     }];
-    rows.extend(METRICS.iter().map(|(metric, unit, value)| {
+    for (metric, unit, value) in METRICS {
         let values: Vec<Option<f64>> = runs.iter().map(value).collect();
-        TableRow {
-            metric,
-            unit,
-            shown: values
-                .iter()
-                .map(|v| v.map_or("–".to_owned(), format_value))
-                .collect(),
-            exact: values
-                .iter()
-                .map(|v| v.map_or(String::new(), |x| format!("{x:?}")))
-                .collect(),
+        rows.push(value_row(metric, unit, &values));
+        if metric == BEFORE_SAFETY {
+            rows.extend(safety_rows(runs));
         }
-    }));
+    }
     Table {
         runs: runs.iter().map(|r| r.name.clone()).collect(),
         rows,

@@ -5,7 +5,9 @@
 //!
 //! 1. It subscribes to its pose (`pose/<robot>`), to its sources — the leader's
 //!    state if it hears the leader, its neighbours' estimates — or, for the
-//!    leader, to the reference robot; and to the end of the run.
+//!    leader, to the reference robot; with a `[safety]` section, to its
+//!    surroundings (`surroundings/<robot>`, the poses of the robots around it);
+//!    and to the end of the run.
 //! 2. It declares its `alive` token, waits (at most `wait`) until it sees the
 //!    `alive` tokens of every robot it talks to, then declares `ready`; a peer
 //!    that does not show up is named, and the agent runs without it.
@@ -15,24 +17,43 @@
 //!    it hands the agent the messages stamped before now, ticks, publishes its
 //!    message and its command (and, with ROS 2 enabled, the command as a
 //!    `Twist` on `cmd_vel`).
-//! 4. It keeps running whatever it hears: bytes that do not decode, or name the
-//!    wrong robot, are dropped and counted; silence is reported on its log
-//!    (no pose for a while, a source gone stale, no path to the leader).
-//! 5. At the end of the run it sends its [`AgentReport`] and returns it.
+//! 4. With a `[safety]` section its agent filters its command against its
+//!    surroundings of the tick: those stamped with the pose's stamp, which the
+//!    world publishes just before the pose. If they are missing (lost, or
+//!    late), it filters against the latest earlier ones it received — the
+//!    robots around it were near there a period ago, where an empty list
+//!    would let it steer into them — and counts the tick as stale
+//!    (`stale_surroundings`, `first_stale_surroundings_at`); see
+//!    [`crate::surroundings`]. Its command then carries what the filter did
+//!    at the tick — the controller's command before it, and whether it changed
+//!    it ([`SafetySample`], a *safe command* of the codec) — for the world's
+//!    time series, and it counts what its filter did over the run
+//!    (`safety_changed`, `safety_infeasible`, `safety_blocked`), for the
+//!    world's summary.
+//! 5. It keeps running whatever it hears: bytes that do not decode, or name the
+//!    wrong robot, are dropped and counted (`malformed`), so are surroundings
+//!    with an implausible stamp (`surroundings_refused`); silence is reported
+//!    on its log (no pose for a while, a source gone stale, no path to the
+//!    leader, surroundings gone missing).
+//! 6. At the end of the run it sends its [`AgentReport`] and returns it.
 
 use crate::deployment::Deployment;
 use crate::inbox::{Arrival, Topic, subscribe};
 use crate::keys::{Stage, robot_of};
 use crate::ros2;
 use crate::session::unix_ns;
+use crate::surroundings::Surroundings;
 use crate::transport::{ZenohTransport, publisher, put};
 use anyhow::{Context, Result, anyhow, bail};
-use formation::agent::message::{CommandMessage, Message, PoseMessage, ReferenceMessage};
-use formation::agent::{FollowerAgent, LeaderAgent, follower_tick, leader_tick};
+use formation::agent::message::{
+    CommandMessage, Message, PoseMessage, ReferenceMessage, SafetySample,
+};
+use formation::agent::{FollowerAgent, LeaderAgent, SafetyStage, follower_tick, leader_tick};
+use formation::dynamics::safety::SafetyRecord;
 use formation::estimation::estimator::LeaderEstimate;
 use formation::metrics::{AgentReport, LatencySummary};
 use formation::model::robot::Robot;
-use formation::model::unicycle::Twist;
+use formation::model::unicycle::{Pose, Twist};
 use formation::scenario::Scenario;
 use formation::sim::sampled::{follower_agent, leader_agent};
 use std::collections::BTreeSet;
@@ -139,6 +160,12 @@ pub fn run_agent(
         subscribe(session, &team.pose(robot), Topic::Pose, &tx)?,
         subscribe(session, &team.end(), Topic::End, &tx)?,
     ];
+    let mut surroundings = None;
+    if scenario.safety.is_some() {
+        let key = team.surroundings(robot);
+        subscriptions.push(subscribe(session, &key, Topic::Surroundings, &tx)?);
+        surroundings = Some(Surroundings::new(robot));
+    }
     let peers = peers(scenario, robot);
     let (mut role, own_key) = if robot == 0 {
         subscriptions.push(subscribe(
@@ -147,7 +174,10 @@ pub fn run_agent(
             Topic::Reference,
             &tx,
         )?);
-        let agent = leader_agent(scenario, deployment.period);
+        // The filter of the deployment's period (the scenario's own, unless
+        // `--period` overrides its `network.period`).
+        let agent = leader_agent(scenario, deployment.period)
+            .with_safety(deployment.safety_filter(scenario));
         (Role::Leader(Box::new(agent)), team.leader())
     } else {
         for &p in &peers {
@@ -167,7 +197,8 @@ pub fn run_agent(
             xi,
             deployment.period,
             deployment.timeout,
-        );
+        )
+        .with_safety(deployment.safety_filter(scenario));
         (Role::Follower(Box::new(agent)), team.estimate(robot))
     };
     let mut transport = ZenohTransport::new(session, &own_key, deployment.period)?;
@@ -207,6 +238,8 @@ pub fn run_agent(
     let mut last_heard = Instant::now();
     let mut quiet_said = false;
     let (mut stale_said, mut lost_said) = (0, 0);
+    let mut filtered = SafetyRecord::default();
+    let mut stale_surroundings_said = false;
     loop {
         let arrival = match rx.recv_timeout(settings.quiet_warning) {
             Ok(a) => a,
@@ -235,6 +268,12 @@ pub fn run_agent(
                 }
             }
             (Topic::Reference, Ok(Message::Reference(m))) => reference = Some(m),
+            (Topic::Surroundings, _) => {
+                // Dropped bytes are counted by `surroundings`.
+                if let Some(s) = &mut surroundings {
+                    let _ = s.take(&arrival.bytes);
+                }
+            }
             (Topic::Peer, _) => transport.hold(arrival.bytes),
             (Topic::End, Ok(Message::End { .. })) => break,
             _ => report.malformed += 1,
@@ -244,12 +283,13 @@ pub fn run_agent(
             continue;
         }
         let now = p.stamp;
-        let (command, filter, estimate) = match &mut role {
+        let (command, filter, estimate, safety) = match &mut role {
             Role::Leader(agent) => {
                 // The leader ticks once it has the reference of the same time.
                 let Some(r) = reference.filter(|r| r.stamp == now) else {
                     continue;
                 };
+                let sensed = around(&mut surroundings, now);
                 let command = leader_tick(
                     agent,
                     &mut transport,
@@ -257,18 +297,29 @@ pub fn run_agent(
                     p.pose,
                     r.pose,
                     r.twist,
+                    sensed,
                     &mut out,
                 );
+                let safe = sample(&mut filtered, agent.safety());
                 let estimate = LeaderEstimate {
                     pose: p.pose,
                     speed: command.v,
                 };
-                (command, agent.filter(), estimate)
+                (command, agent.filter(), estimate, safe)
             }
             Role::Follower(agent) => {
                 transport.release_before(now);
-                let command =
-                    follower_tick(agent, &mut transport, now, p.pose, &mut inbox, &mut out);
+                let sensed = around(&mut surroundings, now);
+                let command = follower_tick(
+                    agent,
+                    &mut transport,
+                    now,
+                    p.pose,
+                    sensed,
+                    &mut inbox,
+                    &mut out,
+                );
+                let safe = sample(&mut filtered, agent.safety());
                 let stats = agent.stats();
                 if stats.stale_events > stale_said {
                     let _ = writeln!(
@@ -285,9 +336,19 @@ pub fn run_agent(
                     );
                     lost_said = stats.path_lost_at.len();
                 }
-                (command, agent.filter(), agent.estimate())
+                (command, agent.filter(), agent.estimate(), safe)
             }
         };
+        if let Some(at) = surroundings.as_ref().and_then(|s| s.stats().first_stale_at)
+            && !stale_surroundings_said
+        {
+            let _ = writeln!(
+                log,
+                "robot {robot}: t = {at:.3} s: no surroundings of the tick on {}; filtering against the latest earlier ones",
+                team.surroundings(robot)
+            );
+            stale_surroundings_said = true;
+        }
         next_tick = now + deployment.period;
         report.ticks += 1;
         seq = seq.wrapping_add(1);
@@ -298,6 +359,7 @@ pub fn run_agent(
             twist: command,
             filter,
             estimate,
+            safety,
         })
         .encode(&mut command_bytes);
         let mut sent = put(&command_publisher, command_bytes.clone());
@@ -319,6 +381,17 @@ pub fn run_agent(
         report.path_lost_at = stats.path_lost_at.clone();
         report.path_regained_at = stats.path_regained_at.clone();
     }
+    if let Some(s) = &surroundings {
+        let stats = s.stats();
+        report.malformed += stats.malformed;
+        report.safety_changed = Some(filtered.changed);
+        report.safety_infeasible = Some(filtered.infeasible);
+        report.safety_blocked = Some(filtered.blocked);
+        report.surroundings_received = Some(stats.received);
+        report.surroundings_refused = Some(stats.refused);
+        report.stale_surroundings = Some(stats.stale_ticks);
+        report.first_stale_surroundings_at = stats.first_stale_at;
+    }
     (report.late_messages, report.first_late_at) = transport.late();
     report.publish_errors += transport.publish_errors();
     report.latency = LatencySummary::of(&mut latencies);
@@ -329,6 +402,28 @@ pub fn run_agent(
         .map_err(|e| anyhow!("cannot send the report: {e}"))?;
     drop((ready, alive, subscriptions));
     Ok(report)
+}
+
+/// The poses to filter against at a tick at `now`: none without a safety
+/// filter.
+fn around(surroundings: &mut Option<Surroundings>, now: f64) -> &[Pose] {
+    match surroundings {
+        Some(s) => s.at(now),
+        None => &[],
+    }
+}
+
+/// What the safety filter did at the tick just run, counted into `record`.
+fn sample(record: &mut SafetyRecord, stage: Option<&SafetyStage>) -> Option<SafetySample> {
+    let stage = stage?;
+    let last = stage.last();
+    record.count(last);
+    Some(SafetySample {
+        nominal: stage.nominal(),
+        changed: last.changed,
+        infeasible: last.infeasible,
+        blocked: last.blocked,
+    })
 }
 
 /// Waits until the `alive` tokens of every robot in `peers` are seen, at most

@@ -1,8 +1,10 @@
 //! What every process of one deployed team must agree on: the team's name, the
-//! control period and the staleness timeout.
+//! control period and the staleness timeout — and so the safety filter, whose
+//! margins rest on the period commands are held over.
 
 use crate::keys::Team;
 use anyhow::{Result, bail};
+use formation::control::safety::filter::SafetyFilter;
 use formation::scenario::Scenario;
 
 /// The control period of a scenario without a `[network]` section, s.
@@ -52,5 +54,14 @@ impl Deployment {
     /// Steps of `dt` per control period.
     pub fn period_steps(&self, dt: f64) -> usize {
         (self.period / dt).round() as usize
+    }
+
+    /// The safety filter of `scenario`'s `[safety]` section for commands held
+    /// over this deployment's period (the scenario's own filter,
+    /// [`Scenario::safety_filter`], is for its `network.period`, or `dt`
+    /// without a `[network]` section); `None` without the section.
+    pub fn safety_filter(&self, scenario: &Scenario) -> Option<SafetyFilter> {
+        let spec = scenario.safety.clone()?;
+        Some(SafetyFilter::new(spec, self.period, scenario.speed_caps()))
     }
 }

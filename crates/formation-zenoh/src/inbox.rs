@@ -14,6 +14,8 @@ use zenoh::pubsub::Subscriber;
 pub enum Topic {
     /// The agent's own pose.
     Pose,
+    /// The poses the agent senses around it (with a `[safety]` section).
+    Surroundings,
     /// The reference robot.
     Reference,
     /// Another agent's message (the leader's or a neighbour's).

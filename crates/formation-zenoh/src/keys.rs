@@ -4,10 +4,11 @@
 //! | key | from → to | payload |
 //! |---|---|---|
 //! | `pose/<robot>` | world (or a robot's localization) → that robot's agent | pose message |
+//! | `surroundings/<robot>` | world (or a robot's perception) → that robot's agent, with a `[safety]` section | surroundings message |
 //! | `reference` | world (or a trajectory planner) → the leader's agent | reference message |
 //! | `leader` | leader's agent → the followers that hear it | leader message |
 //! | `est/<robot>` | follower's agent → its neighbours | follower message |
-//! | `cmd/<robot>` | robot's agent → world (or the robot's driver) | command message |
+//! | `cmd/<robot>` | robot's agent → world (or the robot's driver) | command message (a safe command with a `[safety]` section) |
 //! | `end` | world → every agent | end message |
 //! | `report/<robot>` | agent → world, once, at the end | [`formation::metrics::AgentReport`] as JSON |
 //! | `alive/<robot>` | liveliness token: the agent is up and subscribed | – |
@@ -60,6 +61,12 @@ impl Team {
     /// Where `robot`'s pose is published.
     pub fn pose(&self, robot: usize) -> String {
         self.key(format_args!("pose/{robot}"))
+    }
+
+    /// Where the poses `robot` senses around it (for its safety filter) are
+    /// published.
+    pub fn surroundings(&self, robot: usize) -> String {
+        self.key(format_args!("surroundings/{robot}"))
     }
 
     /// Where the reference robot is published.
@@ -150,6 +157,8 @@ mod tests {
     fn keys_are_under_the_team_prefix() {
         let t = Team::new("t_1").unwrap();
         assert_eq!(t.pose(0), "formation/t_1/pose/0");
+        assert_eq!(t.surroundings(2), "formation/t_1/surroundings/2");
+        assert_eq!(robot_of(&t.surroundings(5)), Some(5));
         assert_eq!(t.estimate(12), "formation/t_1/est/12");
         assert_eq!(t.command(3), "formation/t_1/cmd/3");
         assert_eq!(t.every_command(), "formation/t_1/cmd/*");

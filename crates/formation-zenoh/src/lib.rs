@@ -6,6 +6,8 @@
 //! - [`transport`]: [`transport::ZenohTransport`], the agents'
 //!   [`formation::transport::Transport`] over Zenoh.
 //! - [`agent`]: one robot's agent process.
+//! - [`surroundings`]: what an agent senses around it, for its safety filter,
+//!   held until the tick it is for.
 //! - [`world`]: the plant simulator, which integrates every robot's kinematics
 //!   in (scaled) real time and records the run like `formation run`.
 //! - [`launch`]: the world and one agent process per robot on loopback.
@@ -18,6 +20,7 @@ pub mod keys;
 pub mod launch;
 pub mod ros2;
 pub mod session;
+pub mod surroundings;
 pub mod transport;
 pub mod world;
 pub use zenoh;

@@ -7,7 +7,11 @@
 //!
 //! 1. it waits for the wall clock to reach `t_k / rate` (from the start of the
 //!    run, which begins once every agent is `ready`, or after `wait`);
-//! 2. it publishes the reference robot and every robot's pose, stamped `t_k`;
+//! 2. it publishes the reference robot and every robot's pose, stamped `t_k`
+//!    — with a `[safety]` section, each robot's surroundings first, just before
+//!    its pose: the true poses of the robots it senses around it, as the
+//!    world's poses are true (the sensing of the plant's
+//!    [`surroundings`](Plant::surroundings), docs/method.md §14);
 //! 3. it collects commands until each running robot's command for `t_k` has
 //!    arrived, or until the wall clock reaches `t_{k+1} / rate`; a period at
 //!    whose end a command is missing is a *missed period*, and that robot keeps
@@ -15,7 +19,17 @@
 //! 4. it holds the commands (zero-order hold) over `[t_k, t_{k+1})` — the
 //!    commands computed from the poses of `t_k`, exactly as in a simulated
 //!    sampled-data run — and mirrors each agent's filter state and estimate
-//!    (sent with its command) into the state, for the outputs.
+//!    (sent with its command) into the state, for the outputs; with a safety
+//!    filter, also what the filter did (its controller's command and whether
+//!    it changed it, sent with the command too), for the time series' safety
+//!    columns.
+//!
+//! With a `[safety]` section the plant also observes the team at the start of
+//! every integration step, before the tick (exactly as `formation run` does):
+//! who senses whom, and the separations of the summary's `safety` object. What
+//! the filter did (`changed`, `infeasible`, blocked time) is counted by each
+//! agent and carried in its report; the world adds it to its record before the
+//! summary. Without a `[safety]` section nothing more is published.
 //!
 //! A robot whose commands stop for `silence` seconds of run time is held at
 //! zero speed and reported (`silent_at`, `failures`); if its commands come
@@ -26,12 +40,15 @@ use crate::deployment::Deployment;
 use crate::inbox::{Arrival, Topic, subscribe};
 use crate::keys::{Stage, robot_of};
 use crate::transport::{publisher, put};
-use anyhow::{Result, anyhow};
-use formation::agent::message::{CommandMessage, Message, PoseMessage, ReferenceMessage};
+use anyhow::{Result, anyhow, bail};
+use formation::agent::message::{
+    CommandMessage, MAX_SURROUNDINGS, Message, PoseMessage, ReferenceMessage, SurroundingsMessage,
+};
 use formation::dynamics::bodies::Bodies;
-use formation::dynamics::closed_loop::Commands;
+use formation::dynamics::closed_loop::{Commands, SafeCommand};
 use formation::dynamics::layout::{self, mirror_follower, mirror_leader};
-use formation::metrics::summary::LimitsSummary;
+use formation::dynamics::safety::{SafetyRecord, TeamSafety};
+use formation::metrics::summary::{LimitsSummary, SafetySummary};
 use formation::metrics::{
     AgentReport, DeploymentSummary, FailureSummary, LatencySummary, RobotDeployment, Summary,
 };
@@ -77,6 +94,8 @@ pub struct World {
     steps: usize,
     session: zenoh::Session,
     poses: Vec<Publisher<'static>>,
+    /// Per robot, where its surroundings go (empty without a safety filter).
+    surroundings: Vec<Publisher<'static>>,
     reference: Publisher<'static>,
     rx: Receiver<Arrival>,
     _subscriptions: Vec<Subscriber<()>>,
@@ -109,6 +128,13 @@ impl World {
             ));
         }
         let n = scenario.followers.len();
+        if scenario.safety.is_some() && n > MAX_SURROUNDINGS {
+            bail!(
+                "{}: with a [safety] section a deployed team has at most {} robots (a robot's surroundings message holds {MAX_SURROUNDINGS} poses)",
+                scenario.name,
+                MAX_SURROUNDINGS + 1
+            );
+        }
         let team = &deployment.team;
         let (tx, rx) = mpsc::channel();
         let subscriptions = vec![
@@ -118,6 +144,27 @@ impl World {
         let poses = (0..=n)
             .map(|r| publisher(&session, &team.pose(r)))
             .collect::<Result<_>>()?;
+        let filter = deployment.safety_filter(scenario);
+        let mut warning = None;
+        if let (Some(f), Some(r)) = (
+            &filter,
+            scenario.safety.as_ref().and_then(|s| s.sensing_radius),
+        ) {
+            let shortest = f.shortest_sensing_radius(scenario.speed_caps());
+            if r < shortest {
+                warning = Some(format!(
+                    "safety.sensing_radius = {r} m is too short for a {} s period (at least {shortest:.4} m): the filter's guarantee does not hold",
+                    deployment.period
+                ));
+            }
+        }
+        let safety = filter.map(|f| TeamSafety::new(f, n + 1));
+        let surroundings = match safety {
+            Some(_) => (0..=n)
+                .map(|r| publisher(&session, &team.surroundings(r)))
+                .collect::<Result<_>>()?,
+            None => Vec::new(),
+        };
         let robots = (0..=n)
             .map(|robot| RobotView {
                 latest: None,
@@ -133,17 +180,20 @@ impl World {
                 },
             })
             .collect();
-        Ok(Self {
-            plant: Plant::new(
-                scenario.reference.clone(),
-                Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
-            ),
+        let plant = Plant::new(
+            scenario.reference.clone(),
+            Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
+            safety,
+        );
+        let mut world = Self {
+            plant,
             period_steps: deployment.period_steps(scenario.dt),
             steps: scenario.steps(),
             deployment: deployment.clone(),
             settings,
             reference: publisher(&session, &team.reference())?,
             poses,
+            surroundings,
             session,
             rx,
             _subscriptions: subscriptions,
@@ -158,7 +208,11 @@ impl World {
             failures: Vec::new(),
             bytes: Vec::new(),
             log,
-        })
+        };
+        if let Some(w) = warning {
+            world.say(format_args!("{w}"));
+        }
+        Ok(world)
     }
 
     fn say(&mut self, what: std::fmt::Arguments<'_>) {
@@ -223,6 +277,18 @@ impl World {
         .encode(&mut self.bytes);
         let mut failed = put(&self.reference, self.bytes.clone()).is_err();
         for robot in 0..=n {
+            if let Some(to) = self.surroundings.get(robot) {
+                // The true poses, as the poses below.
+                let mut poses = Vec::new();
+                self.plant.surroundings(robot, state, |p| p, &mut poses);
+                Message::Surroundings(SurroundingsMessage {
+                    robot: u16::try_from(robot).unwrap_or(u16::MAX),
+                    stamp: t,
+                    poses,
+                })
+                .encode(&mut self.bytes);
+                failed |= put(to, self.bytes.clone()).is_err();
+            }
             let pose = layout::robot_pose(state, n, Robot::numbered(robot));
             Message::Pose(PoseMessage {
                 robot: u16::try_from(robot).unwrap_or(u16::MAX),
@@ -328,6 +394,22 @@ impl World {
                 mirror_follower(state, n, i, m.filter, m.estimate);
             }
         }
+        // What each filter did at its robot's last command (kept while it is
+        // silent, as its filter state and estimate are).
+        for (k, view) in self.robots.iter().enumerate() {
+            if let Some(m) = view.latest
+                && let Some(s) = m.safety
+            {
+                self.plant.show_safe_command(
+                    k,
+                    SafeCommand {
+                        nominal: s.nominal,
+                        filtered: m.twist,
+                        changed: s.changed,
+                    },
+                );
+            }
+        }
     }
 
     /// One control tick at `t`.
@@ -371,6 +453,7 @@ impl World {
 
 impl System for World {
     fn begin_step(&mut self, step: usize, t: f64, state: &mut [f64]) {
+        self.plant.observe(state);
         if step.is_multiple_of(self.period_steps) {
             self.tick(t, state);
         }
@@ -390,6 +473,22 @@ impl System for World {
 
     fn annotate(&self, summary: &mut Summary) {
         summary.limits = LimitsSummary::of(self.plant.bodies());
+        summary.safety = self.plant.safety().map(|safety| {
+            // The separations are the world's; what each filter did, its
+            // agent's (nothing for an agent that sent no report).
+            let mut safety = safety.clone();
+            for r in &self.robots {
+                if let Some(a) = &r.record.agent {
+                    let record = SafetyRecord {
+                        changed: a.safety_changed.unwrap_or(0),
+                        infeasible: a.safety_infeasible.unwrap_or(0),
+                        blocked: a.safety_blocked.unwrap_or(0),
+                    };
+                    safety.add(r.record.robot, record);
+                }
+            }
+            SafetySummary::of(&safety)
+        });
         let mut latencies = self.latencies.clone();
         summary.deployment = Some(DeploymentSummary {
             rate: self.settings.rate,

@@ -2,7 +2,7 @@
 //! and its neighbours over a real loopback Zenoh session.
 
 use formation::agent::message::{
-    CommandMessage, FollowerMessage, Message, PoseMessage, ReferenceMessage,
+    CommandMessage, FollowerMessage, Message, PoseMessage, ReferenceMessage, SurroundingsMessage,
 };
 use formation::estimation::estimator::LeaderEstimate;
 use formation::model::unicycle::{Pose, PoseRate, Twist};
@@ -171,5 +171,127 @@ fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
         let attachment = attachment.unwrap();
         assert_eq!(attachment.len(), ros2::ATTACHMENT_LEN);
         assert_eq!(attachment[..8], (k as i64 + 1).to_le_bytes());
+    }
+}
+
+/// `paper-formation` with a safety filter: speed and turn-rate caps, as the
+/// filter needs, and the agents' period.
+fn with_safety() -> formation::scenario::Scenario {
+    let text = format!(
+        "{}\n[robot]\nmodel = \"unicycle\"\nmax_speed = 5.0\nmax_turn_rate = 5.0\n\n\
+         [network]\nperiod = 0.02\n\n[safety]\nfilter = \"cbf\"\ndistance = 0.5\n",
+        include_str!("../../formation/src/scenario/presets/paper-formation.toml")
+    );
+    formation::scenario::Scenario::from_toml(&text, "safety.toml", "safety").unwrap()
+}
+
+#[test]
+fn an_agent_with_a_safety_filter_uses_its_surroundings_and_counts_what_is_wrong() {
+    let scenario = with_safety();
+    let endpoint = free_endpoint();
+    let deployment = Deployment::of(&scenario, Some("surroundings-test"), None).unwrap();
+    let team = deployment.team.clone();
+    let world = Network {
+        listen: vec![endpoint.clone()],
+        ..Network::default()
+    }
+    .open()
+    .unwrap();
+    let (ready_tx, ready_rx) = mpsc::channel();
+    let _ready = world
+        .liveliness()
+        .declare_subscriber(team.token(Stage::Ready, 2))
+        .history(true)
+        .callback(move |s| {
+            if s.kind() == SampleKind::Put {
+                let _ = ready_tx.send(());
+            }
+        })
+        .wait()
+        .unwrap();
+    let (cmd_tx, cmd_rx) = mpsc::channel();
+    let _commands = world
+        .declare_subscriber(team.command(2))
+        .callback(move |s| {
+            let _ = cmd_tx.send(s.payload().to_bytes().into_owned());
+        })
+        .wait()
+        .unwrap();
+    let agent_deployment = deployment.clone();
+    let agent = std::thread::spawn(move || {
+        let session = Network {
+            connect: vec![endpoint],
+            ..Network::default()
+        }
+        .open()
+        .unwrap();
+        let settings = AgentSettings {
+            robot: 2,
+            ros2: None,
+            wait: Duration::from_millis(300),
+            quiet_warning: Duration::from_secs(5),
+        };
+        let mut log = Vec::new();
+        let report = run_agent(&scenario, &agent_deployment, &session, &settings, &mut log);
+        (report, String::from_utf8(log).unwrap())
+    });
+    ready_rx.recv_timeout(Duration::from_secs(20)).unwrap();
+
+    let put = |key: String, bytes: Vec<u8>| world.put(key, bytes).wait().unwrap();
+    let pose = |stamp: f64| {
+        encode(Message::Pose(PoseMessage {
+            robot: 2,
+            seq: 1,
+            stamp,
+            pose: Pose::new(-3.0, 3.0, 0.5),
+        }))
+    };
+    let around = |robot: u16, stamp: f64| {
+        encode(Message::Surroundings(SurroundingsMessage {
+            robot,
+            stamp,
+            poses: vec![Pose::new(-2.4, 3.3, 0.0), Pose::new(5.0, 2.0, 0.0)],
+        }))
+    };
+    // Three malformed surroundings and one with an implausible stamp.
+    put(team.surroundings(2), b"not a message".to_vec());
+    put(team.surroundings(2), around(1, 0.0));
+    let mut nan = around(2, 0.0);
+    nan[40..48].copy_from_slice(&f64::NAN.to_le_bytes());
+    put(team.surroundings(2), nan);
+    put(team.surroundings(2), around(2, -1.0));
+    // Two ticks with their surroundings, then one without.
+    let mut commands = Vec::new();
+    for k in 0..3 {
+        let t = 0.02 * f64::from(k);
+        if k < 2 {
+            put(team.surroundings(2), around(2, t));
+        }
+        put(team.pose(2), pose(t));
+        let bytes = cmd_rx.recv_timeout(Duration::from_secs(10)).unwrap();
+        assert_eq!(bytes[3], 7, "a safe command");
+        match Message::decode(&bytes) {
+            Ok(Message::Command(c)) => commands.push(c),
+            other => panic!("not a command: {other:?}"),
+        }
+    }
+    put(team.end(), encode(Message::End { stamp: 0.06 }));
+    let (report, log) = agent.join().unwrap();
+    let report = report.unwrap();
+    assert_eq!(report.ticks, 3);
+    assert_eq!(report.malformed, 3, "{report:?}\n{log}");
+    assert_eq!(report.surroundings_refused, Some(1), "{report:?}");
+    assert_eq!(report.surroundings_received, Some(2), "{report:?}");
+    assert_eq!(report.stale_surroundings, Some(1), "{report:?}");
+    assert_eq!(report.first_stale_surroundings_at, Some(0.04));
+    assert!(log.contains("no surroundings of the tick"), "{log}");
+    let changed = commands
+        .iter()
+        .filter(|c| c.safety.is_some_and(|s| s.changed))
+        .count();
+    assert_eq!(report.safety_changed, Some(changed as u64));
+    for c in &commands {
+        let s = c.safety.unwrap();
+        assert!(s.nominal.v.is_finite() && c.twist.v.is_finite(), "{c:?}");
     }
 }

@@ -1,8 +1,10 @@
 //! Where a time series keeps what: the columns of `timeseries.csv`, full or
 //! aggregate (docs/scenario-format.md §6), followed by the body columns of the
 //! robots whose body is not the ideal unicycle
-//! ([`BodyColumns`](formation::io::output::BodyColumns)), and the values of one
-//! row read through them.
+//! ([`BodyColumns`](formation::io::output::BodyColumns)), then, when a safety
+//! filter runs, by each written robot's safety columns
+//! ([`SafetyColumns`](formation::io::output::SafetyColumns)), and the values of
+//! one row read through them.
 
 use formation::estimation::estimator::LeaderEstimate;
 use formation::io::output::{AGGREGATE_COLUMNS, Columns, RobotSelection, timeseries_header};
@@ -40,6 +42,43 @@ pub(super) struct Layout {
     stats_at: Option<usize>,
     /// The body columns, leader first (empty when every body is ideal).
     pub(super) bodies: Vec<BodyAt>,
+    /// The safety columns, leader first (empty without a safety filter).
+    pub(super) safety: Vec<SafetyAt>,
+}
+
+/// Where one robot's safety columns are: `rk_v_nominal, rk_omega_nominal,
+/// rk_v_safe, rk_omega_safe, rk_filtered`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct SafetyAt {
+    /// Its team number: 0 for the leader, `k` for follower `k`.
+    pub(super) robot: usize,
+    /// Its `rk_v_nominal` column (then the other four).
+    at: usize,
+}
+
+impl SafetyAt {
+    /// Its `rk_filtered` column's name.
+    pub(super) fn filtered_name(&self) -> String {
+        format!("r{}_filtered", self.robot)
+    }
+}
+
+/// The quantities of a robot's safety columns, in order.
+const SAFETY_COLUMNS: [&str; 5] = [
+    "v_nominal",
+    "omega_nominal",
+    "v_safe",
+    "omega_safe",
+    "filtered",
+];
+
+/// Whether `h` is `rk_<quantity>` for some robot `k`, and which.
+fn robot_column(h: &str, quantity: &str) -> Option<usize> {
+    h.strip_prefix('r')
+        .and_then(|s| s.strip_suffix(quantity))
+        .and_then(|s| s.strip_suffix('_'))
+        .and_then(|k| k.parse::<usize>().ok())
+        .filter(|k| format!("r{k}_{quantity}") == h)
 }
 
 /// Where one robot's body columns are: `rk_v_cmd, rk_omega_cmd, rk_saturated`,
@@ -81,48 +120,42 @@ pub(super) enum LayoutError {
     Columns,
     /// They are, but what follows is not a well-formed block of body columns.
     Bodies(String),
+    /// They are, but the safety columns that follow are not well formed.
+    Safety(String),
 }
 
-/// The body columns `header[start..]` (each robot's in the order
+/// The body columns from `header[start..]` (each robot's in the order
 /// [`BodyColumns`](formation::io::output::BodyColumns) writes them, robots in
-/// increasing team number); every robot must be one of `written` (team numbers
-/// whose own columns the file holds).
+/// increasing team number), up to the end or to the first safety column
+/// (`rk_v_nominal`), with the index they end at; every robot must be one of
+/// `written` (team numbers whose own columns the file holds).
 fn body_columns(
     header: &csv::StringRecord,
     start: usize,
     written: &[usize],
-) -> Result<Vec<BodyAt>, String> {
+) -> Result<(Vec<BodyAt>, usize), String> {
     let name = |at: usize| header.get(at);
     let mut bodies: Vec<BodyAt> = Vec::new();
     let mut at = start;
     while let Some(h) = name(at) {
-        let robot = h
-            .strip_prefix('r')
-            .and_then(|s| s.strip_suffix("_v_cmd"))
-            .and_then(|k| k.parse::<usize>().ok())
-            .filter(|k| format!("r{k}_v_cmd") == h)
-            .ok_or_else(|| {
-                format!(
-                    "column {} is `{h}` where a robot's body columns should start \
+        if robot_column(h, SAFETY_COLUMNS[0]).is_some() {
+            break;
+        }
+        let robot = robot_column(h, "v_cmd").ok_or_else(|| {
+            format!(
+                "column {} is `{h}` where a robot's body columns should start \
                      (`rk_v_cmd, rk_omega_cmd, rk_saturated`)",
-                    at + 1
-                )
-            })?;
-        if !written.contains(&robot) {
-            return Err(format!(
-                "column {} is `{h}`, but robot {robot}'s own columns are not in the file",
                 at + 1
-            ));
-        }
-        if let Some(last) = bodies.last()
-            && last.robot >= robot
-        {
-            return Err(format!(
-                "column {} is `{h}`: the robots' body columns must come leader first, then \
-                 the followers in increasing order, each once",
-                at + 1
-            ));
-        }
+            )
+        })?;
+        in_order(
+            at,
+            h,
+            robot,
+            written,
+            bodies.last().map(|b| b.robot),
+            "body",
+        )?;
         let expect = |at: usize, quantity: &str| {
             let wanted = format!("r{robot}_{quantity}");
             match name(at) {
@@ -154,12 +187,89 @@ fn body_columns(
             torques_at,
         });
     }
-    Ok(bodies)
+    Ok((bodies, at))
+}
+
+/// Checks that the block of `what` columns starting at column `at` (header
+/// `h`) of `robot` belongs to a robot whose own columns are `written`, and
+/// comes after the previous block's robot `last`.
+fn in_order(
+    at: usize,
+    h: &str,
+    robot: usize,
+    written: &[usize],
+    last: Option<usize>,
+    what: &str,
+) -> Result<(), String> {
+    if !written.contains(&robot) {
+        return Err(format!(
+            "column {} is `{h}`, but robot {robot}'s own columns are not in the file",
+            at + 1
+        ));
+    }
+    if last.is_some_and(|last| last >= robot) {
+        return Err(format!(
+            "column {} is `{h}`: the robots' {what} columns must come leader first, then \
+             the followers in increasing order, each once",
+            at + 1
+        ));
+    }
+    Ok(())
+}
+
+/// The safety columns `header[start..]` (each written robot's five, in the
+/// order [`SafetyColumns`](formation::io::output::SafetyColumns) writes them,
+/// robots in increasing team number); every robot must be one of `written`.
+fn safety_columns(
+    header: &csv::StringRecord,
+    start: usize,
+    written: &[usize],
+) -> Result<Vec<SafetyAt>, String> {
+    let mut safety: Vec<SafetyAt> = Vec::new();
+    let mut at = start;
+    while let Some(h) = header.get(at) {
+        let robot = robot_column(h, SAFETY_COLUMNS[0]).ok_or_else(|| {
+            format!(
+                "column {} is `{h}` where a robot's safety columns should start \
+                 (`rk_v_nominal, rk_omega_nominal, rk_v_safe, rk_omega_safe, rk_filtered`)",
+                at + 1
+            )
+        })?;
+        in_order(
+            at,
+            h,
+            robot,
+            written,
+            safety.last().map(|s| s.robot),
+            "safety",
+        )?;
+        for (q, quantity) in SAFETY_COLUMNS.iter().enumerate().skip(1) {
+            let wanted = format!("r{robot}_{quantity}");
+            match header.get(at + q) {
+                Some(h) if h == wanted => {}
+                Some(h) => {
+                    return Err(format!(
+                        "column {} is `{h}`, expected `{wanted}`",
+                        at + q + 1
+                    ));
+                }
+                None => {
+                    return Err(format!(
+                        "the header ends after column {}, expected `{wanted}`",
+                        at + q
+                    ));
+                }
+            }
+        }
+        safety.push(SafetyAt { robot, at });
+        at += SAFETY_COLUMNS.len();
+    }
+    Ok(safety)
 }
 
 impl Layout {
     /// The layout of `header` for a team of `n`: full or aggregate, then the
-    /// body columns, if any.
+    /// body columns and the safety columns, if any.
     pub(super) fn of(header: &csv::StringRecord, n: usize) -> Result<Layout, LayoutError> {
         // Whether `header` starts with `expected`.
         let starts_with = |expected: &[String]| {
@@ -188,7 +298,8 @@ impl Layout {
             Columns::Full => (0..=n).collect(),
             Columns::Aggregate { robots } => std::iter::once(0).chain(robots.clone()).collect(),
         };
-        let bodies = body_columns(header, start, &written).map_err(LayoutError::Bodies)?;
+        let (bodies, end) = body_columns(header, start, &written).map_err(LayoutError::Bodies)?;
+        let safety = safety_columns(header, end, &written).map_err(LayoutError::Safety)?;
         let layout = match &columns {
             // Every follower's pose and commands, then every estimate, then E.
             Columns::Full => Layout {
@@ -200,6 +311,7 @@ impl Layout {
                 total_at: (n > 0).then_some(FOLLOWERS + (ROBOT + ESTIMATE) * n),
                 stats_at: None,
                 bodies,
+                safety,
                 columns,
             },
             // Each selected follower's pose, commands and estimate, then E and
@@ -214,6 +326,7 @@ impl Layout {
                     total_at: (n > 0).then_some(at(k)),
                     stats_at: (n > 0).then_some(at(k) + 1),
                     bodies,
+                    safety,
                     columns,
                 }
             }
@@ -314,6 +427,13 @@ impl<'a> Row<'a> {
         self.layout.bodies[b]
             .torques_at
             .map(|at| [self.values[at], self.values[at + 1]])
+    }
+
+    /// Safety block `s`'s (of [`Layout::safety`]) values: `[v̂, ω̂, v, ω,
+    /// filtered]` (the nominal command, the filtered one, the flag as written).
+    pub(super) fn safety(&self, s: usize) -> [f64; 5] {
+        let at = self.layout.safety[s].at;
+        std::array::from_fn(|q| self.values[at + q])
     }
 
     /// The team statistics written after `E` (aggregate rows with followers):

@@ -1,10 +1,11 @@
 //! Loading a run folder: `scenario.toml`, `summary.json` and `timeseries.csv`
 //! as `formation run` writes them, the rows read one by one into downsampled
-//! lines, paths and frames.
+//! lines, paths and frames (and, with bodies or a safety filter, their
+//! columns' lines and flagged intervals).
 
 use super::downsample::{Bucketed, FRAMES, PATH_POINTS, SNAPSHOTS, picked};
 use super::layout::{Layout, LayoutError, Row};
-use super::run::{BodySeries, Frame, RunData};
+use super::run::{BodySeries, Frame, RunData, SafetySeries};
 use super::series::{Intervals, Line, Path2};
 use formation::estimation::estimator::LeaderEstimate;
 use formation::io::output::AGGREGATE_COLUMNS;
@@ -94,6 +95,9 @@ impl RunData {
                 LayoutError::Bodies(reason) => {
                     format!("{columns}, followed by the robots' body columns: {reason}")
                 }
+                LayoutError::Safety(reason) => {
+                    format!("{columns}, followed by the robots' safety columns: {reason}")
+                }
             })
         })?;
         let k = layout.ids.len();
@@ -101,6 +105,11 @@ impl RunData {
             .bodies
             .iter()
             .map(|b| BodyLines::new(rows, b.has_wheels(), b.has_torques()))
+            .collect();
+        let mut safety: Vec<SafetyLines> = layout
+            .safety
+            .iter()
+            .map(|_| SafetyLines::new(rows))
             .collect();
 
         let offsets: Vec<[f64; 2]> = layout
@@ -231,6 +240,21 @@ impl RunData {
                 };
                 lines.push(&r, b, row, t, saturated);
             }
+            for (k, lines) in safety.iter_mut().enumerate() {
+                let values = r.safety(k);
+                let filtered = match values[4] {
+                    0.0 => false,
+                    1.0 => true,
+                    other => {
+                        return Err(format(format!(
+                            "row {}: {} is {other}, not 0 or 1",
+                            row + 1,
+                            layout.safety[k].filtered_name()
+                        )));
+                    }
+                };
+                lines.push(values, row, t, filtered);
+            }
             // Read from an aggregate row, computed from a full one.
             let team = match r.team_statistics() {
                 Some(team) => Some(team),
@@ -292,6 +316,12 @@ impl RunData {
             .zip(bodies)
             .map(|(at, lines)| lines.finish(at.robot))
             .collect();
+        let safety = layout
+            .safety
+            .iter()
+            .zip(safety)
+            .map(|(at, lines)| lines.finish(at.robot))
+            .collect();
         Ok(Self {
             name: scenario.name.clone(),
             dir: dir.to_owned(),
@@ -336,6 +366,7 @@ impl RunData {
             estimation_heading_error: ehead,
             estimation_speed_error: espeed,
             bodies,
+            safety,
             scenario,
         })
     }
@@ -392,6 +423,53 @@ impl BodyLines {
             saturated_rows: self.saturated_rows,
             wheels: self.wheels.map(|w| w.map(Bucketed::finish)),
             torques: self.torques.map(|w| w.map(Bucketed::finish)),
+        }
+    }
+}
+
+/// One robot's safety columns, being read.
+struct SafetyLines {
+    /// `v̂`, `ω̂`, `v`, `ω`.
+    lines: [Bucketed; 4],
+    filtered: Intervals,
+    filtered_rows: usize,
+    speed_change: f64,
+}
+
+impl SafetyLines {
+    fn new(rows: usize) -> Self {
+        Self {
+            lines: std::array::from_fn(|_| Bucketed::new(rows)),
+            filtered: Intervals::default(),
+            filtered_rows: 0,
+            speed_change: 0.0,
+        }
+    }
+
+    /// The block's `values` of row number `row` at time `t`, its flag read.
+    fn push(&mut self, values: [f64; 5], row: usize, t: f64, filtered: bool) {
+        for (line, &value) in self.lines.iter_mut().zip(&values) {
+            line.push(row, t, value);
+        }
+        self.filtered.push(t, filtered);
+        self.filtered_rows += usize::from(filtered);
+        let change = (values[0] - values[2]).abs();
+        if change.is_finite() {
+            self.speed_change += change;
+        }
+    }
+
+    fn finish(self, robot: usize) -> SafetySeries {
+        let [v_nominal, omega_nominal, v_safe, omega_safe] = self.lines.map(Bucketed::finish);
+        SafetySeries {
+            robot,
+            v_nominal,
+            omega_nominal,
+            v_safe,
+            omega_safe,
+            filtered: self.filtered.finish(),
+            filtered_rows: self.filtered_rows,
+            speed_change: self.speed_change,
         }
     }
 }

@@ -15,6 +15,12 @@
 //! they load into [`RunData::bodies`], and `summary.json`'s `limits` object
 //! into [`Summary::limits`](formation::metrics::Summary::limits).
 //!
+//! When the scenario has a `[safety]` section, every row then ends with the
+//! safety columns of each robot written (the controller's command, the
+//! filter's, and whether the filter changed it): they load into
+//! [`RunData::safety`], and `summary.json`'s `safety` object into
+//! [`Summary::safety`](formation::metrics::Summary::safety).
+//!
 //! Time series are downsampled for drawing without hiding peaks: the rows are cut
 //! into at most [`BUCKETS`] buckets and each line keeps, per bucket, its minimum
 //! and its maximum (in time order). Paths and replay frames are decimated
@@ -28,6 +34,6 @@ mod series;
 
 pub use downsample::{BUCKETS, FRAMES, PATH_POINTS, SNAPSHOTS};
 pub use load::LoadError;
-pub use run::{BodySeries, Frame, RunData, RunMode, robot_name, robot_number};
+pub use run::{BodySeries, Frame, RunData, RunMode, SafetySeries, robot_name, robot_number};
 pub(crate) use series::finite_bounds;
 pub use series::{Interval, Line, Path2, set_intervals};

@@ -50,6 +50,32 @@ pub struct BodySeries {
     pub torques: Option<[Line; 2]>,
 }
 
+/// What a robot's safety filter did over a run: its safety columns of
+/// `timeseries.csv` (written for each robot when the scenario has a `[safety]`
+/// section), downsampled like the other lines except the filtered intervals,
+/// which are exact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SafetySeries {
+    /// Its team number: 0 for the leader, `k` for follower `k`.
+    pub robot: usize,
+    /// The controller's (nominal) command `v̂`, m/s (`rk_v_nominal`).
+    pub v_nominal: Line,
+    /// The nominal `ω̂`, rad/s (`rk_omega_nominal`).
+    pub omega_nominal: Line,
+    /// The filter's command `v`, m/s, which the body is given (`rk_v_safe`).
+    pub v_safe: Line,
+    /// The filter's `ω`, rad/s (`rk_omega_safe`).
+    pub omega_safe: Line,
+    /// The intervals during which the filter changed the command
+    /// (`rk_filtered = 1`), each row's flag holding until the next row
+    /// ([`set_intervals`](super::set_intervals)).
+    pub filtered: Vec<Interval>,
+    /// How many rows have `rk_filtered = 1`.
+    pub filtered_rows: usize,
+    /// `Σ |v̂ − v|` over the rows, m/s: how much the filter changed its speed.
+    pub speed_change: f64,
+}
+
 /// A run loaded from its output folder.
 #[derive(Debug, Clone)]
 pub struct RunData {
@@ -151,6 +177,9 @@ pub struct RunData {
     /// unicycle, leader first, then by follower number (empty when every body
     /// is ideal).
     pub bodies: Vec<BodySeries>,
+    /// What the safety filter did to each robot in the file, leader first, then
+    /// by follower number (empty without a `[safety]` section).
+    pub safety: Vec<SafetySeries>,
 }
 
 impl RunData {
@@ -162,6 +191,11 @@ impl RunData {
     /// Robot `robot`'s (team number) body series, if it has one.
     pub fn body(&self, robot: usize) -> Option<&BodySeries> {
         self.bodies.iter().find(|b| b.robot == robot)
+    }
+
+    /// Robot `robot`'s (team number) safety series, if it has one.
+    pub fn safety_series(&self, robot: usize) -> Option<&SafetySeries> {
+        self.safety.iter().find(|s| s.robot == robot)
     }
 
     /// Robot `robot`'s (team number) line of `summary.json`'s

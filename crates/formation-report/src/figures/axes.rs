@@ -85,7 +85,7 @@ pub(super) fn plot_size<DB: DrawingBackend>(
 }
 
 /// The x and y ranges of `panel`: from the data with a small margin (none on a
-/// time axis), equal scales on a plane.
+/// time axis), equal scales on a plane; discs whole.
 pub(super) fn ranges(panel: &Panel, plot: (f64, f64)) -> (Range<f64>, Range<f64>) {
     let xs = || {
         panel
@@ -93,6 +93,12 @@ pub(super) fn ranges(panel: &Panel, plot: (f64, f64)) -> (Range<f64>, Range<f64>
             .iter()
             .flat_map(|c| c.points.iter().map(|p| p.0))
             .chain(panel.markers.iter().map(|m| m.at.0))
+            .chain(
+                panel
+                    .discs
+                    .iter()
+                    .flat_map(|d| [d.center.0 - d.radius, d.center.0 + d.radius]),
+            )
     };
     let ys = || {
         panel
@@ -100,6 +106,12 @@ pub(super) fn ranges(panel: &Panel, plot: (f64, f64)) -> (Range<f64>, Range<f64>
             .iter()
             .flat_map(|c| c.points.iter().map(|p| p.1))
             .chain(panel.markers.iter().map(|m| m.at.1))
+            .chain(
+                panel
+                    .discs
+                    .iter()
+                    .flat_map(|d| [d.center.1 - d.radius, d.center.1 + d.radius]),
+            )
     };
     if panel.equal_aspect {
         let (x0, x1) = widen(finite_bounds(xs()), 0.05);
@@ -130,6 +142,7 @@ pub(super) fn legend_corner(
         .iter()
         .filter_map(|c| c.label.as_deref())
         .chain(panel.band_legend.iter().map(|(l, _)| l.as_str()))
+        .chain(panel.disc_legend.iter().map(|(l, _)| l.as_str()))
         .chain(panel.marker_legend.iter().map(|(l, _)| l.as_str()))
         .collect();
     let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
@@ -142,12 +155,13 @@ pub(super) fn legend_corner(
             (v - y.start) / (y.end - y.start)
         }
     };
-    // Markers and notes count as a few points each.
+    // Markers, notes and discs count as a few points each.
     let points: Vec<(f64, f64)> = panel
         .curves
         .iter()
         .flat_map(|c| c.points.iter().copied())
         .chain(panel.markers.iter().flat_map(|m| [m.at; 4]))
+        .chain(panel.discs.iter().flat_map(|d| [d.center; 8]))
         .chain(panel.notes.iter().flat_map(|n| [n.at; 8]))
         .map(|(px, py)| ((px - x.start) / (x.end - x.start), ny(py)))
         .filter(|(a, b)| a.is_finite() && b.is_finite())

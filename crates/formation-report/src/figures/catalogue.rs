@@ -22,6 +22,7 @@ use super::model::{
     Curve, Figure, Marker, Note, Panel, Shape, ends, log_if_wide, path_points, plane,
     start_end_legend,
 };
+use super::safety::{decorate_plane, safety_figures};
 use super::style::{
     LEADER, LINK, REFERENCE, REFERENCE_STROKE, Stroke, follower_name, id_color, run_color, trimmed,
 };
@@ -40,6 +41,7 @@ pub(super) fn run_figures(run: &RunData) -> Vec<Figure> {
     if run.is_aggregate() {
         figures.extend(aggregate_figures(run, followers, distributed));
         figures.extend(body_figures(run));
+        figures.extend(safety_figures(run));
         return figures;
     }
     if distributed {
@@ -58,6 +60,7 @@ pub(super) fn run_figures(run: &RunData) -> Vec<Figure> {
         figures.push(formation_error_total(run));
     }
     figures.extend(body_figures(run));
+    figures.extend(safety_figures(run));
     figures
 }
 
@@ -138,10 +141,14 @@ fn trajectories(run: &RunData) -> Figure {
         }
         legend.push(("formation point".to_owned(), Shape::Cross));
     }
+    let mut panel = plane(curves, markers, legend, notes);
+    if let Some(spec) = &run.scenario.safety {
+        decorate_plane(&mut panel, &[spec]);
+    }
     Figure::new(
         "trajectories",
         format!("{}: trajectories", run.name),
-        vec![plane(curves, markers, legend, notes)],
+        vec![panel],
     )
 }
 

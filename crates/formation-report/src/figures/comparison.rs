@@ -1,9 +1,11 @@
 //! Overlays of several runs, each labelled by its run's name: `E(t)` (the runs
 //! with followers), the leader's and every follower's velocities, and the
-//! trajectories. Where colours stand for robots, run `k` has its own stroke.
+//! trajectories (with the obstacles and arenas of the runs with a safety
+//! filter). Where colours stand for robots, run `k` has its own stroke.
 
 use super::catalogue::{E_DESC, velocity_panels};
 use super::model::{Curve, Figure, Panel, ends, log_if_wide, path_points, plane, start_end_legend};
+use super::safety::decorate_plane;
 use super::style::{
     LEADER, REFERENCE, REFERENCE_STROKE, follower_name, id_color, run_color, run_stroke,
 };
@@ -87,7 +89,7 @@ pub(super) fn comparison_figures(runs: &[RunData]) -> Vec<Figure> {
 }
 
 /// Every run's trajectories in one plane (the reference once when all runs share
-/// it).
+/// it), over the obstacles and arenas of their safety sections.
 fn compare_trajectories(runs: &[RunData], title: String) -> Figure {
     let mut curves = Vec::new();
     let shared = runs
@@ -131,9 +133,13 @@ fn compare_trajectories(runs: &[RunData], title: String) -> Figure {
             markers.extend(ends(path, id_color(id)));
         }
     }
-    Figure::new(
-        "compare_trajectories",
-        title,
-        vec![plane(curves, markers, start_end_legend(), Vec::new())],
-    )
+    let mut panel = plane(curves, markers, start_end_legend(), Vec::new());
+    let specs: Vec<_> = runs
+        .iter()
+        .filter_map(|r| r.scenario.safety.as_ref())
+        .collect();
+    if !specs.is_empty() {
+        decorate_plane(&mut panel, &specs);
+    }
+    Figure::new("compare_trajectories", title, vec![panel])
 }

@@ -1,6 +1,6 @@
 //! Figures as data: a figure is a title over panels stacked vertically; a
-//! panel holds curves (polylines in data coordinates), markers and notes, with
-//! its axis labels and scales. The catalogue builds them, the renderer draws them.
+//! panel holds curves (polylines in data coordinates), markers, notes, shaded
+//! bands and filled discs, with its axis labels and scales. The catalogue builds them, the renderer draws them.
 
 use super::style::{Stroke, WIDTH};
 use crate::data::{Line, Path2, finite_bounds};
@@ -101,6 +101,15 @@ pub(super) struct Band {
     pub(super) lane: usize,
 }
 
+/// A disc in data coordinates (an obstacle on a plane), filled, with its edge.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Disc {
+    pub(super) center: (f64, f64),
+    /// In data units (a plane's axes have equal scales).
+    pub(super) radius: f64,
+    pub(super) color: RGBColor,
+}
+
 /// One chart.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Panel {
@@ -117,6 +126,10 @@ pub(super) struct Panel {
     pub(super) bands: Vec<Band>,
     /// Legend entries for the bands: a label and the colour of its swatch.
     pub(super) band_legend: Vec<(String, RGBColor)>,
+    /// Filled discs, under the curves.
+    pub(super) discs: Vec<Disc>,
+    /// Legend entries for the discs: a label and the colour of its swatch.
+    pub(super) disc_legend: Vec<(String, RGBColor)>,
     /// Logarithmic y axis (every finite y must be positive).
     pub(super) log_y: bool,
     /// Same scale on both axes (a plane).

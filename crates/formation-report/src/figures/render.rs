@@ -1,12 +1,13 @@
 //! Drawing a figure on any plotters backend: the title, then each panel's
-//! mesh, curves, markers, notes and legend. The PNG and the SVG of a figure
+//! mesh, bands, discs, curves, markers, notes and legend. The PNG and the SVG of a figure
 //! come from this one code.
 
 use super::axes::{legend_corner, linear_tick, log_tick, plot_size, ranges};
 use super::model::{Curve, Figure, Panel, Shape};
 use super::style::{
-    AXIS_SIZE, BAND_OPACITY, CAPTION_SIZE, FONT, LEGEND_SIZE, MARGIN, MARGIN_RIGHT, MIN_TITLE_SIZE,
-    NOTE_SIZE, STRIP, STRIP_OPACITY, Stroke, TICK_SIZE, TITLE_SIZE, X_LABEL_AREA, Y_LABEL_AREA,
+    AXIS_SIZE, BAND_OPACITY, CAPTION_SIZE, DISC_OPACITY, FONT, LEGEND_SIZE, MARGIN, MARGIN_RIGHT,
+    MIN_TITLE_SIZE, NOTE_SIZE, STRIP, STRIP_OPACITY, Stroke, TICK_SIZE, TITLE_SIZE, X_LABEL_AREA,
+    Y_LABEL_AREA,
 };
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
@@ -239,6 +240,22 @@ where
         }
     }
 
+    // The discs, filled then edged, their radius in pixels of the x axis
+    // (a plane's axes have equal scales).
+    for disc in &panel.discs {
+        let (cx, cy) = disc.center;
+        if !(cx.is_finite() && cy.is_finite() && disc.radius.is_finite()) {
+            continue;
+        }
+        let (px, _) = chart.backend_coord(&(cx, cy));
+        let (qx, _) = chart.backend_coord(&(cx + disc.radius, cy));
+        let r = (qx - px).abs().max(1);
+        chart.draw_series([
+            Circle::new(disc.center, r, disc.color.mix(DISC_OPACITY).filled()),
+            Circle::new(disc.center, r, disc.color.stroke_width(1)),
+        ])?;
+    }
+
     for curve in &panel.curves {
         draw_curve(chart.plotting_area(), curve, raster)?;
         let Some(label) = &curve.label else { continue };
@@ -265,6 +282,17 @@ where
         let anno = chart.draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())?;
         anno.label(label.as_str())
             .legend(move |(lx, ly)| Rectangle::new([(lx, ly - 7), (lx + 24, ly + 7)], swatch));
+    }
+
+    for (label, color) in &panel.disc_legend {
+        let swatch = color.mix(DISC_OPACITY).filled();
+        let edge = color.stroke_width(1);
+        let anno = chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?;
+        anno.label(label.as_str()).legend(move |(lx, ly)| {
+            EmptyElement::at((lx + 12, ly))
+                + Circle::new((0, 0), 7, swatch)
+                + Circle::new((0, 0), 7, edge)
+        });
     }
 
     for m in &panel.markers {
@@ -305,6 +333,7 @@ where
 
     let has_legend = panel.curves.iter().any(|c| c.label.is_some())
         || !panel.band_legend.is_empty()
+        || !panel.disc_legend.is_empty()
         || !panel.marker_legend.is_empty();
     if has_legend {
         chart

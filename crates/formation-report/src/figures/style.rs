@@ -55,6 +55,13 @@ pub(super) const LINK: RGBColor = RGBColor(150, 150, 150);
 pub(super) const ANY_ROBOT: RGBColor = RGBColor(110, 110, 110);
 /// A limit's lines, when the robots share it.
 pub(super) const LIMIT: RGBColor = RGBColor(40, 40, 40);
+/// Obstacles, their keep-out rings and the arena's walls.
+pub(super) const OBSTACLE: RGBColor = RGBColor(90, 90, 90);
+/// The opacity of an obstacle's fill.
+pub(super) const DISC_OPACITY: f64 = 0.35;
+/// The stroke of where the robots' centres may not go: around obstacles and
+/// inside the walls.
+pub(super) const KEEP_OUT_STROKE: Stroke = Stroke::Dashed(6, 4);
 /// The opacity of a shaded interval.
 pub(super) const BAND_OPACITY: f64 = 0.12;
 /// The opacity of a shaded interval's strip along the top of the chart.

@@ -2,7 +2,7 @@
 //! file (CSS, script, figures and data inline).
 
 use super::html::{escape, inline_svg, script_json};
-use super::replay::{data_json, replay_section};
+use super::replay::{data_json, replay_section, script};
 use super::tables::{summary_tables, table_html};
 use crate::compare::Table;
 use crate::data::RunData;
@@ -135,7 +135,11 @@ fn page(title: &str, body: &str, runs: &[RunData]) -> String {
         out,
         "<script type=\"application/json\" id=\"run-data\">{data}</script>"
     );
-    let _ = writeln!(out, "<script>\n{SCRIPT}</script>\n</body>\n</html>");
+    let _ = writeln!(
+        out,
+        "<script>\n{}</script>\n</body>\n</html>",
+        script(SCRIPT, runs)
+    );
     out
 }
 

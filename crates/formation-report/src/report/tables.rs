@@ -1,17 +1,18 @@
 //! The metrics as HTML tables: one run's summary (leader, formation,
-//! estimation, run, per follower or their distribution, and the robots' limits
-//! when some body is not the ideal unicycle) and the comparison's table of
-//! several runs.
+//! estimation, run, per follower or their distribution, the robots' limits
+//! when some body is not the ideal unicycle, and what the safety filter did
+//! with a `[safety]` section) and the comparison's table of several runs.
 
 use super::html::escape;
 use crate::compare::Table;
 use crate::data::{RunData, robot_number};
 use crate::numbers::format_value;
 use crate::palette::robot_color;
+use formation::control::safety::filter::SafetySpec;
 use formation::metrics::Summary;
 use formation::metrics::distribution::Distribution;
-use formation::metrics::summary::LimitsSummary;
 use formation::metrics::summary::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
+use formation::metrics::summary::{LimitsSummary, SafetySummary};
 use formation::model::robot::Robot;
 use std::fmt::Write as _;
 
@@ -26,19 +27,29 @@ fn value_cell(x: Option<f64>, absent: &str) -> String {
     }
 }
 
-/// A table of `(quantity, value, unit)` rows.
+/// A table of `(quantity, value, unit)` rows, an absent value shown as
+/// `not settled`.
 fn metric_table(id: &str, caption: &str, rows: &[(&str, Option<f64>, &str)]) -> String {
+    let rows: Vec<(&str, Option<f64>, &str, &str)> = rows
+        .iter()
+        .map(|&(name, value, unit)| (name, value, unit, "not settled"))
+        .collect();
+    quantity_table(id, caption, &rows)
+}
+
+/// A table of `(quantity, value, unit, shown when absent)` rows.
+fn quantity_table(id: &str, caption: &str, rows: &[(&str, Option<f64>, &str, &str)]) -> String {
     let mut out = format!(
         "<table class=\"metrics\" id=\"{id}\">\n<caption>{}</caption>\n\
          <thead><tr><th>quantity</th><th class=\"num\">value</th><th>unit</th></tr></thead>\n<tbody>\n",
         escape(caption)
     );
-    for (name, value, unit) in rows {
+    for &(name, value, unit, absent) in rows {
         let _ = writeln!(
             out,
             "<tr><th scope=\"row\">{}</th>{}<td class=\"unit\">{}</td></tr>",
             escape(name),
-            value_cell(*value, "not settled"),
+            value_cell(value, absent),
             escape(unit)
         );
     }
@@ -195,7 +206,121 @@ pub(super) fn summary_tables(run: &RunData) -> String {
     if let Some(limits) = &s.limits {
         out.push_str(&limits_table(limits));
     }
+    if let Some(safety) = &s.safety {
+        out.push_str(&safety_table(safety, run.scenario.safety.as_ref()));
+    }
     out
+}
+
+/// What the safety filter did (`summary.json`'s `safety`), in words: the
+/// distance it keeps between centres and the smallest there was, the
+/// clearances to the obstacles (described from the scenario's `spec`) and
+/// walls, the violations, how often it changed a command or found none, how
+/// long it held robots back, and the margins it worked with.
+fn safety_table(safety: &SafetySummary, spec: Option<&SafetySpec>) -> String {
+    let d = format_value(safety.distance);
+    let caption = match safety.violations {
+        0 => format!("Safety (no two robot centres ever closer than {d} m)"),
+        1 => format!("Safety (1 step with two robot centres closer than {d} m)"),
+        n => format!("Safety ({n} steps with two robot centres closer than {d} m)"),
+    };
+    let obstacles: Vec<String> = safety
+        .min_obstacle_clearance
+        .iter()
+        .enumerate()
+        .map(|(i, _)| {
+            let mut name = format!("smallest clearance from a centre to obstacle {}", i + 1);
+            if let Some(o) = spec.and_then(|s| s.obstacles.get(i)) {
+                let _ = write!(
+                    name,
+                    " (at ({}, {}), radius {} m)",
+                    format_value(o.center[0]),
+                    format_value(o.center[1]),
+                    format_value(o.radius)
+                );
+            }
+            name
+        })
+        .collect();
+    let count = |n: u64| Some(n as f64);
+    let mut rows: Vec<(&str, Option<f64>, &str, &str)> = vec![
+        (
+            "distance the filter keeps between robot centres d",
+            Some(safety.distance),
+            "m",
+            "–",
+        ),
+        (
+            if spec.is_some_and(|s| s.sensing_radius.is_some()) {
+                "smallest distance between two robot centres (within sensing range)"
+            } else {
+                "smallest distance between two robot centres"
+            },
+            safety.min_distance,
+            "m",
+            "no two robots within sensing range",
+        ),
+        (
+            "violations: steps with two centres closer than d",
+            count(safety.violations),
+            "steps",
+            "–",
+        ),
+    ];
+    for (name, &clearance) in obstacles.iter().zip(&safety.min_obstacle_clearance) {
+        rows.push((name, Some(clearance), "m", "–"));
+    }
+    if safety.min_boundary_clearance.is_some() {
+        rows.push((
+            "smallest clearance from a centre to the arena's walls",
+            safety.min_boundary_clearance,
+            "m",
+            "–",
+        ));
+    }
+    rows.extend([
+        (
+            "commands the filter changed",
+            count(safety.changed),
+            "robot-samples",
+            "–",
+        ),
+        (
+            "no safe command (the robot braked)",
+            count(safety.infeasible),
+            "robot-samples",
+            "–",
+        ),
+        (
+            "time robots were held back (all robots)",
+            Some(safety.blocked_time),
+            "s",
+            "–",
+        ),
+        (
+            "longest time one robot was held back",
+            Some(safety.max_blocked_time),
+            "s",
+            "–",
+        ),
+        (
+            "barrier distance between look-ahead points D",
+            Some(safety.pair_distance),
+            "m",
+            "–",
+        ),
+        (
+            "drift of a look-ahead point in one period ε",
+            Some(safety.drift),
+            "m",
+            "–",
+        ),
+        ("period a command is held T", Some(safety.period), "s", "–"),
+    ]);
+    format!(
+        "<div class=\"wide\">{}</div>\n",
+        quantity_table("metrics-safety", &caption, &rows)
+    )
 }
 
 /// A cell of `text`, with `exact` on hover.

@@ -1,6 +1,6 @@
 //! Shared test fixtures: run folders written the way `formation run` writes them.
 
-use formation::io::output::{Columns, RunOutput};
+use formation::io::output::{Columns, Extras, RunOutput};
 use formation::scenario::Scenario;
 use formation::scenario::presets;
 use formation::sim::simulation::Simulation;
@@ -25,7 +25,7 @@ pub fn run_folder(dir: &std::path::Path, preset: &str, duration: f64) -> PathBuf
     let scenario = Scenario::from_toml(&toml, preset, preset).unwrap();
     let out = dir.join(preset);
     let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
-    let mut output = RunOutput::create(&out, &offsets, &Columns::Full, &[]).unwrap();
+    let mut output = RunOutput::create(&out, &offsets, &Columns::Full, &Extras::default()).unwrap();
     let summary = Simulation::new(&scenario)
         .unwrap()
         .run(output.recorder())

@@ -1,7 +1,7 @@
 //! Robots with bodies: a run of `paper-formation` slowed down to what a small
 //! differential-drive robot can follow, its bodies set in Rust.
 
-use formation::io::output::{Columns, RunOutput};
+use formation::io::output::{Columns, Extras, RunOutput};
 use formation::model::body::Body;
 use formation::model::drive::Drive;
 use formation::scenario::Scenario;
@@ -48,13 +48,7 @@ pub fn run(dir: &Path, name: &str, duration: f64, bodies: &[Body], columns: &Col
     }
     let out = dir.join(name);
     let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
-    let mut output = RunOutput::create(
-        &out,
-        &offsets,
-        columns,
-        &scenario.bodies().copied().collect::<Vec<_>>(),
-    )
-    .unwrap();
+    let mut output = RunOutput::create(&out, &offsets, columns, &Extras::of(&scenario)).unwrap();
     let summary = Simulation::of(&scenario, false)
         .unwrap()
         .run(output.recorder())

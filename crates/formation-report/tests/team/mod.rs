@@ -1,7 +1,7 @@
 //! Large teams: a scenario of many followers written out, and its run folder
 //! in either time-series format.
 
-use formation::io::output::{Columns, RunOutput};
+use formation::io::output::{Columns, Extras, RunOutput};
 use formation::scenario::Scenario;
 use formation::sim::simulation::Simulation;
 use std::fmt::Write as _;
@@ -56,7 +56,7 @@ pub fn run(dir: &Path, folder: &str, toml: &str, columns: &Columns) -> PathBuf {
     let scenario = Scenario::from_toml(toml, folder, folder).unwrap();
     let out = dir.join(folder);
     let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
-    let mut output = RunOutput::create(&out, &offsets, columns, &[]).unwrap();
+    let mut output = RunOutput::create(&out, &offsets, columns, &Extras::default()).unwrap();
     let summary = Simulation::new(&scenario)
         .unwrap()
         .run(output.recorder())

@@ -3,9 +3,11 @@
 //! shunting-filter step the leader's agent shares.
 
 use super::message::{FollowerMessage, LeaderMessage, Message, NO_PATH};
+use super::safety::SafetyStage;
 use super::source::{Neighbour, Source};
 use crate::control::formation_reference::HeadingRule;
 use crate::control::law::Tracking;
+use crate::control::safety::filter::SafetyFilter;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
 use crate::estimation::discrete::FrozenInput;
@@ -134,6 +136,8 @@ pub struct FollowerAgent {
     leader: Source<LeaderMessage>,
     /// Its distance to the leader at the last tick.
     hops: u8,
+    /// Its safety filter, if the team has one.
+    safety: Option<SafetyStage>,
     /// The flag of [`has_path`](Self::has_path).
     has_path: bool,
     /// Whether it has had a path since it started.
@@ -175,11 +179,25 @@ impl FollowerAgent {
             neighbours,
             leader: Source::unheard(),
             hops: NO_PATH,
+            safety: None,
             has_path: true,
             acquired: false,
             started_at: None,
             stats: AgentStats::default(),
         }
+    }
+
+    /// The agent with the team's safety filter (docs/method.md §14) on its
+    /// command: each tick then filters its controller's command against the
+    /// robots it senses, and returns the filtered command.
+    pub fn with_safety(mut self, filter: Option<SafetyFilter>) -> Self {
+        self.safety = filter.map(SafetyStage::new);
+        self
+    }
+
+    /// Its safety stage, if it has one.
+    pub fn safety(&self) -> Option<&SafetyStage> {
+        self.safety.as_ref()
     }
 
     /// A received message: decoded, checked (a follower message must come from
@@ -212,7 +230,8 @@ impl FollowerAgent {
             Message::Pose(_)
             | Message::Reference(_)
             | Message::Command(_)
-            | Message::End { .. } => {}
+            | Message::End { .. }
+            | Message::Surroundings(_) => {}
         }
     }
 
@@ -226,7 +245,13 @@ impl FollowerAgent {
     /// At start-up, before anything has been heard, a follower predicts like one
     /// without a path, but it flags a loss only once it has had a path, or once
     /// `timeout` has passed since its first tick without one.
-    pub fn tick(&mut self, now: f64, pose: Pose, out: &mut Vec<u8>) -> Twist {
+    pub fn tick(
+        &mut self,
+        now: f64,
+        pose: Pose,
+        surroundings: &[Pose],
+        out: &mut Vec<u8>,
+    ) -> Twist {
         let started_at = *self.started_at.get_or_insert(now);
         let timeout = self.config.timeout;
 
@@ -297,6 +322,10 @@ impl FollowerAgent {
         let demand = tracking
             .command(&c.controller, filter_mid, &c.shunting)
             .twist;
+        let demand = match &mut self.safety {
+            Some(stage) => stage.apply(&pose, demand, &c.body, surroundings),
+            None => demand,
+        };
         let command = c.body.limit(demand);
 
         // 6. Its own states over one period.
@@ -571,7 +600,7 @@ mod tests {
                 &neighbour_bytes(0, k + 1, t, estimate(3.0, 1.0, 0.0, 1.0), 0),
                 t,
             );
-            a.tick(t, Pose::new(-1.0, 1.0, 0.0), &mut out);
+            a.tick(t, Pose::new(-1.0, 1.0, 0.0), &[], &mut out);
         }
         a
     }
@@ -594,8 +623,8 @@ mod tests {
         let (mut out_a, mut out_b) = (Vec::new(), Vec::new());
         let pose = Pose::new(-1.0, 1.0, 0.0);
         assert_eq!(
-            agent.tick(0.05, pose, &mut out_a),
-            clean.tick(0.05, pose, &mut out_b)
+            agent.tick(0.05, pose, &[], &mut out_a),
+            clean.tick(0.05, pose, &[], &mut out_b)
         );
         assert_eq!(out_a, out_b);
     }
@@ -671,7 +700,7 @@ mod tests {
             for k in 0..2000u32 {
                 let t = f64::from(k) * P;
                 agent.receive(&leader_bytes(k + 1, t, leader), t);
-                agent.tick(t, Pose::new(0.0, 0.0, 0.0), &mut out);
+                agent.tick(t, Pose::new(0.0, 0.0, 0.0), &[], &mut out);
                 let m = decode_follower(&out);
                 assert_eq!((m.hops, m.estimate), (0, agent.estimate()));
                 let d = agent.estimate().pose.difference(&leader.pose);
@@ -745,8 +774,8 @@ mod tests {
                 f1.receive(&out2, t);
                 f2.receive(&out1, t);
             }
-            f1.tick(t, pose, &mut out1);
-            f2.tick(t, pose, &mut out2);
+            f1.tick(t, pose, &[], &mut out1);
+            f2.tick(t, pose, &[], &mut out2);
             if k > 2 {
                 assert_eq!(
                     (decode_follower(&out1).hops, decode_follower(&out2).hops),
@@ -791,7 +820,7 @@ mod tests {
             if speaks(t) {
                 agent.receive(&neighbour_bytes(0, k + 1, t, far, 0), t);
             }
-            agent.tick(t, Pose::new(0.0, 0.0, 0.0), &mut out);
+            agent.tick(t, Pose::new(0.0, 0.0, 0.0), &[], &mut out);
             let m = decode_follower(&out);
             let fresh = agent.neighbours[0].source.fresh;
             // The rate each law gives at the estimate it used.
@@ -928,7 +957,7 @@ mod tests {
             if heard {
                 send(&mut agent, k, t);
             }
-            agent.tick(t, pose, &mut out);
+            agent.tick(t, pose, &[], &mut out);
             let m = decode_follower(&out);
             assert_eq!(m.estimate, agent.estimate());
             // Every tick moves the estimate by the exact step from the last: with
@@ -1076,12 +1105,12 @@ mod tests {
         let pose = Pose::new(0.0, 0.0, 0.0);
         // Nothing heard for the first 0.05 s (= timeout): predicting, not flagged.
         for k in 0..=5u32 {
-            agent.tick(f64::from(k) * P, pose, &mut out);
+            agent.tick(f64::from(k) * P, pose, &[], &mut out);
             assert!(agent.has_path());
             assert_eq!(decode_follower(&out).hops, NO_PATH);
         }
         // Still nothing: flagged.
-        agent.tick(0.06, pose, &mut out);
+        agent.tick(0.06, pose, &[], &mut out);
         assert!(!agent.has_path());
         assert_eq!(agent.stats().path_lost_at, vec![0.06]);
         assert_eq!(agent.stats().stale_events, 0);
@@ -1147,7 +1176,7 @@ mod tests {
                     t,
                 );
                 let pose = Pose::new(0.5 * t, -0.2 * t, 0.1 + 0.2 * t);
-                let twist = agent.tick(t, pose, &mut out);
+                let twist = agent.tick(t, pose, &[], &mut out);
                 let filter = agent.filter();
                 // The direct computation, from what it published, its sources
                 // (the neighbour's static estimate and the leader's broadcast of
@@ -1254,7 +1283,7 @@ mod tests {
                 let mut agent = FollowerAgent::new(cfg.clone(), estimate(0.0, 0.0, 0.0, 1.0));
                 let mut out = Vec::new();
                 agent.receive(&leader_bytes(1, 0.0, leader), 0.0);
-                agent.tick(0.0, Pose::new(-2.0, 2.0, theta), &mut out)
+                agent.tick(0.0, Pose::new(-2.0, 2.0, theta), &[], &mut out)
             };
             let twist = tick(&cfg);
             assert!(close(twist.omega, want, 5.0), "θ = {theta}: {twist:?}");

@@ -10,7 +10,9 @@
 //! receives nothing.
 
 use super::message::{LeaderMessage, Message};
+use super::safety::SafetyStage;
 use crate::control::law::Tracking;
+use crate::control::safety::filter::SafetyFilter;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
 use crate::estimation::estimator::LeaderState;
@@ -36,6 +38,8 @@ pub struct LeaderAgent {
     /// has moved at since.
     command: Twist,
     seq: u32,
+    /// Its safety filter, if the team has one.
+    safety: Option<SafetyStage>,
 }
 
 impl LeaderAgent {
@@ -52,7 +56,20 @@ impl LeaderAgent {
             next_filter: FilterState::default(),
             command: Twist::default(),
             seq: 0,
+            safety: None,
         }
+    }
+
+    /// The agent with the team's safety filter (docs/method.md §14) on its
+    /// command (see [`FollowerAgent::with_safety`](super::FollowerAgent::with_safety)).
+    pub fn with_safety(mut self, filter: Option<SafetyFilter>) -> Self {
+        self.safety = filter.map(SafetyStage::new);
+        self
+    }
+
+    /// Its safety stage, if it has one.
+    pub fn safety(&self) -> Option<&SafetyStage> {
+        self.safety.as_ref()
     }
 
     /// One control tick at `now` with its sensed pose and the reference robot's
@@ -66,6 +83,7 @@ impl LeaderAgent {
         pose: Pose,
         reference: Pose,
         reference_twist: Twist,
+        surroundings: &[Pose],
         out: &mut Vec<u8>,
     ) -> Twist {
         // Errors and command for the middle of the period the command is held
@@ -87,6 +105,10 @@ impl LeaderAgent {
         let demand = tracking
             .command(&self.controller, filter_mid, &self.shunting)
             .twist;
+        let demand = match &mut self.safety {
+            Some(stage) => stage.apply(&pose, demand, &self.body, surroundings),
+            None => demand,
+        };
         let command = self.body.limit(demand);
         self.command = command;
         self.filter = self.next_filter;
@@ -171,7 +193,7 @@ mod tests {
                     v: 3.0,
                     omega: 0.1 * t,
                 };
-                let command = leader.tick(t, pose, reference, twist, &mut out);
+                let command = leader.tick(t, pose, reference, twist, &[], &mut out);
                 let filter = leader.filter();
                 let error = TrackingError::between(&ahead(pose, last), &ahead(reference, twist));
                 let direct = controller

@@ -18,16 +18,21 @@
 mod follower;
 mod leader;
 pub mod message;
+mod safety;
 mod source;
 pub mod stability;
 
 pub use follower::{AgentStats, FollowerAgent, FollowerConfig};
 pub use leader::LeaderAgent;
+pub use safety::SafetyStage;
 
 use crate::model::unicycle::{Pose, Twist};
 use crate::transport::Transport;
 
 /// One control period of a follower over a transport: drain the inbox, hand each message to the agent, tick, publish.
+///
+/// `surroundings` are the poses it senses of the robots around it, for its
+/// safety filter (ignored without one).
 ///
 /// `inbox` is a reusable buffer: it is cleared, filled by
 /// [`Transport::drain`], and left holding this tick's messages. `out` receives
@@ -38,6 +43,7 @@ pub fn follower_tick(
     transport: &mut dyn Transport,
     now: f64,
     pose: Pose,
+    surroundings: &[Pose],
     inbox: &mut Vec<Vec<u8>>,
     out: &mut Vec<u8>,
 ) -> Twist {
@@ -46,7 +52,7 @@ pub fn follower_tick(
     for bytes in inbox.iter() {
         agent.receive(bytes, now);
     }
-    let command = agent.tick(now, pose, out);
+    let command = agent.tick(now, pose, surroundings, out);
     transport.publish(out);
     command
 }
@@ -56,6 +62,7 @@ pub fn follower_tick(
 /// It ticks with its sensed pose and the reference robot's pose and
 /// `(v_r, ω_r)`, and publishes its broadcast. Returns the command to hold until
 /// the next tick.
+#[allow(clippy::too_many_arguments)]
 pub fn leader_tick(
     agent: &mut LeaderAgent,
     transport: &mut dyn Transport,
@@ -63,9 +70,10 @@ pub fn leader_tick(
     pose: Pose,
     reference: Pose,
     reference_twist: Twist,
+    surroundings: &[Pose],
     out: &mut Vec<u8>,
 ) -> Twist {
-    let command = agent.tick(now, pose, reference, reference_twist, out);
+    let command = agent.tick(now, pose, reference, reference_twist, surroundings, out);
     transport.publish(out);
     command
 }
@@ -146,6 +154,7 @@ mod tests {
                 pose,
                 reference,
                 twist,
+                &[],
                 &mut out,
             );
             assert_eq!(to_leader.published.last(), Some(&out));
@@ -155,6 +164,7 @@ mod tests {
                 &mut to_follower,
                 t,
                 Pose::new(t - 2.0, 0.0, 0.0),
+                &[],
                 &mut inbox,
                 &mut out,
             );

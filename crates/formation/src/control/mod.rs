@@ -4,5 +4,6 @@
 
 pub mod formation_reference;
 pub mod law;
+pub mod safety;
 pub mod shunting;
 pub mod tracking;

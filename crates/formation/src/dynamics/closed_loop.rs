@@ -9,8 +9,10 @@ use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
 use crate::dynamics::bodies::Bodies;
 use crate::dynamics::layout;
+use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
 use crate::model::actuator::Actuation;
+use crate::model::robot::Robot;
 use crate::model::unicycle::{Heading, Pose, PoseRate, Twist};
 use crate::team::parallel::{self, for_each_chunk};
 use crate::team::per_follower::PerFollower;
@@ -64,6 +66,20 @@ pub struct Commands {
     /// evaluation, the controller's command among it. Empty when every robot
     /// is the ideal unicycle.
     pub actuation: Vec<Actuation>,
+    /// By team number: each robot's controller command and the safety filter's
+    /// command at its last sample. Empty without a safety filter.
+    pub safety: Vec<SafeCommand>,
+}
+
+/// A robot's controller command and what the safety filter made of it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SafeCommand {
+    /// The controller's command.
+    pub nominal: Twist,
+    /// The filtered command (what the robot's body is given).
+    pub filtered: Twist,
+    /// Whether the filter changed it.
+    pub changed: bool,
 }
 
 /// The closed-loop system with its scratch buffers (allocated once; an
@@ -82,13 +98,16 @@ pub struct ClosedLoop {
     /// The last `(t, (v_r, ω_r))`.
     profile_cache: Option<(f64, Twist)>,
     bodies: Bodies,
+    safety: Option<TeamSafety>,
     commands: Commands,
 }
 
 impl ClosedLoop {
     /// The closed loop of a reference profile, a leader controller, followers and
     /// an information structure. A [`TeamEstimator`] must cover every follower;
-    /// `bodies` has one body per robot (leader first).
+    /// `bodies` has one body per robot (leader first); `safety`, if given,
+    /// filters every robot's command.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         profile: Box<dyn VelocityProfile>,
         leader: Controller,
@@ -97,8 +116,13 @@ impl ClosedLoop {
         information: Information,
         heading: HeadingRule,
         bodies: Bodies,
+        safety: Option<TeamSafety>,
     ) -> Self {
         let n = followers.len();
+        let safe = match safety {
+            Some(_) => vec![SafeCommand::default(); n + 1],
+            None => Vec::new(),
+        };
         let actuation = if bodies.is_ideal() {
             Vec::new()
         } else {
@@ -114,9 +138,11 @@ impl ClosedLoop {
             heading,
             profile_cache: None,
             bodies,
+            safety,
             commands: Commands {
                 followers: vec![Twist::default(); n],
                 actuation,
+                safety: safe,
                 ..Commands::default()
             },
         }
@@ -142,9 +168,18 @@ impl ClosedLoop {
         &self.bodies
     }
 
-    /// The next evaluation is the first of a step: the bodies step at it.
+    /// The safety filter, if any.
+    pub fn safety(&self) -> Option<&TeamSafety> {
+        self.safety.as_ref()
+    }
+
+    /// The next evaluation is the first of a step: the bodies step at it, and
+    /// the safety filter filters at it.
     pub fn begin_step(&mut self) {
         self.bodies.begin_step();
+        if let Some(s) = &mut self.safety {
+            s.begin_step();
+        }
     }
 
     /// The rate `dy = f(t, y)` of the closed loop (docs/method.md §8, steps 1–4); the commands
@@ -163,6 +198,17 @@ impl ClosedLoop {
         };
         let reference_pose = pose(y, REFERENCE);
         let leader_pose = pose(y, LEADER);
+        let n = self.offsets.len();
+        let filtering = match &mut self.safety {
+            Some(s) => {
+                let first = s.take_first();
+                if first {
+                    s.observe(n + 1, |k| robot_pose(y, n, Robot::numbered(k)));
+                }
+                Some(first)
+            }
+            None => None,
+        };
         let leader_heading = Heading::of(leader_pose.theta);
         let reference_heading = Heading::of(reference_pose.theta);
         let leader_out = Tracking::leader(
@@ -173,12 +219,22 @@ impl ClosedLoop {
             reference_twist,
         )
         .command(&self.leader, filter(y, LEADER), &self.shunting);
+        let leader_command = match (&mut self.safety, filtering) {
+            (Some(s), Some(first)) => {
+                if first {
+                    s.filter_robot(0, &leader_pose, leader_out.twist, self.bodies.body(0));
+                }
+                self.commands.safety[0] = s.command(0);
+                s.held(0)
+            }
+            _ => leader_out.twist,
+        };
         let ideal = self.bodies.is_ideal();
         let leader_twist = if ideal {
-            leader_out.twist
+            leader_command
         } else {
             let out = &mut self.commands.actuation[0];
-            self.bodies.actuate(0, leader_out.twist, out)
+            self.bodies.actuate(0, leader_command, out)
         };
         let leader_state = LeaderState {
             pose: leader_pose,
@@ -197,7 +253,6 @@ impl ClosedLoop {
         self.commands.leader_state = leader_state;
 
         // 2. The estimator.
-        let n = self.offsets.len();
         let parallel = parallel::worth_it(n);
         let state = columns(y, n);
         let estimates = Estimates {
@@ -288,10 +343,37 @@ impl ClosedLoop {
                 }
             },
         );
+        if let Some(first) = filtering {
+            self.filter_followers(first, y, dy);
+        }
         if !ideal {
             self.move_followers_by_their_bodies(y, dy);
         }
         self.bodies.end_evaluation();
+    }
+
+    /// Each follower's command through the safety filter (docs/method.md §14)
+    /// at the `first` evaluation of a step, else its command held since; its
+    /// pose rate follows.
+    fn filter_followers(&mut self, first: bool, y: &[f64], dy: &mut [f64]) {
+        use crate::dynamics::layout::*;
+        let n = self.offsets.len();
+        let Some(safety) = &mut self.safety else {
+            return;
+        };
+        for (i, twist) in self.commands.followers.iter_mut().enumerate() {
+            let k = i + 1;
+            if first {
+                let pose = follower_pose(y, n, i);
+                safety.filter_robot(k, &pose, *twist, self.bodies.body(k));
+            }
+            self.commands.safety[k] = safety.command(k);
+            *twist = safety.held(k);
+            let rate = Heading::of(y[at(n, THETA, i)]).velocity(*twist);
+            dy[at(n, X, i)] = rate.x;
+            dy[at(n, Y, i)] = rate.y;
+            dy[at(n, THETA, i)] = rate.theta;
+        }
     }
 
     /// Each follower's pose rate from the velocity its body moves it at under

@@ -5,3 +5,4 @@ pub mod bodies;
 pub mod closed_loop;
 pub mod integrator;
 pub mod layout;
+pub mod safety;

@@ -7,6 +7,7 @@ use crate::metrics::Summary;
 use crate::metrics::formation_error::FollowerErrors;
 use crate::model::body::Body;
 use crate::model::unicycle::Heading;
+use crate::scenario::Scenario;
 use crate::sim::simulation::Recorder;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -264,6 +265,90 @@ impl BodyColumns {
     }
 }
 
+/// The columns a time series gets for each robot when a safety filter runs
+/// (docs/scenario-format.md §6), after the [`BodyColumns`], leader first:
+/// `rk_v_nominal, rk_omega_nominal` (the controller's command),
+/// `rk_v_safe, rk_omega_safe` (the filter's, which the body is given) and
+/// `rk_filtered` (1 when the filter changed the command at the robot's last
+/// sample, else 0).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SafetyColumns {
+    /// The team numbers of the robots written.
+    robots: Vec<usize>,
+}
+
+impl SafetyColumns {
+    /// The safety columns of the robots of `columns` in a team of `robots`
+    /// robots, if a filter runs.
+    pub fn of(robots: usize, columns: &Columns, filter: bool) -> Self {
+        let written = |k: &usize| match columns {
+            Columns::Full => true,
+            Columns::Aggregate { robots } => *k == 0 || robots.contains(k),
+        };
+        Self {
+            robots: if filter {
+                (0..robots).filter(written).collect()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// Their header.
+    pub fn header(&self) -> Vec<String> {
+        let mut h = Vec::new();
+        for &k in &self.robots {
+            robot_columns(
+                &mut h,
+                k,
+                &[
+                    "v_nominal",
+                    "omega_nominal",
+                    "v_safe",
+                    "omega_safe",
+                    "filtered",
+                ],
+            );
+        }
+        h
+    }
+
+    fn row<W: Write>(&self, out: &mut Cells<W>, s: &Snapshot) -> io::Result<()> {
+        for &k in &self.robots {
+            let c = &s.commands.safety[k];
+            out.fields(&[
+                c.nominal.v,
+                c.nominal.omega,
+                c.filtered.v,
+                c.filtered.omega,
+                f64::from(u8::from(c.changed)),
+            ])?;
+        }
+        Ok(())
+    }
+}
+
+/// What a scenario's robots add to its time series: their bodies (by team
+/// number, for the [`BodyColumns`]; empty for ideal unicycles) and whether a
+/// safety filter runs (for the [`SafetyColumns`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Extras {
+    /// Each robot's body, by team number.
+    pub bodies: Vec<Body>,
+    /// Whether the scenario has a `[safety]` section.
+    pub safety: bool,
+}
+
+impl Extras {
+    /// What `scenario`'s robots add.
+    pub fn of(scenario: &Scenario) -> Self {
+        Self {
+            bodies: scenario.bodies().copied().collect(),
+            safety: scenario.safety.is_some(),
+        }
+    }
+}
+
 /// The CSV writer and its number formatter.
 struct Cells<W: Write> {
     csv: csv::Writer<W>,
@@ -295,6 +380,7 @@ pub struct TimeseriesWriter<W: Write> {
     /// Each follower's `o_i`, for the aggregate columns.
     offsets: Vec<[f64; 2]>,
     bodies: BodyColumns,
+    safety: SafetyColumns,
 }
 
 impl<W: Write> TimeseriesWriter<W> {
@@ -305,6 +391,7 @@ impl<W: Write> TimeseriesWriter<W> {
             Columns::Full,
             vec![[0.0; 2]; followers],
             BodyColumns::default(),
+            SafetyColumns::default(),
         )
     }
 
@@ -312,24 +399,25 @@ impl<W: Write> TimeseriesWriter<W> {
     /// `offsets` (in the leader's body frame, m; one per follower). Fails if
     /// a selected robot is not one of the followers.
     pub fn with_columns(out: W, offsets: &[[f64; 2]], columns: &Columns) -> io::Result<Self> {
-        Self::with_bodies(out, offsets, columns, &[])
+        Self::with_extras(out, offsets, columns, &Extras::default())
     }
 
-    /// [`with_columns`](Self::with_columns), with the [`BodyColumns`] of the
-    /// robots' `bodies` (by team number; none when all are ideal).
-    pub fn with_bodies(
+    /// [`with_columns`](Self::with_columns), with the [`BodyColumns`] and
+    /// [`SafetyColumns`] of the robots' `extras`.
+    pub fn with_extras(
         out: W,
         offsets: &[[f64; 2]],
         columns: &Columns,
-        bodies: &[Body],
+        extras: &Extras,
     ) -> io::Result<Self> {
         if let Columns::Aggregate { robots } = columns {
             for &robot in robots {
                 check_robot(robot, offsets.len()).map_err(io::Error::other)?;
             }
         }
-        let body_columns = BodyColumns::of(bodies, columns);
-        Self::start(out, columns.clone(), offsets.to_vec(), body_columns)
+        let body_columns = BodyColumns::of(&extras.bodies, columns);
+        let safety = SafetyColumns::of(offsets.len() + 1, columns, extras.safety);
+        Self::start(out, columns.clone(), offsets.to_vec(), body_columns, safety)
     }
 
     fn start(
@@ -337,10 +425,12 @@ impl<W: Write> TimeseriesWriter<W> {
         columns: Columns,
         offsets: Vec<[f64; 2]>,
         bodies: BodyColumns,
+        safety: SafetyColumns,
     ) -> io::Result<Self> {
         let mut csv = csv::Writer::from_writer(out);
         let mut header = columns.header(offsets.len());
         header.extend(bodies.header());
+        header.extend(safety.header());
         csv.write_record(header).map_err(io::Error::other)?;
         Ok(Self {
             cells: Cells {
@@ -350,6 +440,7 @@ impl<W: Write> TimeseriesWriter<W> {
             columns,
             offsets,
             bodies,
+            safety,
         })
     }
 
@@ -452,6 +543,7 @@ impl<W: Write> Recorder for TimeseriesWriter<W> {
             }
         }
         self.bodies.row(out, s)?;
+        self.safety.row(out, s)?;
         out.end_row()
     }
 }
@@ -525,17 +617,16 @@ pub struct RunOutput {
 impl RunOutput {
     /// Creates `dir` (and its parents) and starts `timeseries.csv` there, with
     /// `columns`, for followers with formation offsets `offsets` (one per
-    /// follower, in the leader's body frame, m) and robots with `bodies` (by
-    /// team number, for the [`BodyColumns`]; empty for ideal unicycles).
+    /// follower, in the leader's body frame, m) and the robots' `extras`.
     pub fn create(
         dir: &Path,
         offsets: &[[f64; 2]],
         columns: &Columns,
-        bodies: &[Body],
+        extras: &Extras,
     ) -> io::Result<Self> {
         std::fs::create_dir_all(dir)?;
         let (pending, file) = PendingFile::create(dir, "timeseries.csv")?;
-        let timeseries = TimeseriesWriter::with_bodies(file, offsets, columns, bodies)?;
+        let timeseries = TimeseriesWriter::with_extras(file, offsets, columns, extras)?;
         Ok(Self {
             timeseries,
             pending,

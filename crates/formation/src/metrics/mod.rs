@@ -7,6 +7,7 @@
 pub mod distribution;
 pub mod formation_error;
 pub mod limits;
+pub mod safety;
 pub mod separation;
 pub mod summary;
 
@@ -277,6 +278,7 @@ impl Metrics {
             network: None,
             deployment: None,
             limits: None,
+            safety: None,
             min_separation: self.min_separation,
             wall_time_s,
         }

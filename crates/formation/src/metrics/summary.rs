@@ -198,6 +198,32 @@ pub struct AgentReport {
     pub publish_errors: u64,
     /// Latency of the messages it received (poses and other agents').
     pub latency: Option<LatencySummary>,
+    /// Ticks at which its safety filter changed its command (docs/method.md
+    /// §14). This and the following fields are present only with a `[safety]`
+    /// section (and absent from the reports of agents that predate them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_changed: Option<u64>,
+    /// Ticks at which its safety filter's program was infeasible (it braked).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_infeasible: Option<u64>,
+    /// Ticks at which its safety filter held it back.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_blocked: Option<u64>,
+    /// Surroundings (the poses sensed around it) it accepted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surroundings_received: Option<u64>,
+    /// Surroundings refused for their stamp: negative, or not later than those
+    /// a tick had already used (those that did not decode or named another
+    /// robot are counted in `malformed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surroundings_refused: Option<u64>,
+    /// Ticks without surroundings stamped at the tick (lost or late): the
+    /// agent filtered against the latest earlier ones it had.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stale_surroundings: Option<u64>,
+    /// The first such tick, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_stale_surroundings_at: Option<f64>,
 }
 
 /// One robot in a deployed run, as the world saw it.
@@ -287,6 +313,10 @@ pub struct Summary {
     /// unicycle).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limits: Option<LimitsSummary>,
+    /// What the safety filter did and the separations it kept (only with a
+    /// `[safety]` section).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety: Option<SafetySummary>,
     /// Smallest distance between two robots (leader and followers) over the output
     /// rows, m; `None` with fewer than two robots.
     pub min_separation: Option<f64>,
@@ -359,6 +389,39 @@ impl FollowerDistribution {
             .clone()
             .or_else(|| Self::of(summary.per_follower.as_deref()?))
     }
+}
+
+/// The `safety` object of `summary.json` (docs/method.md §14): the filter's
+/// margins, the separations over every integration step, and what the filter
+/// did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SafetySummary {
+    /// `d`: the distance between centres the filter keeps, m.
+    pub distance: f64,
+    /// `D`: the look-ahead points' barrier distance, m.
+    pub pair_distance: f64,
+    /// `ε`: a look-ahead point's largest drift off its line in one period, m.
+    pub drift: f64,
+    /// `T`: the period commands are held over, s.
+    pub period: f64,
+    /// The smallest distance between two robot centres over every step (among
+    /// robots within sensing range of each other), m; `None` if no two ever were.
+    pub min_distance: Option<f64>,
+    /// The smallest distance from a robot centre to each obstacle's edge, m.
+    pub min_obstacle_clearance: Vec<f64>,
+    /// The smallest distance from a robot centre to the arena's walls, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_boundary_clearance: Option<f64>,
+    /// Steps at which two centres were closer than `distance`.
+    pub violations: u64,
+    /// Robot-samples at which the filter changed the command.
+    pub changed: u64,
+    /// Robot-samples at which the program was infeasible and the robot braked.
+    pub infeasible: u64,
+    /// The time robots spent held back by the filter (summed over robots), s.
+    pub blocked_time: f64,
+    /// The longest time one robot spent held back, s.
+    pub max_blocked_time: f64,
 }
 
 /// The team-level `limits` object of `summary.json`.

@@ -13,10 +13,12 @@ pub mod bodies;
 pub mod expr;
 pub mod presets;
 mod raw;
+mod safety;
 pub mod swarm;
 mod validate;
 
 use crate::control::formation_reference::HeadingRule;
+use crate::control::safety::filter::{SafetyFilter, SafetySpec};
 use crate::control::shunting::Shunting;
 use crate::control::tracking::Controller;
 use crate::dynamics::closed_loop::VelocityProfile;
@@ -140,6 +142,8 @@ pub struct Scenario {
     /// `[swarm]`: `offsets`, `edges`, `poses`, in that order); empty for most
     /// scenarios.
     pub inputs: Vec<InputFile>,
+    /// The `[safety]` section of the safety filter (docs/method.md §14), if given.
+    pub safety: Option<SafetySpec>,
     /// What validation found worth saying of a valid scenario, one sentence
     /// each, such as a `max_turn_rate` above what the wheels allow
     /// (docs/scenario-format.md §5); `formation check` prints them.
@@ -167,6 +171,32 @@ impl Scenario {
     /// `m = round(sample/dt)`: output every `m` steps.
     pub fn sample_every(&self) -> usize {
         (self.sample / self.dt).round() as usize
+    }
+
+    /// The period a command is held over: the network's control period with
+    /// sampled-data agents, else the integration step (s).
+    pub fn command_period(&self) -> f64 {
+        self.network.as_ref().map_or(self.dt, |n| n.period)
+    }
+
+    /// The team's largest caps `[v̄, ω̄]` on `|v|` and `|ω|` (m/s, rad/s);
+    /// infinite where a body has none.
+    pub fn speed_caps(&self) -> [f64; 2] {
+        self.bodies().fold([0.0, 0.0], |[v, w], b| {
+            [
+                v.max(b.speed_cap().unwrap_or(f64::INFINITY)),
+                w.max(b.turn_cap().unwrap_or(f64::INFINITY)),
+            ]
+        })
+    }
+
+    /// The safety filter every robot runs, if `[safety]` is given: for commands
+    /// held over [`command_period`](Self::command_period) by robots within
+    /// [`speed_caps`](Self::speed_caps).
+    pub fn safety_filter(&self) -> Option<SafetyFilter> {
+        self.safety
+            .clone()
+            .map(|spec| SafetyFilter::new(spec, self.command_period(), self.speed_caps()))
     }
 
     /// Each follower's `Ξ_i`: its own, else the estimator's.

@@ -17,7 +17,7 @@ pub struct Preset {
 }
 
 /// The built-in presets.
-pub const PRESETS: [Preset; 6] = [
+pub const PRESETS: [Preset; 9] = [
     Preset {
         name: "paper-leader-tracking",
         summary: "Sect. 5 part 1, Figs. 5-7: the bioinspired leader tracks the reference robot alone (350 s)",
@@ -47,6 +47,21 @@ pub const PRESETS: [Preset; 6] = [
         name: "turtlebot3-formation",
         summary: "four TurtleBot3 Burger bodies, agents at 10 Hz over a network with 30 ms latency and 10 % loss (120 s)",
         toml: include_str!("presets/turtlebot3-formation.toml"),
+    },
+    Preset {
+        name: "formation-swap",
+        summary: "eight followers swap sides of the leader's path through each other; the safety filter keeps them 0.3 m apart (60 s)",
+        toml: include_str!("presets/formation-swap.toml"),
+    },
+    Preset {
+        name: "obstacle-field",
+        summary: "the paper's triangle led through six obstacles in an arena, kept clear by the safety filter, then recovering its shape (90 s)",
+        toml: include_str!("presets/obstacle-field.toml"),
+    },
+    Preset {
+        name: "robotarium-swap",
+        summary: "the Robotarium's barrier example: ten GRITSbots swap places across its 3.2 m x 2 m arena, judged by its own rules (198 s)",
+        toml: include_str!("presets/robotarium-swap.toml"),
     },
 ];
 

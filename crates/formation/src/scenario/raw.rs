@@ -102,6 +102,34 @@ pub struct RawScenario {
     pub network: Option<Spanned<RawNetwork>>,
     pub swarm: Option<Spanned<RawSwarm>>,
     pub robot: Option<RawRobot>,
+    pub safety: Option<Spanned<RawSafety>>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterName {
+    Cbf,
+}
+
+/// `[safety]` (docs/scenario-format.md §3).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSafety {
+    pub filter: FilterName,
+    pub distance: SReal,
+    pub gamma: Option<SReal>,
+    pub lookahead: Option<SReal>,
+    pub sensing_radius: Option<SReal>,
+    pub boundary: Option<SReals>,
+    #[serde(default)]
+    pub obstacles: Vec<Spanned<RawObstacle>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawObstacle {
+    pub center: SReals,
+    pub radius: SReal,
 }
 
 #[derive(Debug, Deserialize)]

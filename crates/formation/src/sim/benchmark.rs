@@ -16,8 +16,12 @@
 //! nothing else: no estimator, no solve, no control law. Its rate bounds what the
 //! closed loop can reach on a machine.
 
+use crate::control::safety::filter::{SafetyFilter, SafetySpec};
 use crate::dynamics::integrator::{Integrator, Method};
 use crate::dynamics::layout::{self, COMPONENTS};
+use crate::dynamics::safety::TeamSafety;
+use crate::model::body::Body;
+use crate::model::unicycle::{Pose, Twist};
 use crate::scenario::Scenario;
 use crate::sim::simulation::{Discard, Simulation};
 use crate::sim::system::RunError;
@@ -84,6 +88,70 @@ fn toml(n: usize, graph: Graph, steps: usize) -> String {
         topology = graph.name(),
         leaders = leaders.min(n),
     )
+}
+
+/// The safety filter's share of a robot-step (docs/method.md §14), as the
+/// closed loop runs it at each step's first evaluation: who senses whom (the
+/// cells), then every robot's program. The team stands on a square grid 0.5 m
+/// apart, each robot heading about +x with a command of 1 m/s, sensing within
+/// 1 m (twelve neighbours in range, the nearest inside the yield band) — so
+/// the cost per robot is that of a crowded robot, whatever the team's size.
+pub struct FilterBench {
+    safety: TeamSafety,
+    poses: Vec<Pose>,
+    nominal: Twist,
+    body: Body,
+}
+
+impl FilterBench {
+    /// The bench of a team of `n` robots.
+    pub fn new(n: usize) -> Self {
+        let side = (n as f64).sqrt().ceil() as usize;
+        let poses = (0..n)
+            .map(|k| {
+                let (i, j) = (k % side, k / side);
+                let wobble = 0.3 * ((k as f64) * 0.7).sin();
+                Pose::new(0.5 * i as f64, 0.5 * j as f64, wobble)
+            })
+            .collect();
+        let spec = SafetySpec {
+            distance: 0.3,
+            gamma: 100.0,
+            lookahead: 0.05,
+            sensing_radius: Some(1.0),
+            boundary: None,
+            obstacles: Vec::new(),
+        };
+        let body = Body {
+            max_speed: Some(1.0),
+            max_turn_rate: Some(2.0),
+            ..Body::UNICYCLE
+        };
+        let filter = SafetyFilter::new(spec, 0.01, [1.0, 2.0]);
+        Self {
+            safety: TeamSafety::new(filter, n),
+            poses,
+            nominal: Twist { v: 1.0, omega: 0.0 },
+            body,
+        }
+    }
+
+    /// Times `steps` filter passes over the whole team; returns the time and
+    /// how many robot-samples the filter changed (so that the work cannot be
+    /// optimized away).
+    pub fn run(&mut self, steps: usize) -> (Duration, u64) {
+        let started = Instant::now();
+        let mut changed = 0;
+        for _ in 0..steps {
+            let poses = &self.poses;
+            self.safety.observe(poses.len(), |k| poses[k]);
+            for (k, pose) in poses.iter().enumerate() {
+                let twist = self.safety.filter_robot(k, pose, self.nominal, &self.body);
+                changed += u64::from(twist != self.nominal);
+            }
+        }
+        (started.elapsed(), changed)
+    }
 }
 
 /// How a benchmark observes the heap (the CLI counts allocations; `None`

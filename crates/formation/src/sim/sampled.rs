@@ -16,13 +16,16 @@
 //! vector at each tick, so the metrics and outputs are those of the continuous
 //! mode.
 
-use crate::agent::{FollowerAgent, FollowerConfig, LeaderAgent, follower_tick, leader_tick};
+use crate::agent::{
+    FollowerAgent, FollowerConfig, LeaderAgent, SafetyStage, follower_tick, leader_tick,
+};
 use crate::dynamics::bodies::Bodies;
-use crate::dynamics::closed_loop::{Commands, VelocityProfile};
+use crate::dynamics::closed_loop::{Commands, SafeCommand, VelocityProfile};
 use crate::dynamics::layout::{self, mirror_follower, mirror_leader};
+use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::LeaderState;
 use crate::estimation::graph::CommunicationGraph;
-use crate::metrics::summary::LimitsSummary;
+use crate::metrics::summary::{LimitsSummary, SafetySummary};
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
 use crate::model::actuator::Actuation;
 use crate::model::robot::Robot;
@@ -42,14 +45,20 @@ pub struct Plant {
     /// Each robot's command as held, by team number (0 the leader).
     held: Vec<Twist>,
     bodies: Bodies,
+    safety: Option<TeamSafety>,
     commands: Commands,
 }
 
 impl Plant {
     /// The plant of a team tracking `reference`, with one body per robot (the
-    /// leader's first), every robot holding a zero command.
-    pub fn new(reference: ReferenceSpec, bodies: Bodies) -> Self {
+    /// leader's first), every robot holding a zero command; with `safety`, it
+    /// tells each robot what it senses around it and records the separations.
+    pub fn new(reference: ReferenceSpec, bodies: Bodies, safety: Option<TeamSafety>) -> Self {
         let robots = bodies.len();
+        let safe = match safety {
+            Some(_) => vec![SafeCommand::default(); robots],
+            None => Vec::new(),
+        };
         let actuation = if bodies.is_ideal() {
             Vec::new()
         } else {
@@ -59,9 +68,11 @@ impl Plant {
             reference,
             held: vec![Twist::default(); robots],
             bodies,
+            safety,
             commands: Commands {
                 followers: vec![Twist::default(); robots.saturating_sub(1)],
                 actuation,
+                safety: safe,
                 ..Commands::default()
             },
         }
@@ -99,6 +110,60 @@ impl Plant {
     /// The next evaluation is the first of a step: the bodies step at it.
     pub fn begin_step(&mut self) {
         self.bodies.begin_step();
+    }
+
+    /// The team at `state` at the start of a step, before any agent ticks:
+    /// with a safety filter, who senses whom and the separations
+    /// (docs/method.md §14.4).
+    pub fn observe(&mut self, state: &[f64]) {
+        if let Some(s) = &mut self.safety {
+            let n = self.commands.followers.len();
+            s.observe(n + 1, |k| layout::robot_pose(state, n, Robot::numbered(k)));
+        }
+    }
+
+    /// The safety filter, if any.
+    pub fn safety(&self) -> Option<&TeamSafety> {
+        self.safety.as_ref()
+    }
+
+    /// The poses robot `k` (team number) senses of the robots around it at the
+    /// last [`observe`](Self::observe) of `state`, each through `sense` (the
+    /// plant's sensing), into `out`; nothing without a safety filter.
+    pub fn surroundings(
+        &self,
+        k: usize,
+        state: &[f64],
+        mut sense: impl FnMut(Pose) -> Pose,
+        out: &mut Vec<Pose>,
+    ) {
+        out.clear();
+        if let Some(s) = &self.safety {
+            let n = self.commands.followers.len();
+            s.sensed_by(
+                k,
+                |j| sense(layout::robot_pose(state, n, Robot::numbered(j))),
+                out,
+            );
+        }
+    }
+
+    /// Robot `k`'s controller and filtered commands at its last sample, as the
+    /// outputs show them (a deployed world has them from the robot's command
+    /// message; nothing is counted).
+    pub fn show_safe_command(&mut self, k: usize, command: SafeCommand) {
+        if let Some(slot) = self.commands.safety.get_mut(k) {
+            *slot = command;
+        }
+    }
+
+    /// Robot `k`'s agent's safety stage after its tick: its controller's
+    /// command and what the filter made of it, recorded.
+    pub fn record_safety(&mut self, k: usize, stage: Option<&SafetyStage>) {
+        if let (Some(s), Some(stage)) = (&mut self.safety, stage) {
+            s.record(k, stage.nominal(), stage.last());
+            self.commands.safety[k] = s.command(k);
+        }
     }
 
     /// The state's rate `dy = f(t, y)` (layout of [`layout`]).
@@ -146,6 +211,7 @@ pub fn leader_agent(scenario: &Scenario, period: f64) -> LeaderAgent {
         scenario.leader.body,
         period,
     )
+    .with_safety(scenario.safety_filter())
 }
 
 /// Follower `i`'s (0-based) agent of `scenario` over `graph` (`None` only
@@ -175,7 +241,7 @@ pub fn follower_agent(
         period,
         timeout,
     };
-    FollowerAgent::new(config, f.estimate)
+    FollowerAgent::new(config, f.estimate).with_safety(scenario.safety_filter())
 }
 
 /// Every robot's agent, the network between them, and the plant they drive.
@@ -190,6 +256,8 @@ pub struct SampledLoop {
     arrived: Vec<Vec<Vec<u8>>>,
     inbox: Vec<Vec<u8>>,
     out: Vec<u8>,
+    /// The poses the robot ticking senses around it.
+    surroundings: Vec<Pose>,
 }
 
 impl SampledLoop {
@@ -229,10 +297,12 @@ impl SampledLoop {
             plant: Plant::new(
                 scenario.reference.clone(),
                 Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
+                scenario.safety_filter().map(|f| TeamSafety::new(f, n + 1)),
             ),
             arrived: vec![Vec::new(); n + 1],
             inbox: Vec::new(),
             out: Vec::new(),
+            surroundings: Vec::new(),
         })
     }
 
@@ -248,6 +318,9 @@ impl SampledLoop {
             Twist::default()
         } else {
             let sensed = self.network.sense(leader_pose);
+            let network = &mut self.network;
+            self.plant
+                .surroundings(leader, state, |p| network.sense(p), &mut self.surroundings);
             let reference_twist = self.plant.reference_at(now);
             let mut transport =
                 Endpoint::new(&mut self.network, &mut self.arrived[leader], leader, now);
@@ -258,10 +331,14 @@ impl SampledLoop {
                 sensed,
                 reference,
                 reference_twist,
+                &self.surroundings,
                 &mut self.out,
             )
         };
         self.plant.hold_leader(leader_pose, leader_command);
+        if !self.network.failed(leader, now) {
+            self.plant.record_safety(leader, self.leader.safety());
+        }
         mirror_leader(state, self.leader.filter());
         let n = self.followers.len();
         for (i, agent) in self.followers.iter_mut().enumerate() {
@@ -270,6 +347,9 @@ impl SampledLoop {
                 Twist::default()
             } else {
                 let sensed = self.network.sense(layout::follower_pose(state, n, i));
+                let network = &mut self.network;
+                self.plant
+                    .surroundings(robot, state, |p| network.sense(p), &mut self.surroundings);
                 let mut transport =
                     Endpoint::new(&mut self.network, &mut self.arrived[robot], robot, now);
                 follower_tick(
@@ -277,11 +357,15 @@ impl SampledLoop {
                     &mut transport,
                     now,
                     sensed,
+                    &self.surroundings,
                     &mut self.inbox,
                     &mut self.out,
                 )
             };
             self.plant.hold_follower(i, command);
+            if !self.network.failed(robot, now) {
+                self.plant.record_safety(robot, agent.safety());
+            }
             mirror_follower(state, n, i, agent.filter(), agent.estimate());
         }
     }
@@ -289,6 +373,7 @@ impl SampledLoop {
 
 impl System for SampledLoop {
     fn begin_step(&mut self, step: usize, t: f64, state: &mut [f64]) {
+        self.plant.observe(state);
         if step.is_multiple_of(self.period_steps) {
             self.tick(t, state);
         }
@@ -305,6 +390,7 @@ impl System for SampledLoop {
 
     fn annotate(&self, summary: &mut Summary) {
         summary.limits = LimitsSummary::of(self.plant.bodies());
+        summary.safety = self.plant.safety().map(SafetySummary::of);
         let (mut sent, mut delivered, mut lost) = (0, 0, 0);
         for robot in 0..=self.followers.len() {
             let s = self.network.received_stats(robot);

@@ -6,6 +6,7 @@ use crate::dynamics::bodies::Bodies;
 use crate::dynamics::closed_loop::{ClosedLoop, Commands, FollowerParams, Information, Snapshot};
 use crate::dynamics::integrator::{Integrator, Method};
 use crate::dynamics::layout;
+use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::TeamEstimator;
 use crate::metrics::{Metrics, Summary};
 use crate::model::robot::Robot;
@@ -83,6 +84,7 @@ impl Simulation {
             information,
             scenario.heading,
             Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
+            scenario.safety_filter().map(|f| TeamSafety::new(f, n + 1)),
         );
         Self::with_system(scenario, Box::new(system))
     }

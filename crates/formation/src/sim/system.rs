@@ -5,7 +5,7 @@
 
 use crate::dynamics::closed_loop::{ClosedLoop, Commands};
 use crate::metrics::Summary;
-use crate::metrics::summary::LimitsSummary;
+use crate::metrics::summary::{LimitsSummary, SafetySummary};
 use std::fmt;
 
 /// What the run loop steps: the state's rate, the commands of the last
@@ -54,6 +54,7 @@ impl System for ClosedLoop {
 
     fn annotate(&self, summary: &mut Summary) {
         summary.limits = LimitsSummary::of(self.bodies());
+        summary.safety = self.safety().map(SafetySummary::of);
     }
 }
 

@@ -553,7 +553,7 @@ mod tests {
                     }
                 }
                 for (i, agent) in agents.iter_mut().enumerate() {
-                    agent.tick(t, Pose::new(0.0, 0.0, 0.0), &mut outs[i]);
+                    agent.tick(t, Pose::new(0.0, 0.0, 0.0), &[], &mut outs[i]);
                 }
                 leader_out.clear();
                 Message::Leader(LeaderMessage {

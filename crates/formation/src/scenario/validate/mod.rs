@@ -10,6 +10,7 @@ mod formation;
 mod network;
 mod reference;
 mod robots;
+mod safety;
 mod swarm;
 mod top_level;
 mod topology;
@@ -118,8 +119,12 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -
         .network
         .as_ref()
         .map(|t| network::network(c, t, time.dt, team.n, mode, team.graph.as_ref()));
+    let safety = raw
+        .safety
+        .as_ref()
+        .map(|t| (safety::section(c, t), t.span()));
 
-    Some(Scenario {
+    let scenario = Scenario {
         name,
         description: raw.description,
         duration: time.duration?,
@@ -139,7 +144,18 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -
             None => None,
         },
         inputs: team.inputs,
+        safety: match &safety {
+            Some((spec, _)) => Some(spec.clone()?),
+            None => None,
+        },
+        warnings: Vec::new(),
+    };
+    if let Some((_, span)) = safety {
+        safety::team(c, &scenario, span);
+    }
+    Some(Scenario {
         warnings: std::mem::take(&mut c.warnings),
+        ..scenario
     })
 }
 
