@@ -3,6 +3,7 @@
 //! the limits.
 
 mod common;
+mod outputs;
 mod robots;
 
 use formation::io::output::Columns;
@@ -11,22 +12,9 @@ use formation::model::body::Body;
 use formation_report::data::{Interval, Line, RunData, set_intervals};
 use formation_report::figures::{Format, SvgFigure, draw_run, run_svgs};
 use formation_report::report::run_report;
+use outputs::{PAPER, columns};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// The figures of a formation run without bodies.
-const PAPER: [&str; 10] = [
-    "trajectories",
-    "leader_tracking_errors",
-    "leader_velocities",
-    "estimates",
-    "estimation_errors",
-    "formation_errors",
-    "speed_estimates",
-    "speed_estimation_errors",
-    "follower_velocities",
-    "formation_error_total",
-];
 
 /// The leader and follower 3 with torque-level dynamics, follower 1 with
 /// wheels and caps only, follower 2 the ideal unicycle.
@@ -37,26 +25,6 @@ fn mixed() -> Vec<Body> {
         Body::UNICYCLE,
         robots::turtlebot(true),
     ]
-}
-
-/// Every column of `timeseries.csv`, by name, read on its own.
-fn columns(folder: &Path) -> BTreeMap<String, Vec<f64>> {
-    let mut reader = csv::Reader::from_path(folder.join("timeseries.csv")).unwrap();
-    let names: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_owned)
-        .collect();
-    let mut out: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    for record in reader.records() {
-        for (name, field) in names.iter().zip(record.unwrap().iter()) {
-            out.entry(name.clone())
-                .or_default()
-                .push(field.parse().unwrap());
-        }
-    }
-    out
 }
 
 /// `line`, every row kept, is the column `name`.

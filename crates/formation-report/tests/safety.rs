@@ -5,6 +5,7 @@
 //! safety rows.
 
 mod common;
+mod outputs;
 
 use formation::io::output::{Columns, Extras, RunOutput};
 use formation::metrics::summary::SafetySummary;
@@ -14,7 +15,7 @@ use formation_report::compare::{Table, table};
 use formation_report::data::{Line, RunData, SafetySeries, set_intervals};
 use formation_report::figures::{SvgFigure, comparison_svgs, run_svgs};
 use formation_report::report::{comparison_report, run_report};
-use std::collections::BTreeMap;
+use outputs::{PAPER, columns};
 use std::path::{Path, PathBuf};
 
 /// Three followers in a triangle behind a leader at 0.4 m/s, past two
@@ -91,20 +92,6 @@ const ARENA: [f64; 4] = [-8.0, 20.0, -6.0, 9.0];
 /// Its distance between centres.
 const DISTANCE: f64 = 0.3;
 
-/// The figures of a distributed run without bodies or a safety filter.
-const PAPER: [&str; 10] = [
-    "trajectories",
-    "leader_tracking_errors",
-    "leader_velocities",
-    "estimates",
-    "estimation_errors",
-    "formation_errors",
-    "speed_estimates",
-    "speed_estimation_errors",
-    "follower_velocities",
-    "formation_error_total",
-];
-
 /// [`SCENARIO`] without its `[safety]` section, named `name`.
 fn without_safety(name: &str) -> String {
     let at = SCENARIO.find("[safety]").unwrap();
@@ -123,26 +110,6 @@ fn run(dir: &Path, name: &str, toml: &str) -> PathBuf {
         .run(output.recorder())
         .unwrap();
     output.finish(&summary, toml).unwrap();
-    out
-}
-
-/// Every column of `timeseries.csv`, by name.
-fn columns(folder: &Path) -> BTreeMap<String, Vec<f64>> {
-    let mut reader = csv::Reader::from_path(folder.join("timeseries.csv")).unwrap();
-    let names: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_owned)
-        .collect();
-    let mut out: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    for record in reader.records() {
-        for (name, field) in names.iter().zip(record.unwrap().iter()) {
-            out.entry(name.clone())
-                .or_default()
-                .push(field.parse().unwrap());
-        }
-    }
     out
 }
 

@@ -29,27 +29,27 @@ fn encode(m: Message) -> Vec<u8> {
     out
 }
 
-#[test]
-fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
-    let scenario = presets::find("paper-formation")
-        .unwrap()
-        .scenario()
-        .unwrap();
-    let endpoint = free_endpoint();
-    let deployment = Deployment::of(&scenario, Some("garbage-test"), Some(0.02)).unwrap();
-    let team = deployment.team.clone();
+/// The test's world session, what it hears of a robot (its `ready` token,
+/// its commands), and the subscribers to keep while listening.
+type Watching = (
+    formation_zenoh::zenoh::Session,
+    mpsc::Receiver<()>,
+    mpsc::Receiver<Vec<u8>>,
+    [formation_zenoh::zenoh::pubsub::Subscriber<()>; 2],
+);
+
+/// The test's world session listening on `endpoint`, watching robot `robot`.
+fn world_watching(team: &formation_zenoh::keys::Team, endpoint: &str, robot: usize) -> Watching {
     let world = Network {
-        listen: vec![endpoint.clone()],
+        listen: vec![endpoint.to_owned()],
         ..Network::default()
     }
     .open()
     .unwrap();
-
-    // Robot 2 (follower index 1) listens to robots 1 and 3, who never come.
     let (ready_tx, ready_rx) = mpsc::channel();
-    let _ready = world
+    let ready = world
         .liveliness()
-        .declare_subscriber(team.token(Stage::Ready, 2))
+        .declare_subscriber(team.token(Stage::Ready, robot))
         .history(true)
         .callback(move |s| {
             if s.kind() == SampleKind::Put {
@@ -59,13 +59,54 @@ fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
         .wait()
         .unwrap();
     let (cmd_tx, cmd_rx) = mpsc::channel();
-    let _commands = world
-        .declare_subscriber(team.command(2))
+    let commands = world
+        .declare_subscriber(team.command(robot))
         .callback(move |s| {
             let _ = cmd_tx.send(s.payload().to_bytes().into_owned());
         })
         .wait()
         .unwrap();
+    (world, ready_rx, cmd_rx, [ready, commands])
+}
+
+/// Robot 2's agent loop in a thread, connected to `endpoint`: its report and
+/// its log.
+fn spawn_agent(
+    scenario: formation::scenario::Scenario,
+    deployment: Deployment,
+    endpoint: String,
+    ros2: Option<Ros2Target>,
+) -> std::thread::JoinHandle<(anyhow::Result<formation::metrics::AgentReport>, String)> {
+    std::thread::spawn(move || {
+        let session = Network {
+            connect: vec![endpoint],
+            ..Network::default()
+        }
+        .open()
+        .unwrap();
+        let settings = AgentSettings {
+            robot: 2,
+            ros2,
+            wait: Duration::from_millis(300),
+            quiet_warning: Duration::from_secs(5),
+        };
+        let mut log = Vec::new();
+        let report = run_agent(&scenario, &deployment, &session, &settings, &mut log);
+        (report, String::from_utf8(log).unwrap())
+    })
+}
+
+#[test]
+fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
+    let scenario = presets::find("paper-formation")
+        .unwrap()
+        .scenario()
+        .unwrap();
+    let endpoint = free_endpoint();
+    let deployment = Deployment::of(&scenario, Some("garbage-test"), Some(0.02)).unwrap();
+    let team = deployment.team.clone();
+    let (world, ready_rx, cmd_rx, _watching) = world_watching(&team, &endpoint, 2);
+    // Robot 2 (follower index 1) listens to robots 1 and 3, who never come.
     let (ros_tx, ros_rx) = mpsc::channel();
     let _ros = world
         .declare_subscriber(ros2::cmd_vel_key(5, "/robot2"))
@@ -76,27 +117,15 @@ fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
         .wait()
         .unwrap();
 
-    let agent_deployment = deployment.clone();
-    let agent = std::thread::spawn(move || {
-        let session = Network {
-            connect: vec![endpoint],
-            ..Network::default()
-        }
-        .open()
-        .unwrap();
-        let settings = AgentSettings {
-            robot: 2,
-            ros2: Some(Ros2Target {
-                domain: 5,
-                namespace: "/robot2".into(),
-            }),
-            wait: Duration::from_millis(300),
-            quiet_warning: Duration::from_secs(5),
-        };
-        let mut log = Vec::new();
-        let report = run_agent(&scenario, &agent_deployment, &session, &settings, &mut log);
-        (report, String::from_utf8(log).unwrap())
-    });
+    let agent = spawn_agent(
+        scenario,
+        deployment.clone(),
+        endpoint,
+        Some(Ros2Target {
+            domain: 5,
+            namespace: "/robot2".into(),
+        }),
+    );
     ready_rx.recv_timeout(Duration::from_secs(20)).unwrap();
 
     let put = |key: String, bytes: Vec<u8>| world.put(key, bytes).wait().unwrap();
@@ -191,50 +220,8 @@ fn an_agent_with_a_safety_filter_uses_its_surroundings_and_counts_what_is_wrong(
     let endpoint = free_endpoint();
     let deployment = Deployment::of(&scenario, Some("surroundings-test"), None).unwrap();
     let team = deployment.team.clone();
-    let world = Network {
-        listen: vec![endpoint.clone()],
-        ..Network::default()
-    }
-    .open()
-    .unwrap();
-    let (ready_tx, ready_rx) = mpsc::channel();
-    let _ready = world
-        .liveliness()
-        .declare_subscriber(team.token(Stage::Ready, 2))
-        .history(true)
-        .callback(move |s| {
-            if s.kind() == SampleKind::Put {
-                let _ = ready_tx.send(());
-            }
-        })
-        .wait()
-        .unwrap();
-    let (cmd_tx, cmd_rx) = mpsc::channel();
-    let _commands = world
-        .declare_subscriber(team.command(2))
-        .callback(move |s| {
-            let _ = cmd_tx.send(s.payload().to_bytes().into_owned());
-        })
-        .wait()
-        .unwrap();
-    let agent_deployment = deployment.clone();
-    let agent = std::thread::spawn(move || {
-        let session = Network {
-            connect: vec![endpoint],
-            ..Network::default()
-        }
-        .open()
-        .unwrap();
-        let settings = AgentSettings {
-            robot: 2,
-            ros2: None,
-            wait: Duration::from_millis(300),
-            quiet_warning: Duration::from_secs(5),
-        };
-        let mut log = Vec::new();
-        let report = run_agent(&scenario, &agent_deployment, &session, &settings, &mut log);
-        (report, String::from_utf8(log).unwrap())
-    });
+    let (world, ready_rx, cmd_rx, _watching) = world_watching(&team, &endpoint, 2);
+    let agent = spawn_agent(scenario, deployment.clone(), endpoint, None);
     ready_rx.recv_timeout(Duration::from_secs(20)).unwrap();
 
     let put = |key: String, bytes: Vec<u8>| world.put(key, bytes).wait().unwrap();

@@ -344,7 +344,7 @@ impl ClosedLoop {
             },
         );
         if let Some(first) = filtering {
-            self.filter_followers(first, y, dy);
+            self.filter_followers(first, ideal, y, dy);
         }
         if !ideal {
             self.move_followers_by_their_bodies(y, dy);
@@ -354,8 +354,9 @@ impl ClosedLoop {
 
     /// Each follower's command through the safety filter (docs/method.md §14)
     /// at the `first` evaluation of a step, else its command held since; its
-    /// pose rate follows.
-    fn filter_followers(&mut self, first: bool, y: &[f64], dy: &mut [f64]) {
+    /// pose rate follows here for `ideal` bodies (others move it by their
+    /// velocity next).
+    fn filter_followers(&mut self, first: bool, ideal: bool, y: &[f64], dy: &mut [f64]) {
         use crate::dynamics::layout::*;
         let n = self.offsets.len();
         let Some(safety) = &mut self.safety else {
@@ -369,10 +370,12 @@ impl ClosedLoop {
             }
             self.commands.safety[k] = safety.command(k);
             *twist = safety.held(k);
-            let rate = Heading::of(y[at(n, THETA, i)]).velocity(*twist);
-            dy[at(n, X, i)] = rate.x;
-            dy[at(n, Y, i)] = rate.y;
-            dy[at(n, THETA, i)] = rate.theta;
+            if ideal {
+                let rate = Heading::of(y[at(n, THETA, i)]).velocity(*twist);
+                dy[at(n, X, i)] = rate.x;
+                dy[at(n, Y, i)] = rate.y;
+                dy[at(n, THETA, i)] = rate.theta;
+            }
         }
     }
 

@@ -180,10 +180,10 @@ impl SafetyFilter {
 
         scratch.clear();
         let mut u_target = u_nominal;
+        let band = YIELD_BAND * self.pair;
         for &q in neighbours {
             let d = [robot.point[0] - q[0], robot.point[1] - q[1]];
             let norm = d[0].hypot(d[1]);
-            let band = YIELD_BAND * self.pair;
             if norm < band && norm > 0.0 {
                 let n = [d[0] / norm, d[1] / norm];
                 let approach = (-(n[0] * u_nominal[0] + n[1] * u_nominal[1])).max(0.0);
