@@ -7,6 +7,7 @@ use crate::run::{self, Options};
 use anyhow::Context;
 use formation::io::output::Columns;
 use formation::sim::simulation::Simulation;
+use formation::transport::network::DEFAULT_SILENCE;
 use formation_zenoh::agent::{AgentSettings, Ros2Target, check_robot, run_agent};
 use formation_zenoh::deployment::Deployment;
 use formation_zenoh::launch::{Kill, LaunchPlan, launch as launch_team};
@@ -125,7 +126,7 @@ pub fn agent(
 pub fn world(
     scenario_arg: &str,
     rate: f64,
-    silence: f64,
+    silence: Option<f64>,
     out: Option<PathBuf>,
     team: &TeamArgs,
     net: &NetArgs,
@@ -133,6 +134,12 @@ pub fn world(
 ) -> Result<String, Failure> {
     let (scenario, text) = load(scenario_arg)?;
     let deployment = deployment(&scenario, team)?;
+    let silence = silence.unwrap_or_else(|| {
+        scenario
+            .network
+            .as_ref()
+            .map_or(DEFAULT_SILENCE, |n| n.silence)
+    });
     if !(silence.is_finite() && silence > 0.0) {
         return Err(invalid(anyhow::anyhow!(
             "--silence {silence}: must be a positive number of seconds"

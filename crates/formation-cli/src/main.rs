@@ -161,9 +161,9 @@ enum Command {
         #[arg(long, default_value_t = 1.0)]
         rate: f64,
         /// Run time without a command after which a robot is held at zero
-        /// speed, s.
-        #[arg(long, default_value_t = 1.0)]
-        silence: f64,
+        /// speed, s [default: the scenario's network.silence, else 1].
+        #[arg(long)]
+        silence: Option<f64>,
         /// Output folder [default: out/NAME/].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,

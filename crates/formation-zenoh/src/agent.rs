@@ -237,7 +237,7 @@ pub fn run_agent(
     let mut seq = 0u32;
     let mut last_heard = Instant::now();
     let mut quiet_said = false;
-    let (mut stale_said, mut lost_said) = (0, 0);
+    let (mut stale_said, mut lost_said, mut regained_said) = (0, 0, 0);
     let mut filtered = SafetyRecord::default();
     let mut stale_surroundings_said = false;
     loop {
@@ -257,26 +257,44 @@ pub fn run_agent(
             }
             Err(RecvTimeoutError::Disconnected) => break,
         };
-        latencies.extend(arrival.latency);
-        match (arrival.topic, Message::decode(&arrival.bytes)) {
-            (Topic::Pose, Ok(Message::Pose(m))) if usize::from(m.robot) == robot => {
-                pose = Some(m);
-                last_heard = Instant::now();
-                if quiet_said {
-                    let _ = writeln!(log, "robot {robot}: poses again at t = {:.3} s", m.stamp);
-                    quiet_said = false;
+        // Everything already queued is taken before the tick, which runs once,
+        // on the newest pose: after a cut, the poses the network held back
+        // arrive at once, and the agent ticks on the latest, not through each.
+        let mut ended = false;
+        for arrival in std::iter::once(arrival).chain(rx.try_iter()) {
+            latencies.extend(arrival.latency);
+            match (arrival.topic, Message::decode(&arrival.bytes)) {
+                (Topic::Pose, Ok(Message::Pose(m))) if usize::from(m.robot) == robot => {
+                    if pose.is_none_or(|p| m.stamp > p.stamp) {
+                        pose = Some(m);
+                    }
+                    last_heard = Instant::now();
+                    if quiet_said {
+                        let _ = writeln!(log, "robot {robot}: poses again at t = {:.3} s", m.stamp);
+                        quiet_said = false;
+                    }
                 }
-            }
-            (Topic::Reference, Ok(Message::Reference(m))) => reference = Some(m),
-            (Topic::Surroundings, _) => {
-                // Dropped bytes are counted by `surroundings`.
-                if let Some(s) = &mut surroundings {
-                    let _ = s.take(&arrival.bytes);
+                (Topic::Reference, Ok(Message::Reference(m))) => {
+                    if reference.is_none_or(|r| m.stamp > r.stamp) {
+                        reference = Some(m);
+                    }
                 }
+                (Topic::Surroundings, _) => {
+                    // Dropped bytes are counted by `surroundings`.
+                    if let Some(s) = &mut surroundings {
+                        let _ = s.take(&arrival.bytes);
+                    }
+                }
+                (Topic::Peer, _) => transport.hold(arrival.bytes),
+                (Topic::End, Ok(Message::End { .. })) => {
+                    ended = true;
+                    break;
+                }
+                _ => report.malformed += 1,
             }
-            (Topic::Peer, _) => transport.hold(arrival.bytes),
-            (Topic::End, Ok(Message::End { .. })) => break,
-            _ => report.malformed += 1,
+        }
+        if ended {
+            break;
         }
         let Some(p) = pose else { continue };
         if p.stamp < next_tick - 1e-6 * deployment.period {
@@ -335,6 +353,13 @@ pub fn run_agent(
                         "robot {robot}: t = {now:.3} s: no path to the leader; dead-reckoning its estimate"
                     );
                     lost_said = stats.path_lost_at.len();
+                }
+                if stats.path_regained_at.len() > regained_said {
+                    let _ = writeln!(
+                        log,
+                        "robot {robot}: t = {now:.3} s: a path to the leader again; correcting its estimate"
+                    );
+                    regained_said = stats.path_regained_at.len();
                 }
                 (command, agent.filter(), agent.estimate(), safe)
             }

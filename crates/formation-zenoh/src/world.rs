@@ -33,7 +33,10 @@
 //!
 //! A robot whose commands stop for `silence` seconds of run time is held at
 //! zero speed and reported (`silent_at`, `failures`); if its commands come
-//! back it resumes. At the end the world announces `end` and collects the
+//! back it resumes. With `[network] recovery` the reference robot's clock
+//! stops while the leader is so held, and runs on from where it stopped once
+//! the leader commands again (docs/method.md §15.4), exactly as in a
+//! simulated run. At the end the world announces `end` and collects the
 //! agents' reports for the summary.
 
 use crate::deployment::Deployment;
@@ -110,6 +113,8 @@ pub struct World {
     failures: Vec<FailureSummary>,
     bytes: Vec<u8>,
     log: Box<dyn Write>,
+    /// Whether the reference's clock stops while the leader is held.
+    pause_reference: bool,
 }
 
 impl World {
@@ -208,6 +213,7 @@ impl World {
             failures: Vec::new(),
             bytes: Vec::new(),
             log,
+            pause_reference: scenario.recovery().is_some(),
         };
         if let Some(w) = warning {
             world.say(format_args!("{w}"));
@@ -376,6 +382,9 @@ impl World {
                 view.record.resumed_at.push(t);
                 self.say(format_args!("t = {t:.3} s: robot {robot} commands again"));
             }
+        }
+        if self.pause_reference {
+            self.plant.pause_reference(t, self.robots[0].silent);
         }
         let command = |view: &RobotView| match view.latest {
             Some(m) if !view.silent => m.twist,

@@ -587,3 +587,108 @@ fn links_are_not_judged_against_an_invalid_topology() {
     let keys: Vec<&str> = e.problems.iter().map(|p| p.key.as_str()).collect();
     assert_eq!(keys, ["topology.edges[2]"], "{e}");
 }
+
+#[test]
+fn faults_silence_and_recovery_are_read_with_their_defaults() {
+    use formation::transport::faults::{Outage, Partition};
+    let plain = ok("[network]\nperiod = 0.02").network.unwrap();
+    assert!(plain.faults.is_empty());
+    assert_eq!((plain.silence, plain.catch_up), (1.0, None));
+    let s = ok(r#"
+[network]
+period = 0.02
+silence = 0.5
+outages = [{ robots = [1, 0], from = 14.0, to = "14 + 4" }]
+partitions = [{ groups = [[0], [1, 2, 3]], from = 20, to = 21.5 }]
+recovery = {}
+"#);
+    let net = s.network.clone().unwrap();
+    assert_eq!(
+        net.faults.outages,
+        vec![Outage {
+            robots: vec![1, 0],
+            from: 14.0,
+            to: 18.0
+        }]
+    );
+    assert_eq!(
+        net.faults.partitions,
+        vec![Partition {
+            groups: vec![vec![0], vec![1, 2, 3]],
+            from: 20.0,
+            to: 21.5
+        }]
+    );
+    assert_eq!((net.silence, net.catch_up), (0.5, Some(1.0)));
+    let r = s.recovery().unwrap();
+    assert_eq!((r.catch_up, r.hold), (1.0, 0.5));
+    let given = ok("[network]\nperiod = 0.02\n[network.recovery]\ncatch_up = 0.25");
+    assert_eq!(given.recovery().map(|r| r.catch_up), Some(0.25));
+    assert!(ok("[network]\nperiod = 0.02").recovery().is_none());
+}
+
+#[test]
+fn bad_faults_are_named_by_their_key() {
+    let cases = [
+        (
+            "outages = [{ robots = [4], from = 1, to = 2 }]",
+            "network.outages[1].robots[1]",
+            "robot 4 does not exist",
+        ),
+        (
+            "outages = [{ robots = [], from = 1, to = 2 }]",
+            "network.outages[1].robots",
+            "lists no robot",
+        ),
+        (
+            "outages = [{ robots = [2, 2], from = 1, to = 2 }]",
+            "network.outages[1].robots[2]",
+            "robot 2 is listed twice",
+        ),
+        (
+            "outages = [{ robots = [1], from = 3, to = 3 }]",
+            "network.outages[1].to",
+            "a fault ends after it starts: to = 3 is not after from = 3",
+        ),
+        (
+            "outages = [{ robots = [1], from = -1, to = 3 }]",
+            "network.outages[1].from",
+            "must not be negative",
+        ),
+        (
+            "partitions = [{ groups = [[0, 1, 2, 3]], from = 1, to = 2 }]",
+            "network.partitions[1].groups",
+            "at least two groups, found 1",
+        ),
+        (
+            "partitions = [{ groups = [[0, 1], [1, 2]], from = 1, to = 2 }]",
+            "network.partitions[1].groups[2][1]",
+            "robot 1 is already in network.partitions[1].groups[1]",
+        ),
+        (
+            "partitions = [{ groups = [[0], []], from = 1, to = 2 }]",
+            "network.partitions[1].groups[2]",
+            "lists no robot",
+        ),
+        ("silence = 0", "network.silence", "must be positive"),
+        (
+            "recovery = { catch_up = -1 }",
+            "network.recovery.catch_up",
+            "must be positive",
+        ),
+    ];
+    for (line, key, reason) in cases {
+        let marker = line.split(" = ").next().unwrap();
+        rejects(
+            &format!("[network]\nperiod = 0.02\n{line}"),
+            key,
+            reason,
+            marker,
+        );
+    }
+    let e = err(&with(
+        BASE,
+        "[network]\nperiod = 0.02\nrecovery = { speed = 1 }",
+    ));
+    assert!(e.to_string().contains("speed"), "{e}");
+}

@@ -3,10 +3,12 @@
 //! shunting-filter step the leader's agent shares.
 
 use super::message::{FollowerMessage, LeaderMessage, Message, NO_PATH};
+use super::recovery::{Caps, Recovery};
 use super::safety::SafetyStage;
 use super::source::{Neighbour, Source};
 use crate::control::formation_reference::HeadingRule;
 use crate::control::law::Tracking;
+use crate::control::rejoin::{rejoin_radius, within};
 use crate::control::safety::filter::SafetyFilter;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
@@ -51,6 +53,8 @@ pub struct FollowerConfig {
     pub period: f64,
     /// A source unheard for longer than this is stale, s, > 0.
     pub timeout: f64,
+    /// How it recovers from a cut (docs/method.md §15), if it does.
+    pub recovery: Option<Recovery>,
 }
 
 /// What happened to a follower agent's inputs.
@@ -90,12 +94,17 @@ pub struct AgentStats {
 ///    (eq. 16) with the rates the sources last sent — one Jacobi sweep of the
 ///    exact solve `(H ⊗ I₃)·ξ̇ = …` — and `v̂_i' = −α e_iv − β sgn_ε(e_iv)`
 ///    (eqs. 17–18). Without a path it predicts: `ξ̇_i = (v̂_i cos θ̂_i,
-///    v̂_i sin θ̂_i, ω̂_i)` with the last `ω̂_i`, and `v̂_i' = 0`.
+///    v̂_i sin θ̂_i, ω̂_i)` with the last `ω̂_i`, and `v̂_i' = 0`. With
+///    recovery on (docs/method.md §15.3) it predicts for `hold` seconds after
+///    its last tick with a path, then holds its estimate still with `v̂_i = 0`;
+///    and with a path, its estimate moves at most the catch-up speed faster
+///    than `|v̂_i|` (and turns at most `catch_up/‖o_i‖` faster than it hears).
 /// 5. **Control** (docs/method.md §7, §3): its formation point from the estimate, its
 ///    tracking errors, and the command `(v, ω)` of its controller — all for the
 ///    middle of the period the command is held over (own pose, estimate and
 ///    filters predicted half a period ahead, the estimate by the exact step of
-///    step 6). It returns its controller's command; its body holds it to its
+///    step 6) — with recovery on, through its rejoin point
+///    ([`crate::control::rejoin`]). It returns its controller's command; its body holds it to its
 ///    limits (docs/method.md §1.1), and the command within its static limits is
 ///    what it predicts its own pose by.
 /// 6. **Integration** over the period, exactly for the inputs frozen as last
@@ -142,6 +151,8 @@ pub struct FollowerAgent {
     has_path: bool,
     /// Whether it has had a path since it started.
     acquired: bool,
+    /// The time of its last tick with a path.
+    last_path_at: Option<f64>,
     /// The time of its first tick.
     started_at: Option<f64>,
     stats: AgentStats,
@@ -182,6 +193,7 @@ impl FollowerAgent {
             safety: None,
             has_path: true,
             acquired: false,
+            last_path_at: None,
             started_at: None,
             stats: AgentStats::default(),
         }
@@ -273,6 +285,10 @@ impl FollowerAgent {
         // 3. Hops and the path flag.
         let hops = self.hops_to_leader(leader.is_some());
         let path = hops != NO_PATH;
+        let recovery = self.config.recovery;
+        if path {
+            self.last_path_at = Some(now);
+        }
         self.acquired |= path;
         let has_path = path || (!self.acquired && now - started_at <= timeout);
         if has_path != self.has_path {
@@ -287,8 +303,17 @@ impl FollowerAgent {
 
         // 4. The estimator.
         let own = self.estimate;
+        let held = recovery
+            .zip(self.last_path_at)
+            .is_some_and(|(r, at)| now - at >= r.hold);
         let motion = if path {
-            Motion::Consensus(self.frozen_input(&own, leader))
+            let input = self.frozen_input(&own, leader);
+            match recovery {
+                Some(r) => Motion::Bounded(input, r.caps(self.config.offset)),
+                None => Motion::Consensus(input),
+            }
+        } else if held {
+            Motion::Hold
         } else {
             Motion::Prediction(kinematics(
                 &own.pose,
@@ -298,7 +323,7 @@ impl FollowerAgent {
                 },
             ))
         };
-        let rate = motion.rate(&self.config);
+        let rate = motion.rate(&own, &self.config);
 
         // 5. Reference (docs/method.md §7), errors and command (§3), for the middle of
         //    the period the command is held over: its own pose ahead by its last
@@ -318,6 +343,13 @@ impl FollowerAgent {
             c.offset,
             c.heading,
         );
+        let tracking = match c.recovery {
+            Some(_) => within(
+                tracking,
+                rejoin_radius(&c.controller, tracking.reference.v, c.period),
+            ),
+            None => tracking,
+        };
         let filter_mid = tracking.advance_filters(&c.controller, &c.shunting, self.filter, half);
         let demand = tracking
             .command(&c.controller, filter_mid, &c.shunting)
@@ -449,21 +481,35 @@ impl FollowerAgent {
 enum Motion {
     /// With a path: the exact step of the estimator, its inputs frozen.
     Consensus(FrozenInput),
+    /// With a path and recovery on: the exact step, the estimate's motion
+    /// bounded by the caps (docs/method.md §15.3).
+    Bounded(FrozenInput, Caps),
     /// Without one: along the arc of this predicted rate
     /// `(v̂_i cos θ̂_i, v̂_i sin θ̂_i, ω̂_i)`, `v̂_i` kept.
     Prediction(PoseRate),
+    /// Without one for longer than recovery's `hold`: the leader taken as
+    /// stopped, the estimate still with `v̂_i = 0`.
+    Hold,
 }
 
 impl Motion {
-    /// `(ξ̇_i, v̂_i')` at the tick: what it publishes (eqs. 16, 18), or the
-    /// prediction with `v̂_i' = 0`.
-    fn rate(&self, c: &FollowerConfig) -> LeaderEstimateRate {
+    /// `(ξ̇_i, v̂_i')` at the tick, from its estimate `own`: what it publishes
+    /// (eqs. 16, 18), or the prediction with `v̂_i' = 0`.
+    fn rate(&self, own: &LeaderEstimate, c: &FollowerConfig) -> LeaderEstimateRate {
         match self {
             Motion::Consensus(input) => input.rate(c.xi, &c.speed),
+            Motion::Bounded(input, caps) => {
+                let exact = input.rate(c.xi, &c.speed);
+                LeaderEstimateRate {
+                    pose: caps.bound(exact.pose, own.speed, input.mean_rate().theta, 1.0),
+                    speed: exact.speed,
+                }
+            }
             Motion::Prediction(pose) => LeaderEstimateRate {
                 pose: *pose,
                 speed: 0.0,
             },
+            Motion::Hold => LeaderEstimateRate::default(),
         }
     }
 
@@ -471,9 +517,24 @@ impl Motion {
     fn advance(&self, own: &LeaderEstimate, c: &FollowerConfig, dt: f64) -> LeaderEstimate {
         match self {
             Motion::Consensus(input) => input.step(own, c.xi, &c.speed, dt),
+            Motion::Bounded(input, caps) => {
+                let exact = input.step(own, c.xi, &c.speed, dt);
+                let (from, to) = (own.pose, exact.pose);
+                let moved = PoseRate::new(to.x - from.x, to.y - from.y, to.theta - from.theta);
+                let heard = input.mean_rate().theta;
+                let moved = caps.bound(moved, own.speed, heard, dt);
+                LeaderEstimate {
+                    pose: Pose::new(from.x + moved.x, from.y + moved.y, from.theta + moved.theta),
+                    speed: exact.speed,
+                }
+            }
             Motion::Prediction(rate) => LeaderEstimate {
                 pose: along_arc(own.pose, *rate, dt),
                 speed: own.speed,
+            },
+            Motion::Hold => LeaderEstimate {
+                pose: own.pose,
+                speed: 0.0,
             },
         }
     }
@@ -516,6 +577,7 @@ mod tests {
             body: Body::UNICYCLE,
             period: P,
             timeout: 0.05,
+            recovery: None,
         }
     }
 
@@ -1316,5 +1378,73 @@ mod tests {
         assert_eq!(links, vec![(0, 1.0), (2, 0.5)]);
         assert_eq!(agent.wire_id, 2);
         assert!(agent.leader_weight.is_none());
+    }
+
+    /// With recovery on (docs/method.md §15.3): a follower that hears the
+    /// leader and then nothing predicts it for `hold` after its last tick with
+    /// a path, then holds its estimate still with `v̂ = 0`; hearing the leader
+    /// again 5 m away, its estimate moves at most `(|v̂| + catch_up)·P` per
+    /// tick, where the exact step (without recovery) jumps by metres.
+    #[test]
+    fn with_recovery_a_follower_holds_then_catches_up_at_a_bounded_speed() {
+        let recovery = Recovery {
+            catch_up: 0.5,
+            hold: 0.1,
+        };
+        let mut cfg = config(0, vec![], 1.0);
+        cfg.followers = 1;
+        cfg.xi = [50.0, 50.0, 50.0];
+        let plain = cfg.clone();
+        cfg.recovery = Some(recovery);
+        let leader =
+            |x: f64| LeaderState::new(Pose::new(x, 0.0, 0.0), Twist { v: 1.0, omega: 0.0 });
+        let mut out = Vec::new();
+        let mut agent = FollowerAgent::new(cfg, estimate(0.0, 0.0, 0.0, 1.0));
+        let pose = Pose::new(-2.0, 2.0, 0.0);
+        agent.receive(&leader_bytes(1, 0.0, leader(0.0)), 0.0);
+        let mut seen = Vec::new();
+        for k in 0..40 {
+            let t = f64::from(k) * P;
+            agent.tick(t, pose, &[], &mut out);
+            seen.push((t, agent.estimate()));
+        }
+        // Fresh until about 0.05 (the timeout), so its last tick with a path
+        // is at about 0.05, and it holds from about 0.15 on: the estimates it
+        // publishes from the tick after are all the same, at v̂ = 0, and it
+        // moved until then.
+        let first = seen.iter().position(|(_, e)| e.speed == 0.0).unwrap();
+        assert!((15..=17).contains(&first), "held from tick {first}");
+        assert!(seen[first - 1].1.pose.x > seen[first - 2].1.pose.x);
+        let held = seen[first].1;
+        assert!(seen[first..].iter().all(|&(_, e)| e == held));
+        // The leader again, 5 m ahead of the held estimate.
+        let far = held.pose.x + 5.0;
+        let mut exact = FollowerAgent::new(plain, held);
+        let mut last = (agent.estimate(), exact.estimate());
+        let mut jump = 0.0f64;
+        for k in 0..200u32 {
+            let t = 0.4 + f64::from(k) * P;
+            let bytes = leader_bytes(2 + k, t, leader(far + (t - 0.4)));
+            agent.receive(&bytes, t);
+            exact.receive(&bytes, t);
+            agent.tick(t, pose, &[], &mut out);
+            exact.tick(t, pose, &[], &mut out);
+            let (now, free) = (agent.estimate(), exact.estimate());
+            let step = (now.pose.x - last.0.pose.x).hypot(now.pose.y - last.0.pose.y);
+            if k > 0 {
+                assert!(
+                    step <= (last.0.speed.abs() + 0.5) * P + 1e-12,
+                    "tick {k}: moved {step} m at v̂ = {}",
+                    last.0.speed
+                );
+                jump = jump.max((free.pose.x - last.1.pose.x).abs());
+            }
+            last = (now, free);
+        }
+        assert!(jump > 1.0, "the exact step jumps by {jump} m");
+        // In 2 s it has closed part of the gap, at most 0.5 m/s · 2 s of it
+        // (less while v̂ climbs back from 0 to the leader's 1 m/s).
+        let gap = far + 2.0 - P - last.0.pose.x;
+        assert!((4.0..4.5).contains(&gap), "{gap}");
     }
 }

@@ -10,8 +10,10 @@
 //! receives nothing.
 
 use super::message::{LeaderMessage, Message};
+use super::recovery::Recovery;
 use super::safety::SafetyStage;
 use crate::control::law::Tracking;
+use crate::control::rejoin::{rejoin_radius, within};
 use crate::control::safety::filter::SafetyFilter;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
@@ -40,6 +42,9 @@ pub struct LeaderAgent {
     seq: u32,
     /// Its safety filter, if the team has one.
     safety: Option<SafetyStage>,
+    /// The team's recovery from cuts, if on: the leader tracks the reference
+    /// through its rejoin point.
+    recovery: Option<Recovery>,
 }
 
 impl LeaderAgent {
@@ -57,7 +62,17 @@ impl LeaderAgent {
             command: Twist::default(),
             seq: 0,
             safety: None,
+            recovery: None,
         }
+    }
+
+    /// The agent with the team's recovery from cuts (docs/method.md §15): it
+    /// then tracks the reference through its rejoin point
+    /// ([`crate::control::rejoin`]), so that it closes a gap a cut left at a
+    /// speed the period allows.
+    pub fn with_recovery(mut self, recovery: Option<Recovery>) -> Self {
+        self.recovery = recovery;
+        self
     }
 
     /// The agent with the team's safety filter (docs/method.md §14) on its
@@ -100,6 +115,13 @@ impl LeaderAgent {
             Heading::of(reference_mid.theta),
             reference_twist,
         );
+        let tracking = match self.recovery {
+            Some(_) => within(
+                tracking,
+                rejoin_radius(&self.controller, reference_twist.v, self.period),
+            ),
+            None => tracking,
+        };
         let filter_mid =
             tracking.advance_filters(&self.controller, &self.shunting, self.next_filter, half);
         let demand = tracking

@@ -10,6 +10,7 @@
 //! - [`message`] is the versioned binary codec of those messages.
 //! - A [`Transport`] carries them: a simulated network or a middleware.
 //! - [`stability`] computes their discrete stability margins at a period.
+//! - [`Recovery`] is what they do about a cut (docs/method.md §15).
 //!
 //! Every per-robot law is the library's own pure function
 //! ([`crate::estimation::estimator::pose_rate`], [`crate::control::tracking::Controller::control`], …),
@@ -18,12 +19,14 @@
 mod follower;
 mod leader;
 pub mod message;
+mod recovery;
 mod safety;
 mod source;
 pub mod stability;
 
 pub use follower::{AgentStats, FollowerAgent, FollowerConfig};
 pub use leader::LeaderAgent;
+pub use recovery::Recovery;
 pub use safety::SafetyStage;
 
 use crate::model::unicycle::{Pose, Twist};
@@ -136,6 +139,7 @@ mod tests {
             body: Body::UNICYCLE,
             period: 0.1,
             timeout: 0.5,
+            recovery: None,
         };
         let mut follower = FollowerAgent::new(config, LeaderEstimate::default());
         let (mut to_leader, mut to_follower) = (Loopback::default(), Loopback::default());

@@ -48,6 +48,14 @@ impl FrozenInput {
         }
     }
 
+    /// `r̄_i = Σ_j a_ij ξ̇_j / d_i`: the weighted mean of the rates heard.
+    #[inline]
+    pub fn mean_rate(&self) -> PoseRate {
+        let w = self.weight;
+        let r = self.heard_rates;
+        PoseRate::new(r.x / w, r.y / w, r.theta / w)
+    }
+
     /// `(ξ_i, v̂_i)` after `dt` (s) of the frozen-input estimator, started at
     /// `own`: [`pose_step`] and [`speed_step`].
     #[inline]

@@ -7,6 +7,7 @@
 pub mod distribution;
 pub mod formation_error;
 pub mod limits;
+pub mod recovery;
 pub mod safety;
 pub mod separation;
 pub mod summary;
@@ -19,6 +20,7 @@ pub use summary::{
 
 use crate::dynamics::closed_loop::Snapshot;
 use crate::metrics::formation_error::{FollowerErrors, formation_error};
+use crate::metrics::recovery::Recoveries;
 use crate::metrics::separation::ClosestPair;
 use crate::metrics::summary::{FollowerDistribution, PER_FOLLOWER_LIST_UP_TO};
 use crate::model::angle::wrap;
@@ -83,6 +85,7 @@ pub struct Metrics {
     last_unsettled: Option<usize>,
     min_separation: Option<f64>,
     separation: ClosestPair,
+    recoveries: Recoveries,
 }
 
 impl Metrics {
@@ -108,7 +111,15 @@ impl Metrics {
             last_unsettled: None,
             min_separation: None,
             separation: ClosestPair::new(followers + 1),
+            recoveries: Recoveries::default(),
         }
+    }
+
+    /// The accumulator measuring, too, how the formation comes back after the
+    /// network's faults ([`Recoveries`]).
+    pub fn with_recoveries(mut self, recoveries: Recoveries) -> Self {
+        self.recoveries = recoveries;
+        self
     }
 
     /// The total formation error `E = √(Σ_i ρ_i² + wrap(θ_i − θ_0)²)` of the last
@@ -162,6 +173,8 @@ impl Metrics {
         if worst > self.settle {
             self.last_unsettled = Some(k);
         }
+        self.recoveries
+            .record(k, k as f64 * self.dt, worst > self.settle);
         self.last_step = k;
     }
 
@@ -279,6 +292,7 @@ impl Metrics {
             deployment: None,
             limits: None,
             safety: None,
+            recovery: self.recoveries.summary(self.dt),
             min_separation: self.min_separation,
             wall_time_s,
         }

@@ -130,6 +130,48 @@ pub struct NetworkSummary {
     pub messages_lost: u64,
     /// The robots that failed.
     pub failures: Vec<FailureSummary>,
+    /// `[network] outages`, as given (absent when there are none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outages: Vec<OutageSummary>,
+    /// `[network] partitions`, as given (absent when there are none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub partitions: Vec<PartitionSummary>,
+}
+
+/// An outage of the simulated network (docs/method.md §15.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OutageSummary {
+    /// The robots off the network, 0 the leader.
+    pub robots: Vec<usize>,
+    /// s
+    pub from: f64,
+    /// s
+    pub to: f64,
+}
+
+/// A partition of the simulated network (docs/method.md §15.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PartitionSummary {
+    /// The groups that do not hear each other, 0 the leader.
+    pub groups: Vec<Vec<usize>>,
+    /// s
+    pub from: f64,
+    /// s
+    pub to: f64,
+}
+
+/// How the formation came back after one fault (docs/method.md §15.5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecoverySummary {
+    /// The fault's start, s.
+    pub from: f64,
+    /// Its end, s.
+    pub to: f64,
+    /// The first `t_k ≥ to` from which `max_i ρ_i ≤ settle` holds until the
+    /// next fault starts or the run ends; `None` (`null`) if it never does.
+    pub recovered_at: Option<f64>,
+    /// `recovered_at − to`, s.
+    pub recovery_time: Option<f64>,
 }
 
 /// The spread of message latencies, publish to receipt, ms.
@@ -317,6 +359,11 @@ pub struct Summary {
     /// `[safety]` section).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub safety: Option<SafetySummary>,
+    /// How the formation came back after each of the network's faults, in the
+    /// order of `network.outages` then `network.partitions` (absent without
+    /// faults).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub recovery: Vec<RecoverySummary>,
     /// Smallest distance between two robots (leader and followers) over the output
     /// rows, m; `None` with fewer than two robots.
     pub min_separation: Option<f64>,

@@ -17,6 +17,7 @@ mod safety;
 pub mod swarm;
 mod validate;
 
+use crate::agent::Recovery;
 use crate::control::formation_reference::HeadingRule;
 use crate::control::safety::filter::{SafetyFilter, SafetySpec};
 use crate::control::shunting::Shunting;
@@ -187,6 +188,17 @@ impl Scenario {
                 v.max(b.speed_cap().unwrap_or(f64::INFINITY)),
                 w.max(b.turn_cap().unwrap_or(f64::INFINITY)),
             ]
+        })
+    }
+
+    /// How the agents recover from a cut, with `[network] recovery`
+    /// (docs/method.md §15): its catch-up speed, and the network's `silence`
+    /// as the time a follower predicts a leader it no longer hears.
+    pub fn recovery(&self) -> Option<Recovery> {
+        let n = self.network.as_ref()?;
+        n.catch_up.map(|catch_up| Recovery {
+            catch_up,
+            hold: n.silence,
         })
     }
 

@@ -249,6 +249,34 @@ pub struct RawNetwork {
     pub failures: Vec<RawFailure>,
     #[serde(default)]
     pub link: Vec<RawLink>,
+    pub silence: Option<SReal>,
+    #[serde(default)]
+    pub outages: Vec<RawOutage>,
+    #[serde(default)]
+    pub partitions: Vec<RawPartition>,
+    pub recovery: Option<RawRecovery>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOutage {
+    pub robots: SIndices,
+    pub from: SReal,
+    pub to: SReal,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPartition {
+    pub groups: Spanned<Vec<SIndices>>,
+    pub from: SReal,
+    pub to: SReal,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRecovery {
+    pub catch_up: Option<SReal>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -10,7 +10,12 @@
 //! held (zero-order hold) and the plant — every robot's unicycle kinematics and
 //! the virtual reference robot — is integrated at `dt` by the scenario's
 //! integrator. A failed robot sends nothing and stops (its command is held at
-//! zero).
+//! zero). A robot off the network (an outage, docs/method.md §15.1) does not
+//! tick — its agent hears nothing, not even its own pose — and keeps its last
+//! command for the network's `silence`, then is held at zero until its agent
+//! ticks again, as a deployed world holds a robot that sends no command. With
+//! recovery on, the reference robot's clock stops while the leader is so held
+//! (docs/method.md §15.4).
 //!
 //! The agents' internal states (filters, estimates) are mirrored into the state
 //! vector at each tick, so the metrics and outputs are those of the continuous
@@ -25,7 +30,7 @@ use crate::dynamics::layout::{self, mirror_follower, mirror_leader};
 use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::LeaderState;
 use crate::estimation::graph::CommunicationGraph;
-use crate::metrics::summary::{LimitsSummary, SafetySummary};
+use crate::metrics::summary::{LimitsSummary, OutageSummary, PartitionSummary, SafetySummary};
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
 use crate::model::actuator::Actuation;
 use crate::model::robot::Robot;
@@ -42,6 +47,7 @@ use crate::transport::network::{Endpoint, NetworkSpec, SimNetwork};
 /// The agents' internal states do not change between ticks: their rate is 0.
 pub struct Plant {
     reference: ReferenceSpec,
+    clock: ReferenceClock,
     /// Each robot's command as held, by team number (0 the leader).
     held: Vec<Twist>,
     bodies: Bodies,
@@ -66,6 +72,7 @@ impl Plant {
         };
         Self {
             reference,
+            clock: ReferenceClock::default(),
             held: vec![Twist::default(); robots],
             bodies,
             safety,
@@ -78,9 +85,28 @@ impl Plant {
         }
     }
 
-    /// The reference robot's velocity at `t`.
+    /// The reference robot's velocity at run time `t`: `(v_r, ω_r)` at its own
+    /// clock's time, zero while its clock is paused.
     pub fn reference_at(&self, t: f64) -> Twist {
-        self.reference.at(t)
+        self.clock
+            .time(t)
+            .map_or_else(Twist::default, |own| self.reference.at(own))
+    }
+
+    /// From run time `t` on, the reference robot's clock is paused (it stands
+    /// still) or runs (from where it was paused): docs/method.md §15.4.
+    pub fn pause_reference(&mut self, t: f64, paused: bool) {
+        self.clock.set(t, paused);
+    }
+
+    /// How long the reference robot's clock has been paused by run time `t`, s.
+    pub fn reference_lag(&self, t: f64) -> f64 {
+        self.clock.lag(t)
+    }
+
+    /// The command robot `k` (team number) holds.
+    pub fn held(&self, k: usize) -> Twist {
+        self.held.get(k).copied().unwrap_or_default()
     }
 
     /// The leader, at `pose`, holds `command` from now on.
@@ -169,7 +195,7 @@ impl Plant {
     /// The state's rate `dy = f(t, y)` (layout of [`layout`]).
     pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         dy.fill(0.0);
-        self.commands.reference = self.reference.at(t);
+        self.commands.reference = self.reference_at(t);
         if !self.bodies.is_ideal() {
             let Commands {
                 leader,
@@ -203,6 +229,38 @@ impl Plant {
     }
 }
 
+/// The reference robot's own clock: run time less the time it was paused.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct ReferenceClock {
+    /// Time paused before the current pause, s.
+    lag: f64,
+    /// When the current pause began, if paused.
+    paused_since: Option<f64>,
+}
+
+impl ReferenceClock {
+    fn set(&mut self, t: f64, paused: bool) {
+        match (self.paused_since, paused) {
+            (None, true) => self.paused_since = Some(t),
+            (Some(since), false) => {
+                self.lag += t - since;
+                self.paused_since = None;
+            }
+            _ => {}
+        }
+    }
+
+    /// Its time at run time `t`; `None` while paused.
+    fn time(&self, t: f64) -> Option<f64> {
+        self.paused_since.is_none().then_some(t - self.lag)
+    }
+
+    /// Time paused by `t`.
+    fn lag(&self, t: f64) -> f64 {
+        self.lag + self.paused_since.map_or(0.0, |since| t - since)
+    }
+}
+
 /// The leader's agent of `scenario`, ticking every `period`.
 pub fn leader_agent(scenario: &Scenario, period: f64) -> LeaderAgent {
     LeaderAgent::new(
@@ -212,6 +270,7 @@ pub fn leader_agent(scenario: &Scenario, period: f64) -> LeaderAgent {
         period,
     )
     .with_safety(scenario.safety_filter())
+    .with_recovery(scenario.recovery())
 }
 
 /// Follower `i`'s (0-based) agent of `scenario` over `graph` (`None` only
@@ -240,8 +299,41 @@ pub fn follower_agent(
         leader_weight: graph.map_or(0.0, |g| g.leader_weight(i)),
         period,
         timeout,
+        recovery: scenario.recovery(),
     };
     FollowerAgent::new(config, f.estimate).with_safety(scenario.safety_filter())
+}
+
+/// What a robot does at a tick.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Standing {
+    /// Its agent ticks.
+    Ticks,
+    /// Off the network, silent for at most `silence`: it keeps its last command.
+    Coasts,
+    /// Failed, or off the network and silent for longer than `silence`: held
+    /// at zero speed.
+    Stopped,
+}
+
+/// What robot `k` (team number), whose agent last ticked at `last_tick`, does
+/// at a tick at `now`.
+fn standing(
+    network: &SimNetwork,
+    last_tick: Option<f64>,
+    silence: f64,
+    k: usize,
+    now: f64,
+) -> Standing {
+    if network.failed(k, now) {
+        Standing::Stopped
+    } else if !network.offline(k, now) {
+        Standing::Ticks
+    } else if last_tick.is_none_or(|at| now - at > silence) {
+        Standing::Stopped
+    } else {
+        Standing::Coasts
+    }
 }
 
 /// Every robot's agent, the network between them, and the plant they drive.
@@ -258,6 +350,10 @@ pub struct SampledLoop {
     out: Vec<u8>,
     /// The poses the robot ticking senses around it.
     surroundings: Vec<Pose>,
+    /// Per robot (0 the leader), the time of its agent's last tick.
+    last_tick: Vec<Option<f64>>,
+    /// Whether the reference's clock pauses while the leader is held.
+    pause_reference: bool,
 }
 
 impl SampledLoop {
@@ -303,6 +399,8 @@ impl SampledLoop {
             inbox: Vec::new(),
             out: Vec::new(),
             surroundings: Vec::new(),
+            last_tick: vec![None; n + 1],
+            pause_reference: scenario.recovery().is_some(),
         })
     }
 
@@ -314,56 +412,77 @@ impl SampledLoop {
         }
         let (leader_pose, reference) = (layout::leader_pose(state), layout::reference_pose(state));
         let leader = Robot::Leader.team_number();
-        let leader_command = if self.network.failed(leader, now) {
-            Twist::default()
-        } else {
-            let sensed = self.network.sense(leader_pose);
-            let network = &mut self.network;
-            self.plant
-                .surroundings(leader, state, |p| network.sense(p), &mut self.surroundings);
-            let reference_twist = self.plant.reference_at(now);
-            let mut transport =
-                Endpoint::new(&mut self.network, &mut self.arrived[leader], leader, now);
-            leader_tick(
-                &mut self.leader,
-                &mut transport,
-                now,
-                sensed,
-                reference,
-                reference_twist,
-                &self.surroundings,
-                &mut self.out,
-            )
+        let silence = self.spec.silence;
+        let stands = standing(&self.network, self.last_tick[leader], silence, leader, now);
+        if self.pause_reference {
+            let held = stands == Standing::Stopped && self.network.offline(leader, now);
+            self.plant.pause_reference(now, held);
+        }
+        let leader_command = match stands {
+            Standing::Stopped => Twist::default(),
+            Standing::Coasts => self.plant.held(leader),
+            Standing::Ticks => {
+                self.last_tick[leader] = Some(now);
+                let sensed = self.network.sense(leader_pose);
+                let network = &mut self.network;
+                self.plant.surroundings(
+                    leader,
+                    state,
+                    |p| network.sense(p),
+                    &mut self.surroundings,
+                );
+                let reference_twist = self.plant.reference_at(now);
+                let mut transport =
+                    Endpoint::new(&mut self.network, &mut self.arrived[leader], leader, now);
+                leader_tick(
+                    &mut self.leader,
+                    &mut transport,
+                    now,
+                    sensed,
+                    reference,
+                    reference_twist,
+                    &self.surroundings,
+                    &mut self.out,
+                )
+            }
         };
         self.plant.hold_leader(leader_pose, leader_command);
-        if !self.network.failed(leader, now) {
+        if stands == Standing::Ticks {
             self.plant.record_safety(leader, self.leader.safety());
         }
         mirror_leader(state, self.leader.filter());
         let n = self.followers.len();
         for (i, agent) in self.followers.iter_mut().enumerate() {
             let robot = Robot::Follower(i).team_number();
-            let command = if self.network.failed(robot, now) {
-                Twist::default()
-            } else {
-                let sensed = self.network.sense(layout::follower_pose(state, n, i));
-                let network = &mut self.network;
-                self.plant
-                    .surroundings(robot, state, |p| network.sense(p), &mut self.surroundings);
-                let mut transport =
-                    Endpoint::new(&mut self.network, &mut self.arrived[robot], robot, now);
-                follower_tick(
-                    agent,
-                    &mut transport,
-                    now,
-                    sensed,
-                    &self.surroundings,
-                    &mut self.inbox,
-                    &mut self.out,
-                )
+            let stands = standing(&self.network, self.last_tick[robot], silence, robot, now);
+            let command = match stands {
+                Standing::Stopped => Twist::default(),
+                Standing::Coasts => self.plant.held(robot),
+                Standing::Ticks => {
+                    self.last_tick[robot] = Some(now);
+                    let sensed = self.network.sense(layout::follower_pose(state, n, i));
+                    let network = &mut self.network;
+                    self.plant.surroundings(
+                        robot,
+                        state,
+                        |p| network.sense(p),
+                        &mut self.surroundings,
+                    );
+                    let mut transport =
+                        Endpoint::new(&mut self.network, &mut self.arrived[robot], robot, now);
+                    follower_tick(
+                        agent,
+                        &mut transport,
+                        now,
+                        sensed,
+                        &self.surroundings,
+                        &mut self.inbox,
+                        &mut self.out,
+                    )
+                }
             };
             self.plant.hold_follower(i, command);
-            if !self.network.failed(robot, now) {
+            if stands == Standing::Ticks {
                 self.plant.record_safety(robot, agent.safety());
             }
             mirror_follower(state, n, i, agent.filter(), agent.estimate());
@@ -408,6 +527,28 @@ impl System for SampledLoop {
                 .failures
                 .iter()
                 .map(|&(robot, at)| FailureSummary { robot, at })
+                .collect(),
+            outages: self
+                .spec
+                .faults
+                .outages
+                .iter()
+                .map(|o| OutageSummary {
+                    robots: o.robots.clone(),
+                    from: o.from,
+                    to: o.to,
+                })
+                .collect(),
+            partitions: self
+                .spec
+                .faults
+                .partitions
+                .iter()
+                .map(|p| PartitionSummary {
+                    groups: p.groups.clone(),
+                    from: p.from,
+                    to: p.to,
+                })
                 .collect(),
         });
         if let Some(per) = &mut summary.per_follower {

@@ -8,6 +8,7 @@ use crate::dynamics::integrator::{Integrator, Method};
 use crate::dynamics::layout;
 use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::TeamEstimator;
+use crate::metrics::recovery::Recoveries;
 use crate::metrics::{Metrics, Summary};
 use crate::model::robot::Robot;
 use crate::scenario::{Mode, Scenario};
@@ -47,6 +48,8 @@ pub struct Simulation {
     state: Vec<f64>,
     offsets: Vec<[f64; 2]>,
     settle: f64,
+    /// The network's faults, whose recoveries the metrics measure.
+    faults: Vec<(f64, f64)>,
 }
 
 impl Simulation {
@@ -96,7 +99,9 @@ impl Simulation {
         match &scenario.network {
             Some(network) if !continuous => {
                 let system = SampledLoop::new(scenario, network)?;
-                Self::with_system(scenario, Box::new(system))
+                let mut run = Self::with_system(scenario, Box::new(system))?;
+                run.faults = network.faults.intervals().collect();
+                Ok(run)
             }
             _ => Self::new(scenario),
         }
@@ -117,6 +122,7 @@ impl Simulation {
             state: initial_state(scenario),
             offsets: scenario.followers.iter().map(|f| f.offset).collect(),
             settle: scenario.settle,
+            faults: Vec::new(),
         })
     }
 
@@ -133,7 +139,8 @@ impl Simulation {
         let mut integrator = Integrator::new(self.method, len);
         let mut k1 = vec![0.0; len];
         let offsets = std::mem::take(&mut self.offsets);
-        let mut metrics = Metrics::new(offsets, self.dt, self.settle);
+        let recoveries = Recoveries::new(std::mem::take(&mut self.faults));
+        let mut metrics = Metrics::new(offsets, self.dt, self.settle).with_recoveries(recoveries);
         for k in 0..=self.steps {
             let t = k as f64 * self.dt;
             self.system.begin_step(k, t, &mut self.state);

@@ -3,6 +3,7 @@
 //! The agent code only ever sees this trait: the simulator gives it a simulated
 //! network ([`crate::transport::network::SimNetwork`]); a deployment gives it a middleware.
 
+pub mod faults;
 pub mod network;
 
 /// One agent's connection to its team.

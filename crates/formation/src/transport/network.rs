@@ -1,5 +1,6 @@
 //! A simulated network for sampled-data agents: per-message latency, jitter and
-//! loss, robots that fail, and noisy pose sensing, all from one seed.
+//! loss, robots that fail, temporary outages and partitions
+//! ([`faults`](super::faults)), and noisy pose sensing, all from one seed.
 //!
 //! Robots are addressed by their number ([`crate::model::robot::Robot::number`]):
 //! `0` (the leader) and `1…n` (the followers). A message
@@ -17,8 +18,10 @@
 //!   in audience order, first the loss number `u₁ ∈ [0, 1)` (lost if
 //!   `u₁ < loss`), then the jitter number `u₂ ∈ [0, 1)` (delay
 //!   `latency + u₂·jitter`). Both are drawn for every receiver, whether the copy
-//!   is lost or not, whether `jitter` is zero or not, and whether the receiver has
-//!   failed or not. A failed sender draws nothing.
+//!   is lost or not, whether `jitter` is zero or not, whether the receiver has
+//!   failed or not, and whether a fault cuts the link or not. A failed sender
+//!   draws nothing. A copy is lost if a fault cuts its link when it is sent or
+//!   when it is due.
 //! - [`SimNetwork::sense`] draws standard normal numbers for `x`, then `y` (only
 //!   if the position noise is positive), then the heading (only if the heading
 //!   noise is positive). A zero noise draws nothing, so the sensing stream of a
@@ -27,11 +30,16 @@
 
 use crate::model::unicycle::Pose;
 use crate::transport::Transport;
+use crate::transport::faults::Faults;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+
+/// How long a robot whose agent is silent keeps its last command before it is
+/// held at zero speed, when `network.silence` is not given, s.
+pub const DEFAULT_SILENCE: f64 = 1.0;
 
 /// How messages travel on one directed link.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,6 +85,14 @@ pub struct NetworkSpec {
     /// `(robot, at)`: from `t = at` on, the robot sends nothing and stops. At most
     /// one entry per robot.
     pub failures: Vec<(usize, f64)>,
+    /// Temporary outages and partitions.
+    pub faults: Faults,
+    /// A robot whose agent has not ticked for this long is held at zero speed,
+    /// s, > 0: its body's watchdog, as the deployment's world holds a robot
+    /// that sent no command for that long.
+    pub silence: f64,
+    /// With `[network] recovery` (docs/method.md §15): its catch-up speed, m/s.
+    pub catch_up: Option<f64>,
 }
 
 impl NetworkSpec {
@@ -115,6 +131,7 @@ pub struct LinkStats {
 struct InFlight {
     arrival: f64,
     sequence: u64,
+    from: usize,
     bytes: Vec<u8>,
 }
 
@@ -161,6 +178,7 @@ pub struct SimNetwork {
     listeners: Vec<Vec<Listener>>,
     /// Each robot's failure time, `+∞` if it never fails.
     fail_at: Vec<f64>,
+    faults: Faults,
     /// `queues[r]`: the messages on their way to robot `r`.
     queues: Vec<BinaryHeap<InFlight>>,
     stats: Vec<LinkStats>,
@@ -207,6 +225,7 @@ impl SimNetwork {
         Self {
             listeners,
             fail_at,
+            faults: spec.faults.clone(),
             queues: (0..robots).map(|_| BinaryHeap::new()).collect(),
             stats: vec![LinkStats::default(); robots],
             sequence: 0,
@@ -220,8 +239,8 @@ impl SimNetwork {
     /// Robot `from` publishes `bytes` at time `now`: nothing if it has failed by
     /// `now`; otherwise one copy per receiver, lost with the link's probability,
     /// else delivered at `now + latency + U(0, jitter)`. A copy for a receiver
-    /// that has already failed counts as lost at once. An unknown `from` sends
-    /// nothing.
+    /// that has already failed, or over a link a fault cuts at `now`, counts as
+    /// lost at once. An unknown `from` sends nothing.
     pub fn send(&mut self, from: usize, now: f64, bytes: &[u8]) {
         if self.failed(from, now) {
             return;
@@ -235,13 +254,17 @@ impl SimNetwork {
             let to = listener.to;
             let stats = &mut self.stats[to];
             stats.sent += 1;
-            if lose < listener.link.loss || now >= self.fail_at[to] {
+            if lose < listener.link.loss
+                || now >= self.fail_at[to]
+                || self.faults.cut(from, to, now)
+            {
                 stats.lost += 1;
                 continue;
             }
             self.queues[to].push(InFlight {
                 arrival: now + listener.link.latency + spread * listener.link.jitter,
                 sequence: self.sequence,
+                from,
                 bytes: bytes.to_vec(),
             });
             self.sequence += 1;
@@ -250,7 +273,8 @@ impl SimNetwork {
 
     /// Appends to `inbox` every message for `to` due at or before `now`, in order
     /// of arrival time (ties: in order sent), and removes them. A failed receiver
-    /// gets nothing (its messages are dropped as lost).
+    /// gets nothing (its messages are dropped as lost), nor does a receiver
+    /// whose link from the sender a fault cut when the message was due.
     pub fn deliver(&mut self, to: usize, now: f64, inbox: &mut Vec<Vec<u8>>) {
         let failed = self.failed(to, now);
         let (Some(queue), Some(stats)) = (self.queues.get_mut(to), self.stats.get_mut(to)) else {
@@ -258,7 +282,7 @@ impl SimNetwork {
         };
         while queue.peek().is_some_and(|m| m.arrival <= now) {
             let Some(message) = queue.pop() else { break };
-            if failed {
+            if failed || self.faults.cut(message.from, to, message.arrival) {
                 stats.lost += 1;
             } else {
                 stats.delivered += 1;
@@ -270,6 +294,12 @@ impl SimNetwork {
     /// Whether `robot` has failed by `now`.
     pub fn failed(&self, robot: usize, now: f64) -> bool {
         self.fail_at.get(robot).is_some_and(|&at| now >= at)
+    }
+
+    /// Whether `robot` is off the network at `now` (an outage): its agent
+    /// hears nothing, not even its own pose, and is heard by no one.
+    pub fn offline(&self, robot: usize, now: f64) -> bool {
+        self.faults.offline(robot, now)
     }
 
     /// Messages sent to / delivered to / lost on the way to `robot`. The copies
@@ -352,6 +382,9 @@ mod tests {
             position_noise: 0.0,
             heading_noise: 0.0,
             failures: Vec::new(),
+            faults: Faults::default(),
+            silence: 1.0,
+            catch_up: None,
         }
     }
 
@@ -524,6 +557,81 @@ mod tests {
         );
         assert_eq!(s.failure_time(1), Some(2.0));
         assert_eq!(s.failure_time(2), None);
+    }
+
+    #[test]
+    fn faults_lose_what_they_cut_when_sent_or_due_and_leave_the_draws_alone() {
+        use crate::transport::faults::{Outage, Partition};
+        let mut s = spec(link(0.5, 0.0, 0.0));
+        s.faults = Faults {
+            outages: vec![Outage {
+                robots: vec![1],
+                from: 2.0,
+                to: 3.0,
+            }],
+            partitions: vec![Partition {
+                groups: vec![vec![0], vec![1, 2]],
+                from: 5.0,
+                to: 6.0,
+            }],
+        };
+        let mut net = SimNetwork::new(&s, audience());
+        assert!(net.offline(1, 2.5) && !net.offline(1, 3.0) && !net.offline(2, 2.5));
+        // Sent before the outage, due inside it (2.25): lost. Sent inside it: lost.
+        net.send(0, 1.75, b"due inside");
+        net.send(2, 2.5, b"sent inside");
+        // Sent inside it by another pair: delivered.
+        net.send(0, 2.5, b"others");
+        // Sent inside it, due after it (to robot 1, from the leader at 2.75 →
+        // 3.25): lost when sent.
+        net.send(0, 2.75, b"late");
+        net.send(0, 3.0, b"after");
+        assert_eq!(drain(&mut net, 1, 10.0), vec![b"after".to_vec()]);
+        assert_eq!(
+            drain(&mut net, 2, 10.0),
+            vec![
+                b"due inside".to_vec(),
+                b"others".to_vec(),
+                b"late".to_vec(),
+                b"after".to_vec()
+            ]
+        );
+        let stats = net.received_stats(1);
+        assert_eq!((stats.sent, stats.delivered, stats.lost), (5, 1, 4));
+        // The partition: the leader's group is cut from {1, 2}; 1 ↔ 2 keep theirs.
+        net.send(0, 5.5, b"cut");
+        net.send(1, 5.5, b"kept");
+        assert!(drain(&mut net, 1, 10.0).is_empty());
+        assert_eq!(drain(&mut net, 2, 10.0), vec![b"kept".to_vec()]);
+        // The random numbers are drawn whatever the faults: a lossy, jittery
+        // network delivers the same copies, at the same times, to a receiver no
+        // fault touches.
+        let lossy = |faults: Faults| {
+            let mut s = spec(link(0.01, 0.02, 0.3));
+            s.faults = faults;
+            let mut net = SimNetwork::new(&s, audience());
+            (0..400)
+                .map(|k| {
+                    let t = 0.01 * k as f64;
+                    net.send(0, t, &[k as u8]);
+                    drain(&mut net, 2, t + 0.05)
+                })
+                .collect::<Vec<_>>()
+        };
+        let cut = Faults {
+            outages: vec![Outage {
+                robots: vec![1],
+                from: 1.0,
+                to: 2.0,
+            }],
+            partitions: Vec::new(),
+        };
+        let (free, faulty) = (lossy(Faults::default()), lossy(cut));
+        assert_eq!(free, faulty);
+        assert!(
+            free.iter().filter(|got| got.is_empty()).count() > 50,
+            "lossy"
+        );
     }
 
     #[test]

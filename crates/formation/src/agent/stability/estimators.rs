@@ -527,6 +527,7 @@ mod tests {
                         body: crate::model::body::Body::UNICYCLE,
                         period: P,
                         timeout: 0.5,
+                        recovery: None,
                     };
                     // Headings start right (the iteration is then linear), the
                     // positions a millimetre off.

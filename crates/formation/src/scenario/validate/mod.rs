@@ -6,6 +6,7 @@
 mod body;
 mod checker;
 mod estimator;
+mod faults;
 mod formation;
 mod network;
 mod reference;

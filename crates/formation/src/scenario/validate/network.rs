@@ -1,13 +1,15 @@
 //! `[network]`: the simulated network of the sampled-data agents, its links'
-//! defaults and overrides, sensing noise and robot failures
-//! (docs/scenario-format.md §3; docs/method.md §9).
+//! defaults and overrides, sensing noise, robot failures, temporary faults
+//! and the recovery from them (docs/scenario-format.md §3; docs/method.md §9,
+//! §15).
 
 use super::checker::{Checker, Rule, item};
+use super::faults::faults;
 use crate::estimation::graph::CommunicationGraph;
 use crate::model::robot::Robot;
 use crate::scenario::Mode;
 use crate::scenario::raw::{RawFailure, RawLink, RawNetwork, SReal};
-use crate::transport::network::{LinkSpec, NetworkSpec};
+use crate::transport::network::{DEFAULT_SILENCE, LinkSpec, NetworkSpec};
 use toml::Spanned;
 
 /// A link's latency when `latency` is not given, s.
@@ -24,10 +26,12 @@ pub const DEFAULT_TIMEOUT_PERIODS: f64 = 5.0;
 /// The standard deviation of the sensing noise when `network.noise.position`
 /// (m) or `network.noise.heading` (rad) is not given.
 pub const DEFAULT_NOISE: f64 = 0.0;
+/// `network.recovery.catch_up` when not given, m/s.
+pub const DEFAULT_CATCH_UP: f64 = 1.0;
 
 /// A robot number, `0` (the leader) or `1…n` (the followers); `None` (with a
 /// problem) if out of range.
-fn robot(c: &mut Checker, key: &str, value: &Spanned<i64>, n: usize) -> Option<Robot> {
+pub(super) fn robot(c: &mut Checker, key: &str, value: &Spanned<i64>, n: usize) -> Option<Robot> {
     let k = *value.get_ref();
     match usize::try_from(k) {
         Ok(number) if number <= n => Some(Robot::numbered(number)),
@@ -287,6 +291,24 @@ pub(super) fn network(
     );
 
     let failures = failures(c, &raw.failures, n);
+    let faults = faults(c, &raw.outages, &raw.partitions, n);
+    let silence = c.real_or(
+        "network.silence",
+        raw.silence.as_ref(),
+        Rule::Positive,
+        DEFAULT_SILENCE,
+    );
+    let catch_up = match &raw.recovery {
+        Some(r) => c
+            .real_or(
+                "network.recovery.catch_up",
+                r.catch_up.as_ref(),
+                Rule::Positive,
+                DEFAULT_CATCH_UP,
+            )
+            .map(Some),
+        None => Some(None),
+    };
     let defaults = LinkDefaults {
         latency,
         jitter,
@@ -306,5 +328,8 @@ pub(super) fn network(
         position_noise: position_noise?,
         heading_noise: heading_noise?,
         failures: failures?,
+        faults: faults?,
+        silence: silence?,
+        catch_up: catch_up?,
     })
 }
