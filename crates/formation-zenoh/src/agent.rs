@@ -13,7 +13,9 @@
 //!    that does not show up is named, and the agent runs without it.
 //! 3. It **ticks on its pose**: at the first pose stamped at or after its next
 //!    tick (one control period after the last), with the pose's stamp as the
-//!    time — the leader also needs the reference of the same stamp. At a tick
+//!    time — the leader also needs the reference of the same stamp. It takes
+//!    everything already queued first, so that after a cut, when the network
+//!    delivers the poses it held back at once, it ticks once, on the newest. At a tick
 //!    it hands the agent the messages stamped before now, ticks, publishes its
 //!    message and its command (and, with ROS 2 enabled, the command as a
 //!    `Twist` on `cmd_vel`).

@@ -625,6 +625,15 @@ recovery = {}
     let given = ok("[network]\nperiod = 0.02\n[network.recovery]\ncatch_up = 0.25");
     assert_eq!(given.recovery().map(|r| r.catch_up), Some(0.25));
     assert!(ok("[network]\nperiod = 0.02").recovery().is_none());
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    let bare = ok("[network]\nperiod = 0.02\noutages = [{ robots = [1], from = 1, to = 2 }]");
+    assert!(
+        bare.warnings
+            .iter()
+            .any(|w| w.contains("without network.recovery")),
+        "{:?}",
+        bare.warnings
+    );
 }
 
 #[test]

@@ -110,6 +110,15 @@ fn outages_are_recovered_from_within_the_measured_times() {
                 let (off, rows) = run(&scenario(60.0, &outage));
                 assert_eq!(recovery_time(&off), None, "robots {robots}, {length} s");
                 assert!(off.formation.as_ref().unwrap().final_position_rms > 10.0);
+                if robots == "[0]" {
+                    let fastest = off
+                        .per_follower
+                        .as_ref()
+                        .unwrap()
+                        .iter()
+                        .map(|f| f.max_abs_v);
+                    assert!(fastest.fold(0.0, f64::max) > 100.0, "{length} s");
+                }
                 if robots == "[1]" || robots == "[2, 3]" {
                     // The cut-off follower's estimate, corrected at once.
                     assert!(rows.fastest(14.0).0 > 10.0, "robots {robots}, {length} s");

@@ -104,9 +104,9 @@ pub struct AgentStats {
 ///    middle of the period the command is held over (own pose, estimate and
 ///    filters predicted half a period ahead, the estimate by the exact step of
 ///    step 6) — with recovery on, through its rejoin point
-///    ([`crate::control::rejoin`]). It returns its controller's command; its body holds it to its
-///    limits (docs/method.md §1.1), and the command within its static limits is
-///    what it predicts its own pose by.
+///    ([`crate::control::rejoin`]). It returns its controller's command; its
+///    body holds it to its limits (docs/method.md §1.1), and the command within
+///    its static limits is what it predicts its own pose by.
 /// 6. **Integration** over the period, exactly for the inputs frozen as last
 ///    heard (docs/method.md §9, [`FrozenInput::step`]): with a path,
 ///    `ξ_i(P) = along_arc(ξ_i, r̄_i, P) − (1 − e^{−Ξ_i P}) ⊙ (ξ_i − ξ̄_i)` and

@@ -315,6 +315,11 @@ pub(super) fn network(
         loss,
     };
     let overrides = overrides(c, &raw.link, n, defaults, graph);
+    if catch_up == Some(None) && faults.as_ref().is_some_and(|f| !f.is_empty()) {
+        c.warnings.push(
+            "network.outages or network.partitions without network.recovery: a robot a cut leaves far behind may never catch up (docs/method.md §15); add `recovery = {}`".to_owned(),
+        );
+    }
     Some(NetworkSpec {
         period: period?,
         timeout: timeout?,
