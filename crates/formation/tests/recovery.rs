@@ -151,7 +151,7 @@ fn partitions_are_recovered_from() {
 }
 
 /// With recovery on, where nothing is cut nothing is lost: the schedule-free
-/// run loses no message, and its formation is as good as without recovery.
+/// run loses no message, and its formation ends as good as without recovery.
 #[test]
 fn without_a_cut_recovery_costs_nothing_at_the_end() {
     let (plain, _) = run(&scenario(40.0, ""));
@@ -165,41 +165,79 @@ fn without_a_cut_recovery_costs_nothing_at_the_end() {
         rms(&on),
         rms(&plain)
     );
+    // The start is another matter: the rejoin point and the bounded estimates
+    // settle the formation later (9.12 s against 7.98 s) but smoother (the
+    // followers' peak acceleration 3.5e3 against 1.9e4 m/s²).
+    let settled = |s: &Summary| s.formation.as_ref().unwrap().convergence_time.unwrap();
+    assert!((settled(&on) - 9.12).abs() < 0.05 && (settled(&plain) - 7.98).abs() < 0.05);
+    let peak = |s: &Summary| {
+        let per = s.per_follower.as_ref().unwrap();
+        per.iter().map(|f| f.peak_linear_accel).fold(0.0, f64::max)
+    };
+    assert!((3.4e3..3.6e3).contains(&peak(&on)), "{}", peak(&on));
+    assert!((1.8e4..2.0e4).contains(&peak(&plain)), "{}", peak(&plain));
 }
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
-    /// Any schedule of up to three outages of any robots, up to 10 s each: no
-    /// run diverges — every command stays within what the bioinspired law
-    /// gives at the start (13.1 m/s, the initial transient), and the run
-    /// ends finite.
+    /// Any schedule of up to three outages of any robots and up to two
+    /// partitions (each robot in one of two groups, or in none), up to 10 s
+    /// each: no run diverges — every command stays under 20 m/s, above the
+    /// 13.1 m/s of the initial transient (where without recovery one outage of
+    /// the leader gives over 100 m/s), and the run ends finite.
     #[test]
-    fn no_outage_schedule_makes_a_run_diverge(
+    fn no_fault_schedule_makes_a_run_diverge(
         outages in prop::collection::vec(
             (prop::collection::btree_set(0usize..4, 1..=4), 1.0f64..30.0, 0.05f64..10.0),
             1..=3,
-        )
+        ),
+        partitions in prop::collection::vec(
+            (prop::collection::vec(0usize..3, 4), 1.0f64..30.0, 0.05f64..10.0),
+            0..=2,
+        ),
     ) {
-        let list: Vec<String> = outages
+        let interval = |from: f64, length: f64| format!("from = {from:?}, to = {:?}", from + length);
+        let list = |robots: &[usize]| {
+            robots.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+        };
+        let cuts: Vec<String> = outages
             .iter()
             .map(|(robots, from, length)| {
-                let robots: Vec<String> = robots.iter().map(usize::to_string).collect();
-                format!(
-                    "{{ robots = [{}], from = {from:?}, to = {:?} }}",
-                    robots.join(", "),
-                    from + length
-                )
+                let robots: Vec<usize> = robots.iter().copied().collect();
+                format!("{{ robots = [{}], {} }}", list(&robots), interval(*from, *length))
             })
             .collect();
-        let s = scenario(45.0, &format!("outages = [{}]\nrecovery = {{}}", list.join(", ")));
+        // Robot r goes to group side[r] (0 or 1) or to none (2); a split with
+        // an empty side is no partition and is left out.
+        let splits: Vec<String> = partitions
+            .iter()
+            .filter_map(|(side, from, length)| {
+                let group = |g: usize| (0..4).filter(|&r| side[r] == g).collect::<Vec<_>>();
+                let (a, b) = (group(0), group(1));
+                (!a.is_empty() && !b.is_empty()).then(|| {
+                    format!(
+                        "{{ groups = [[{}], [{}]], {} }}",
+                        list(&a),
+                        list(&b),
+                        interval(*from, *length)
+                    )
+                })
+            })
+            .collect();
+        let network = format!(
+            "outages = [{}]\npartitions = [{}]\nrecovery = {{}}",
+            cuts.join(", "),
+            splits.join(", ")
+        );
+        let s = scenario(45.0, &network);
         let summary = Simulation::of(&s, false).unwrap().run(&mut formation::sim::simulation::Discard);
-        let summary = summary.unwrap_or_else(|e| panic!("{list:?}: {e}"));
+        let summary = summary.unwrap_or_else(|e| panic!("{network}: {e}"));
         for f in summary.per_follower.as_ref().unwrap() {
-            prop_assert!(f.max_abs_v <= 20.0, "{list:?}: follower {} at {} m/s", f.id, f.max_abs_v);
+            prop_assert!(f.max_abs_v <= 20.0, "{network}: follower {} at {} m/s", f.id, f.max_abs_v);
         }
         prop_assert!(summary.formation.as_ref().unwrap().final_e.is_finite());
-        prop_assert_eq!(summary.recovery.len(), outages.len());
+        prop_assert_eq!(summary.recovery.len(), cuts.len() + splits.len());
     }
 }
 

@@ -99,11 +99,6 @@ impl Plant {
         self.clock.set(t, paused);
     }
 
-    /// How long the reference robot's clock has been paused by run time `t`, s.
-    pub fn reference_lag(&self, t: f64) -> f64 {
-        self.clock.lag(t)
-    }
-
     /// The command robot `k` (team number) holds.
     pub fn held(&self, k: usize) -> Twist {
         self.held.get(k).copied().unwrap_or_default()
@@ -253,11 +248,6 @@ impl ReferenceClock {
     /// Its time at run time `t`; `None` while paused.
     fn time(&self, t: f64) -> Option<f64> {
         self.paused_since.is_none().then_some(t - self.lag)
-    }
-
-    /// Time paused by `t`.
-    fn lag(&self, t: f64) -> f64 {
-        self.lag + self.paused_since.map_or(0.0, |since| t - since)
     }
 }
 
