@@ -359,9 +359,72 @@ fn a_team_across_three_hosts_recovers_from_a_cut_as_the_simulation_does() {
         .fold(0.0, f64::max);
     assert!(apart > 5.0, "the cut left the followers behind: {apart} m");
     let deployed = back_after(&rows, end, 0.05);
-    println!(
-        "back within 0.1 m after {deployed:.2} s (simulated {simulated:.2} s, bound {BOUND} s)"
+
+    // What the network really did. TCP resends what a cut held back at its
+    // next retransmission, and the retransmissions back off exponentially
+    // while the link is down, so a connection can come back seconds after the
+    // cable — here each robot-to-robot link is its own. The world saw robots 2
+    // and 3 command again at `resumed`; their agents heard a path to the
+    // leader again at `regained`. Simulated with that schedule — robots 2 and
+    // 3 off the network until `resumed`, then cut from robots 0 and 1 until
+    // `regained` — the team must come back no later than that simulation
+    // says (to 1.5 s: a real-time run misses a period here and there); and
+    // when the network came back within a second, within the nominal cut's
+    // bound. Five runs here: back after 15.2–17.2 s, paths again 0.6 s after
+    // the link; once 2.7 s after it, and back after 21.8 s.
+    let robots = summary["deployment"]["robots"].as_array().unwrap();
+    let (mut resumed, mut regained) = (0.0f64, 0.0f64);
+    for r in &robots[2..] {
+        resumed = resumed.max(r["resumed_at"][0].as_f64().unwrap());
+        let again = r["agent"]["path_regained_at"].as_array().unwrap();
+        let first = again.iter().filter_map(Value::as_f64).find(|&t| t >= CUT);
+        regained = regained.max(first.unwrap_or_else(|| panic!("no path again: {r}")));
+    }
+    let mut faults =
+        format!("outages = [{{ robots = [2, 3], from = {CUT:?}, to = {resumed:?} }}]\n");
+    if regained > resumed + 0.05 {
+        faults += &format!(
+            "partitions = [{{ groups = [[0, 1], [2, 3]], from = {resumed:?}, to = {regained:?} }}]\n"
+        );
+    }
+    let replay = dir.join("replay.toml");
+    fs::write(
+        &replay,
+        format!("{text}\n[network]\nperiod = 0.02\nrecovery = {{}}\n{faults}"),
+    )
+    .unwrap();
+    let resim = dir.join("replay");
+    let status = Command::new(env!("CARGO_BIN_EXE_formation"))
+        .args([
+            "run",
+            replay.to_str().unwrap(),
+            "--no-figures",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&resim)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let replayed = back_after(
+        &worst_errors(
+            &fs::read_to_string(resim.join("timeseries.csv")).unwrap(),
+            &offsets,
+        ),
+        end,
+        0.05,
     );
-    assert!(deployed <= BOUND, "deployed: back after {deployed} s");
+    println!(
+        "link up at {end:.2} s, commands again at {resumed:.2} s, paths again at {regained:.2} s; \
+         back within 0.1 m after {deployed:.2} s (the cut simulated: {simulated:.2} s, \
+         the cut as the network did it: {replayed:.2} s; bound {BOUND} s)"
+    );
+    assert!(
+        deployed <= replayed + 1.5,
+        "deployed: back after {deployed} s, simulated as it happened: {replayed} s"
+    );
+    if regained - end <= 1.0 {
+        assert!(deployed <= BOUND, "deployed: back after {deployed} s");
+    }
     let _ = fs::remove_dir_all(&dir);
 }
