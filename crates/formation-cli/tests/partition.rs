@@ -370,7 +370,7 @@ fn a_team_across_three_hosts_recovers_from_a_cut_as_the_simulation_does() {
     // `regained` — the team must come back no later than that simulation
     // says (to 1.5 s: a real-time run misses a period here and there); and
     // when the network came back within a second, within the nominal cut's
-    // bound. Five runs here: back after 15.2–17.2 s, paths again 0.6 s after
+    // bound. Seven runs here: back after 15.2–17.2 s, paths again 0.6–0.8 s after
     // the link; once 2.7 s after it, and back after 21.8 s.
     let robots = summary["deployment"]["robots"].as_array().unwrap();
     let (mut resumed, mut regained) = (0.0f64, 0.0f64);
