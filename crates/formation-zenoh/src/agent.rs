@@ -50,7 +50,9 @@ use anyhow::{Context, Result, anyhow, bail};
 use formation::agent::message::{
     CommandMessage, Message, PoseMessage, ReferenceMessage, SafetySample,
 };
-use formation::agent::{FollowerAgent, LeaderAgent, SafetyStage, follower_tick, leader_tick};
+use formation::agent::{
+    AgentStats, FollowerAgent, LeaderAgent, SafetyStage, follower_tick, leader_tick,
+};
 use formation::dynamics::safety::SafetyRecord;
 use formation::estimation::estimator::LeaderEstimate;
 use formation::metrics::{AgentReport, LatencySummary};
@@ -239,7 +241,7 @@ pub fn run_agent(
     let mut seq = 0u32;
     let mut last_heard = Instant::now();
     let mut quiet_said = false;
-    let (mut stale_said, mut lost_said, mut regained_said) = (0, 0, 0);
+    let mut told = Told::default();
     let mut filtered = SafetyRecord::default();
     let mut stale_surroundings_said = false;
     loop {
@@ -340,29 +342,7 @@ pub fn run_agent(
                     &mut out,
                 );
                 let safe = sample(&mut filtered, agent.safety());
-                let stats = agent.stats();
-                if stats.stale_events > stale_said {
-                    let _ = writeln!(
-                        log,
-                        "robot {robot}: t = {now:.3} s: a source went stale ({} so far)",
-                        stats.stale_events
-                    );
-                    stale_said = stats.stale_events;
-                }
-                if stats.path_lost_at.len() > lost_said {
-                    let _ = writeln!(
-                        log,
-                        "robot {robot}: t = {now:.3} s: no path to the leader; dead-reckoning its estimate"
-                    );
-                    lost_said = stats.path_lost_at.len();
-                }
-                if stats.path_regained_at.len() > regained_said {
-                    let _ = writeln!(
-                        log,
-                        "robot {robot}: t = {now:.3} s: a path to the leader again; correcting its estimate"
-                    );
-                    regained_said = stats.path_regained_at.len();
-                }
+                told.update(agent.stats(), robot, now, log);
                 (command, agent.filter(), agent.estimate(), safe)
             }
         };
@@ -429,6 +409,35 @@ pub fn run_agent(
         .map_err(|e| anyhow!("cannot send the report: {e}"))?;
     drop((ready, alive, subscriptions));
     Ok(report)
+}
+
+/// What a follower's log has said of its sources so far.
+#[derive(Debug, Default)]
+struct Told {
+    stale: u64,
+    lost: usize,
+    regained: usize,
+}
+
+impl Told {
+    /// Says on `log` what `stats` counts that it has not said yet: a source
+    /// gone stale, a path to the leader lost, or found again.
+    fn update(&mut self, stats: &AgentStats, robot: usize, now: f64, log: &mut dyn Write) {
+        let news = [
+            (stats.stale_events > self.stale)
+                .then(|| format!("a source went stale ({} so far)", stats.stale_events)),
+            (stats.path_lost_at.len() > self.lost)
+                .then(|| "no path to the leader; dead-reckoning its estimate".to_owned()),
+            (stats.path_regained_at.len() > self.regained)
+                .then(|| "a path to the leader again; correcting its estimate".to_owned()),
+        ];
+        for line in news.into_iter().flatten() {
+            let _ = writeln!(log, "robot {robot}: t = {now:.3} s: {line}");
+        }
+        self.stale = stats.stale_events;
+        self.lost = stats.path_lost_at.len();
+        self.regained = stats.path_regained_at.len();
+    }
 }
 
 /// The poses to filter against at a tick at `now`: none without a safety

@@ -8,7 +8,7 @@ use super::safety::SafetyStage;
 use super::source::{Neighbour, Source};
 use crate::control::formation_reference::HeadingRule;
 use crate::control::law::Tracking;
-use crate::control::rejoin::{rejoin_radius, within};
+use crate::control::rejoin::rejoin;
 use crate::control::safety::filter::SafetyFilter;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
@@ -344,10 +344,7 @@ impl FollowerAgent {
             c.heading,
         );
         let tracking = match c.recovery {
-            Some(_) => within(
-                tracking,
-                rejoin_radius(&c.controller, tracking.reference.v, c.period),
-            ),
+            Some(_) => rejoin(tracking, &c.controller, c.period),
             None => tracking,
         };
         let filter_mid = tracking.advance_filters(&c.controller, &c.shunting, self.filter, half);

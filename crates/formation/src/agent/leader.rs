@@ -13,7 +13,7 @@ use super::message::{LeaderMessage, Message};
 use super::recovery::Recovery;
 use super::safety::SafetyStage;
 use crate::control::law::Tracking;
-use crate::control::rejoin::{rejoin_radius, within};
+use crate::control::rejoin::rejoin;
 use crate::control::safety::filter::SafetyFilter;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
@@ -116,10 +116,7 @@ impl LeaderAgent {
             reference_twist,
         );
         let tracking = match self.recovery {
-            Some(_) => within(
-                tracking,
-                rejoin_radius(&self.controller, reference_twist.v, self.period),
-            ),
+            Some(_) => rejoin(tracking, &self.controller, self.period),
             None => tracking,
         };
         let filter_mid =

@@ -75,6 +75,17 @@ pub fn within(tracking: Tracking, radius: f64) -> Tracking {
     near
 }
 
+/// `tracking` through its rejoin point for a robot with `controller` holding
+/// its commands over `period` (s): [`within`] the [`rejoin_radius`] of the
+/// point's speed.
+#[inline]
+pub fn rejoin(tracking: Tracking, controller: &Controller, period: f64) -> Tracking {
+    within(
+        tracking,
+        rejoin_radius(controller, tracking.reference.v, period),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
