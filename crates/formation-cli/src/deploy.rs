@@ -12,7 +12,8 @@ use formation_zenoh::agent::{AgentSettings, Ros2Target, check_robot, run_agent};
 use formation_zenoh::deployment::Deployment;
 use formation_zenoh::launch::{Kill, LaunchPlan, launch as launch_team};
 use formation_zenoh::ros2;
-use formation_zenoh::session::Network;
+use formation_zenoh::secure::{self, WORLD, robot_process};
+use formation_zenoh::session::{Network, Secure};
 use formation_zenoh::world::{World, WorldSettings};
 use formation_zenoh::zenoh::Wait;
 use std::ffi::OsString;
@@ -46,9 +47,14 @@ pub struct NetArgs {
     #[arg(long, value_name = "ENDPOINT")]
     listen: Vec<String>,
     /// A Zenoh configuration file (JSON5) replacing the loopback-only defaults:
-    /// TLS, access control, routers. --connect and --listen still apply.
-    #[arg(long, value_name = "FILE")]
+    /// routers, interfaces. --connect and --listen still apply.
+    #[arg(long, value_name = "FILE", conflicts_with = "secure")]
     zenoh_config: Option<PathBuf>,
+    /// Run secured with the team's keys from `formation keys`: mutual TLS, and
+    /// only the right process may publish on each key. Endpoints are then
+    /// tls/IP:PORT.
+    #[arg(long, value_name = "DIR")]
+    secure: Option<PathBuf>,
 }
 
 /// Publish the commands for a ROS 2 robot driver too.
@@ -64,11 +70,13 @@ pub struct Ros2Args {
 }
 
 impl NetArgs {
-    fn network(&self) -> Network {
+    /// The network of `process` (`world` or `robot-<k>`, for its keys).
+    fn network(&self, process: String) -> Network {
         Network {
             connect: self.connect.clone(),
             listen: self.listen.clone(),
             config_file: self.zenoh_config.clone(),
+            secure: self.secure.clone().map(|dir| Secure { dir, process }),
         }
     }
 }
@@ -111,14 +119,18 @@ pub fn agent(
         wait: wait(team.wait, "--wait")?,
         quiet_warning: Duration::from_secs(2),
     };
-    let session = net.network().open().map_err(invalid)?;
+    let session = net.network(robot_process(robot)).open().map_err(invalid)?;
     let mut log = std::io::stderr();
     let report = run_agent(&scenario, &deployment, &session, &settings, &mut log)
         .map_err(|e| Failure::Run(e.context(format!("robot {robot}'s agent"))))?;
     let _ = session.close().wait();
     Ok(format!(
-        "robot {robot}: {} ticks, {} messages received, {} malformed, {} stale events\n",
-        report.ticks, report.messages_received, report.malformed, report.stale_events
+        "robot {robot}: {} ticks, {} messages received, {} malformed, {} refused, {} stale events\n",
+        report.ticks,
+        report.messages_received,
+        report.malformed,
+        report.refused.total(),
+        report.stale_events
     ))
 }
 
@@ -151,7 +163,7 @@ pub fn world(
         silence,
         report_wait: Duration::from_secs(3),
     };
-    let session = net.network().open().map_err(invalid)?;
+    let session = net.network(WORLD.to_owned()).open().map_err(invalid)?;
     let world = World::new(
         &scenario,
         &deployment,
@@ -173,16 +185,37 @@ pub fn world(
     run::run_simulation(simulation, &scenario, &text, &dir, &columns, &options)
 }
 
+/// How `formation launch` runs its team.
+pub struct LaunchArgs {
+    /// Simulated seconds per wall-clock second.
+    pub rate: f64,
+    /// Processes to kill during the run.
+    pub kills: Vec<Kill>,
+    /// The run's output folder.
+    pub out: Option<PathBuf>,
+    /// Also publish ROS 2 Twists in this domain.
+    pub ros2_domain: Option<u32>,
+    /// Where the world listens.
+    pub endpoint: Option<String>,
+    /// The team's keys.
+    pub secure: Option<PathBuf>,
+}
+
 /// `formation launch`.
 pub fn launch(
     scenario_arg: &str,
-    rate: f64,
-    kills: &[Kill],
-    out: Option<PathBuf>,
+    args: LaunchArgs,
     team: &TeamArgs,
-    ros2_domain: Option<u32>,
     quiet: bool,
 ) -> Result<String, Failure> {
+    let LaunchArgs {
+        rate,
+        kills,
+        out,
+        ros2_domain,
+        endpoint,
+        secure,
+    } = args;
     let (scenario, _) = load(scenario_arg)?;
     let deployment = deployment(&scenario, team)?;
     let robots = scenario.followers.len() + 1;
@@ -221,9 +254,11 @@ pub fn launch(
         out: out.clone(),
         world_args,
         agent_args,
-        kills: kills.to_vec(),
+        kills,
         ros2_domain,
         grace: Duration::from_secs(5),
+        endpoint,
+        secure,
     };
     let records = launch_team(&plan).map_err(Failure::Run)?;
     let killed: Vec<String> = records
@@ -239,4 +274,25 @@ pub fn launch(
         report.push_str(&format!("launch: killed {}\n", killed.join(", ")));
     }
     Ok(report)
+}
+
+/// `formation keys`: the team's CA, and a certificate, key and secured Zenoh
+/// configuration for each of its processes.
+pub fn keys(
+    scenario_arg: &str,
+    out: &std::path::Path,
+    team: Option<&str>,
+    days: u32,
+) -> Result<String, Failure> {
+    let (scenario, _) = load(scenario_arg)?;
+    let deployment = Deployment::of(&scenario, team, None).map_err(invalid)?;
+    let robots = scenario.followers.len() + 1;
+    let written = secure::generate(&deployment.team, robots, out, days).map_err(invalid)?;
+    Ok(format!(
+        "keys: team {} ({robots} robots, the world and the launcher), {} files in {}, valid for {days} days; keep {} offline\n",
+        deployment.team,
+        written.len(),
+        out.display(),
+        out.join(secure::CA_KEY).display()
+    ))
 }

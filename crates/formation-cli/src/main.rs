@@ -195,6 +195,31 @@ enum Command {
         /// robot N under the namespace /robotN.
         #[arg(long, value_name = "N")]
         ros2_domain: Option<u32>,
+        /// Where the world listens and the agents connect, such as
+        /// tcp/127.0.0.1:7447 [default: a free loopback port].
+        #[arg(long, value_name = "ENDPOINT")]
+        endpoint: Option<String>,
+        /// Run every process secured with the team's keys from `formation keys`.
+        #[arg(long, value_name = "DIR")]
+        secure: Option<PathBuf>,
+    },
+    /// Generate a team's keys for a secured deployment: a certificate
+    /// authority, and a certificate, key and Zenoh configuration (mutual TLS,
+    /// access control) for the world, the launcher and each robot (feature
+    /// `zenoh`).
+    #[cfg(feature = "zenoh")]
+    Keys {
+        /// A scenario file (.toml) or a preset name: the team.
+        scenario: String,
+        /// The folder to write; it must not exist or be empty.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// The team: the `formation/<TEAM>/…` key prefix [default: the scenario's name].
+        #[arg(long)]
+        team: Option<String>,
+        /// Days the certificates are valid.
+        #[arg(long, default_value_t = 365)]
+        days: u32,
     },
     /// List the built-in presets, one per line.
     Presets,
@@ -324,7 +349,26 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             out,
             team,
             ros2_domain,
-        } => deploy::launch(&scenario, rate, &kill, out, &team, ros2_domain, quiet)?,
+            endpoint,
+            secure,
+        } => {
+            let args = deploy::LaunchArgs {
+                rate,
+                kills: kill,
+                out,
+                ros2_domain,
+                endpoint,
+                secure,
+            };
+            deploy::launch(&scenario, args, &team, quiet)?
+        }
+        #[cfg(feature = "zenoh")]
+        Command::Keys {
+            scenario,
+            out,
+            team,
+            days,
+        } => deploy::keys(&scenario, &out, team.as_deref(), days)?,
         Command::Presets => {
             let width = PRESETS.iter().map(|p| p.name.len()).max().unwrap_or(0);
             PRESETS

@@ -6,7 +6,7 @@ use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::sync::Mutex;
+use std::sync::{Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 /// The launches run one at a time: each is five processes on a small machine.
@@ -468,4 +468,227 @@ fn bad_deployment_arguments_are_named() {
         ],
         "--listen",
     );
+}
+
+/// A loopback endpoint nobody listens on now.
+fn free_endpoint(scheme: &str) -> String {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    format!("{scheme}/127.0.0.1:{}", l.local_addr().unwrap().port())
+}
+
+/// Runs `formation launch` of the shortened `paper-formation` in the
+/// background, its world listening on `endpoint`.
+fn launch_in_background(dir: &Path, endpoint: &str, extra: &[&str]) -> std::process::Child {
+    formation()
+        .arg("launch")
+        .arg(scenario(dir))
+        .args(["--rate", "2", "--quiet", "--endpoint", endpoint, "--out"])
+        .arg(dir.join("launch"))
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for `child` to succeed.
+fn succeeded(child: std::process::Child) {
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "stdout:\n{}\nstderr:\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Waits until something listens on `endpoint`.
+fn until_listening(endpoint: &str) {
+    let address = &endpoint[4..];
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while std::net::TcpStream::connect(address).is_err() {
+        assert!(Instant::now() < deadline, "nothing listens on {endpoint}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The run time the `reference` messages on `session` tell, as they arrive.
+fn run_clock(
+    session: &formation_zenoh::zenoh::Session,
+    team: &formation_zenoh::keys::Team,
+) -> (
+    mpsc::Receiver<f64>,
+    formation_zenoh::zenoh::pubsub::Subscriber<()>,
+) {
+    use formation::agent::message::Message;
+    use formation_zenoh::zenoh::Wait;
+    let (tx, rx) = mpsc::channel();
+    let subscriber = session
+        .declare_subscriber(team.reference())
+        .callback(move |s| {
+            if let Ok(m) = Message::decode(&s.payload().to_bytes()) {
+                let _ = tx.send(m.stamp());
+            }
+        })
+        .wait()
+        .unwrap();
+    (rx, subscriber)
+}
+
+#[test]
+fn forged_messages_are_refused_and_the_team_runs_as_without_them() {
+    use formation::agent::message::{CommandMessage, FollowerMessage, Message, PoseMessage};
+    use formation::model::unicycle::{Pose, Twist};
+    use formation_zenoh::keys::Team;
+    use formation_zenoh::session::{Network, sent_now};
+    use formation_zenoh::world_id::WorldId;
+    use formation_zenoh::zenoh::Wait;
+
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("forged");
+    let endpoint = free_endpoint("tcp");
+    let launch = launch_in_background(&dir, &endpoint, &[]);
+    until_listening(&endpoint);
+
+    // A stranger on the team's network: it reads what anyone can read — the
+    // world's id in its token, robot 1's estimates, the run's clock — and
+    // forges messages from them.
+    let rogue = Network {
+        connect: vec![endpoint.clone()],
+        ..Network::default()
+    }
+    .open()
+    .unwrap();
+    let team = Team::new("paper-formation").unwrap();
+    let world = loop {
+        let replies = rogue.liveliness().get(team.every_world()).wait().unwrap();
+        if let Some(id) = replies
+            .recv_timeout(Duration::from_secs(1))
+            .ok()
+            .flatten()
+            .and_then(|r| r.into_result().ok())
+            .and_then(|s| WorldId::from_key(s.key_expr().as_str()))
+        {
+            break id;
+        }
+    };
+    let (estimates_tx, estimates) = mpsc::channel();
+    let _captured = rogue
+        .declare_subscriber(team.estimate(1))
+        .callback(move |s| {
+            let _ = estimates_tx.send(s.payload().to_bytes().into_owned());
+        })
+        .wait()
+        .unwrap();
+    let (clock, _reference) = run_clock(&rogue, &team);
+    let put = |key: String, m: Message, as_world: bool| {
+        let mut bytes = Vec::new();
+        m.encode(&mut bytes);
+        let attachment = if as_world {
+            world.attachment()
+        } else {
+            sent_now().to_vec()
+        };
+        rogue.put(key, bytes).attachment(attachment).wait().unwrap();
+    };
+    let mut old: Option<Vec<u8>> = None;
+    let rounds = [2.0, 4.0, 6.0];
+    for at in rounds {
+        let now = loop {
+            let t = clock.recv_timeout(Duration::from_secs(30)).unwrap();
+            if t >= at {
+                break t;
+            }
+        };
+        let heard: Vec<Vec<u8>> = estimates.try_iter().collect();
+        let latest = match heard.last().map(|b| Message::decode(b)) {
+            Some(Ok(Message::Follower(f))) => f,
+            other => panic!("robot 1's estimate: {other:?}"),
+        };
+        // The end of the run, unsigned, then signed with the copied id.
+        put(team.end(), Message::End { stamp: 1.0 }, false);
+        put(team.end(), Message::End { stamp: now }, true);
+        // Robot 3's pose on robot 1's key; robot 1's pose, unsigned.
+        let pose = |robot| {
+            Message::Pose(PoseMessage {
+                robot,
+                seq: 1,
+                stamp: now + 0.01,
+                pose: Pose::new(50.0, 50.0, 0.0),
+            })
+        };
+        put(team.pose(1), pose(3), true);
+        put(team.pose(1), pose(1), false);
+        // Robot 1's estimate under robot 2's id, then from 5 s ahead.
+        let forged = FollowerMessage {
+            id: 2,
+            seq: latest.seq.wrapping_add(1000),
+            ..latest
+        };
+        put(team.estimate(1), Message::Follower(forged), false);
+        let ahead = FollowerMessage {
+            stamp: latest.stamp + 5.0,
+            ..forged
+        };
+        put(
+            team.estimate(1),
+            Message::Follower(FollowerMessage { id: 1, ..ahead }),
+            false,
+        );
+        // A command for robot 1 from 100 s ahead, which would hold it for good.
+        put(
+            team.command(1),
+            Message::Command(CommandMessage {
+                robot: 1,
+                seq: 1,
+                stamp: now + 100.0,
+                twist: Twist { v: 9.0, omega: 9.0 },
+                filter: Default::default(),
+                estimate: Default::default(),
+                safety: None,
+            }),
+            false,
+        );
+        // Replayed: the estimate heard two seconds ago.
+        if let Some(bytes) = old.take() {
+            rogue
+                .put(team.estimate(1), bytes)
+                .attachment(sent_now().to_vec())
+                .wait()
+                .unwrap();
+        }
+        old = heard.last().cloned();
+    }
+    succeeded(launch);
+
+    let summary = json(&dir.join("launch/summary.json"));
+    let d = &summary["deployment"];
+    let robots = d["robots"].as_array().unwrap();
+    let refused =
+        |robot: usize, why: &str| robots[robot]["agent"]["refused"][why].as_u64().unwrap();
+    let n = rounds.len() as u64;
+    assert_eq!(robots.len(), 4);
+    for robot in 0..4 {
+        assert_eq!(refused(robot, "early_end"), n, "robot {robot}");
+        let unsigned = if robot == 1 { 2 * n } else { n };
+        assert_eq!(refused(robot, "not_from_world"), unsigned, "robot {robot}");
+    }
+    // Robot 1 refused robot 3's pose; robot 2, which hears robot 1, the
+    // estimate under another id, the one from the future and the replays.
+    assert_eq!(refused(1, "wrong_sender"), n);
+    assert_eq!(refused(2, "wrong_sender"), n);
+    assert_eq!(refused(2, "future"), n);
+    assert_eq!(refused(2, "replayed"), n - 1);
+    assert_eq!(robots[1]["refused_commands"], n);
+
+    // And the team ran as if the stranger were not there: bit for bit the
+    // simulation, until a message missed its period.
+    let rms = summary["formation"]["final_position_rms"].as_f64().unwrap();
+    assert!(rms < 0.2, "final position RMS {rms} m");
+    let (_, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario(&dir), &summary);
+    assert!(
+        compared >= 100,
+        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
+    );
+    let _ = fs::remove_dir_all(&dir);
 }

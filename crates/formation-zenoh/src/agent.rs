@@ -40,12 +40,14 @@
 //! 6. At the end of the run it sends its [`AgentReport`] and returns it.
 
 use crate::deployment::Deployment;
-use crate::inbox::{Arrival, Topic, subscribe};
+use crate::gate::Gate;
+use crate::inbox::{Arrival, Topic, subscribe, watch_worlds};
 use crate::keys::{Stage, robot_of};
 use crate::ros2;
 use crate::session::unix_ns;
 use crate::surroundings::Surroundings;
 use crate::transport::{ZenohTransport, publisher, put};
+use crate::world_id::WorldId;
 use anyhow::{Context, Result, anyhow, bail};
 use formation::agent::message::{
     CommandMessage, Message, PoseMessage, ReferenceMessage, SafetySample,
@@ -163,6 +165,7 @@ pub fn run_agent(
     let mut subscriptions = vec![
         subscribe(session, &team.pose(robot), Topic::Pose, &tx)?,
         subscribe(session, &team.end(), Topic::End, &tx)?,
+        watch_worlds(session, team, &tx)?,
     ];
     let mut surroundings = None;
     if scenario.safety.is_some() {
@@ -224,7 +227,10 @@ pub fn run_agent(
         .declare_token(team.token(Stage::Alive, robot))
         .wait()
         .map_err(|e| anyhow!("cannot declare the alive token: {e}"))?;
-    wait_for_peers(session, deployment, robot, &peers, settings.wait, log)?;
+    let mut gate = Gate::new(robot, scenario.duration, deployment);
+    if let Some(world) = wait_for_peers(session, deployment, robot, &peers, settings.wait, log)? {
+        gate.world(world);
+    }
     let ready = session
         .liveliness()
         .declare_token(team.token(Stage::Ready, robot))
@@ -244,6 +250,7 @@ pub fn run_agent(
     let mut told = Told::default();
     let mut filtered = SafetyRecord::default();
     let mut stale_surroundings_said = false;
+    let (mut second_world_said, mut refused_end_said) = (false, false);
     loop {
         let arrival = match rx.recv_timeout(settings.quiet_warning) {
             Ok(a) => a,
@@ -267,11 +274,24 @@ pub fn run_agent(
         let mut ended = false;
         for arrival in std::iter::once(arrival).chain(rx.try_iter()) {
             latencies.extend(arrival.latency);
+            let from = arrival.world;
             match (arrival.topic, Message::decode(&arrival.bytes)) {
-                (Topic::Pose, Ok(Message::Pose(m))) if usize::from(m.robot) == robot => {
-                    if pose.is_none_or(|p| m.stamp > p.stamp) {
-                        pose = Some(m);
+                (Topic::World, _) => {
+                    if let Some(id) = from
+                        && !gate.world(id)
+                        && !second_world_said
+                    {
+                        let _ = writeln!(
+                            log,
+                            "robot {robot}: another world ({}) on team {team}; ignoring it",
+                            id.chunk()
+                        );
+                        second_world_said = true;
                     }
+                }
+                (Topic::Pose, Ok(Message::Pose(m))) => {
+                    let Ok(m) = gate.pose(m, from) else { continue };
+                    pose = Some(m);
                     last_heard = Instant::now();
                     if quiet_said {
                         let _ = writeln!(log, "robot {robot}: poses again at t = {:.3} s", m.stamp);
@@ -279,7 +299,7 @@ pub fn run_agent(
                     }
                 }
                 (Topic::Reference, Ok(Message::Reference(m))) => {
-                    if reference.is_none_or(|r| m.stamp > r.stamp) {
+                    if let Ok(m) = gate.reference(m, from) {
                         reference = Some(m);
                     }
                 }
@@ -289,11 +309,28 @@ pub fn run_agent(
                         let _ = s.take(&arrival.bytes);
                     }
                 }
-                (Topic::Peer, _) => transport.hold(arrival.bytes),
-                (Topic::End, Ok(Message::End { .. })) => {
-                    ended = true;
-                    break;
+                (Topic::Peer, Ok(m)) => {
+                    if gate.peer(&m, arrival.robot).is_ok() {
+                        transport.hold(arrival.bytes);
+                    }
                 }
+                // The agent counts what does not decode.
+                (Topic::Peer, Err(_)) => transport.hold(arrival.bytes),
+                (Topic::End, Ok(Message::End { stamp })) => match gate.end(stamp, from) {
+                    Ok(()) => {
+                        ended = true;
+                        break;
+                    }
+                    Err(why) => {
+                        if !refused_end_said {
+                            let _ = writeln!(
+                                log,
+                                "robot {robot}: refused an end stamped {stamp:.3} s ({why:?}); carrying on"
+                            );
+                            refused_end_said = true;
+                        }
+                    }
+                },
                 _ => report.malformed += 1,
             }
         }
@@ -387,7 +424,9 @@ pub fn run_agent(
         report.stale_events = stats.stale_events;
         report.path_lost_at = stats.path_lost_at.clone();
         report.path_regained_at = stats.path_regained_at.clone();
+        report.refused.add(&stats.refused);
     }
+    report.refused.add(gate.refused());
     if let Some(s) = &surroundings {
         let stats = s.stats();
         report.malformed += stats.malformed;
@@ -462,8 +501,9 @@ fn sample(record: &mut SafetyRecord, stage: Option<&SafetyStage>) -> Option<Safe
     })
 }
 
-/// Waits until the `alive` tokens of every robot in `peers` are seen, at most
-/// `wait`; names those that did not show up.
+/// Waits until the world's token and the `alive` tokens of every robot in
+/// `peers` are seen, at most `wait`; names those that did not show up. Returns
+/// the first world seen.
 fn wait_for_peers(
     session: &zenoh::Session,
     deployment: &Deployment,
@@ -471,43 +511,61 @@ fn wait_for_peers(
     peers: &BTreeSet<usize>,
     wait: Duration,
     log: &mut dyn Write,
-) -> Result<()> {
-    if peers.is_empty() {
-        return Ok(());
-    }
+) -> Result<Option<WorldId>> {
     let (tx, rx) = mpsc::channel();
-    let _watch = session
-        .liveliness()
-        .declare_subscriber(deployment.team.every_token(Stage::Alive))
-        .history(true)
-        .callback(move |sample| {
-            if sample.kind() == SampleKind::Put {
-                let _ = tx.send(robot_of(sample.key_expr().as_str()));
-            }
-        })
-        .wait()
-        .map_err(|e| anyhow!("cannot watch the team's tokens: {e}"))
-        .context("waiting for the robots it talks to")?;
+    let watch = |key: String, of_world: bool| {
+        let tx = tx.clone();
+        session
+            .liveliness()
+            .declare_subscriber(key)
+            .history(true)
+            .callback(move |sample| {
+                if sample.kind() == SampleKind::Put {
+                    let key = sample.key_expr().as_str();
+                    let _ = tx.send(if of_world {
+                        Err(WorldId::from_key(key))
+                    } else {
+                        Ok(robot_of(key))
+                    });
+                }
+            })
+            .wait()
+            .map_err(|e| anyhow!("cannot watch the team's tokens: {e}"))
+            .context("waiting for the world and the robots it talks to")
+    };
+    let _robots = watch(deployment.team.every_token(Stage::Alive), false)?;
+    let _worlds = watch(deployment.team.every_world(), true)?;
     let mut missing = peers.clone();
+    let mut world = None;
     let deadline = Instant::now() + wait;
-    while !missing.is_empty() {
+    while !missing.is_empty() || world.is_none() {
         let left = deadline.saturating_duration_since(Instant::now());
         match rx.recv_timeout(left) {
-            Ok(Some(r)) => {
+            Ok(Ok(Some(r))) => {
                 missing.remove(&r);
             }
-            Ok(None) => {}
+            Ok(Err(Some(w))) => {
+                world.get_or_insert(w);
+            }
+            Ok(_) => {}
             Err(_) => break,
         }
+    }
+    let waited = wait.as_secs_f64();
+    if world.is_none() {
+        let _ = writeln!(
+            log,
+            "robot {robot}: no world on team {} after {waited:.0} s; waiting for one while it starts",
+            deployment.team
+        );
     }
     if !missing.is_empty() {
         let names: Vec<String> = missing.iter().map(usize::to_string).collect();
         let _ = writeln!(
             log,
-            "robot {robot}: cannot reach robots {} after {:.0} s; starting without them",
-            names.join(", "),
-            wait.as_secs_f64()
+            "robot {robot}: cannot reach robots {} after {waited:.0} s; starting without them",
+            names.join(", ")
         );
     }
-    Ok(())
+    Ok(world)
 }

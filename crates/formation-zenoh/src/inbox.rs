@@ -2,12 +2,14 @@
 //! process waits on one queue and never blocks a publisher (the channel is
 //! unbounded; a Zenoh callback only moves the bytes).
 
-use crate::keys::robot_of;
+use crate::keys::{Team, robot_of};
 use crate::session::latency;
+use crate::world_id::WorldId;
 use anyhow::{Result, anyhow};
 use std::sync::mpsc::Sender;
 use zenoh::Wait;
 use zenoh::pubsub::Subscriber;
+use zenoh::sample::SampleKind;
 
 /// Which subscription a message came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,6 +28,8 @@ pub enum Topic {
     Command,
     /// An agent's final report.
     Report,
+    /// A world's liveliness token ([`Arrival::world`] names it).
+    World,
 }
 
 /// One received sample.
@@ -39,6 +43,8 @@ pub struct Arrival {
     pub bytes: Vec<u8>,
     /// Publish-to-receipt latency, s, when the sender stamped it.
     pub latency: Option<f64>,
+    /// The world its attachment (or, for [`Topic::World`], its key) names.
+    pub world: Option<WorldId>,
 }
 
 /// Subscribes to `key`; its samples arrive on `to` as `topic`.
@@ -57,10 +63,40 @@ pub fn subscribe(
                 robot: robot_of(sample.key_expr().as_str()),
                 bytes: sample.payload().to_bytes().into_owned(),
                 latency: latency(sample.attachment()),
+                world: WorldId::in_attachment(sample.attachment()),
             };
             // A closed channel means the process is shutting down.
             let _ = to.send(arrival);
         })
         .wait()
         .map_err(|e| anyhow!("cannot subscribe to {key}: {e}"))
+}
+
+/// Watches `team`'s world tokens: each world that comes up arrives on `to` as
+/// [`Topic::World`], those already up first.
+pub fn watch_worlds(
+    session: &zenoh::Session,
+    team: &Team,
+    to: &Sender<Arrival>,
+) -> Result<Subscriber<()>> {
+    let to = to.clone();
+    session
+        .liveliness()
+        .declare_subscriber(team.every_world())
+        .history(true)
+        .callback(move |sample| {
+            if sample.kind() != SampleKind::Put {
+                return;
+            }
+            let arrival = Arrival {
+                topic: Topic::World,
+                robot: None,
+                bytes: Vec::new(),
+                latency: None,
+                world: WorldId::from_key(sample.key_expr().as_str()),
+            };
+            let _ = to.send(arrival);
+        })
+        .wait()
+        .map_err(|e| anyhow!("cannot watch the team's world tokens: {e}"))
 }

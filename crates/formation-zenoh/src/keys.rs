@@ -13,6 +13,7 @@
 //! | `report/<robot>` | agent → world, once, at the end | [`formation::metrics::AgentReport`] as JSON |
 //! | `alive/<robot>` | liveliness token: the agent is up and subscribed | – |
 //! | `ready/<robot>` | liveliness token: the agent also hears its sources | – |
+//! | `world/<id>` | liveliness token: the world is up; `<id>` names its session ([`crate::world_id`]) | – |
 //!
 //! Robots are numbered 0 (the leader) and 1…n (the followers), as in a
 //! scenario's `[network]` section. Payloads are the agents' versioned codec
@@ -109,6 +110,16 @@ impl Team {
         self.key(format_args!("report/*"))
     }
 
+    /// The world's liveliness token, naming its session `id`.
+    pub fn world(&self, id: &str) -> String {
+        self.key(format_args!("world/{id}"))
+    }
+
+    /// Every world's token.
+    pub fn every_world(&self) -> String {
+        self.key(format_args!("world/*"))
+    }
+
     /// `robot`'s liveliness token of stage `stage` (`alive` or `ready`).
     pub fn token(&self, stage: Stage, robot: usize) -> String {
         self.key(format_args!("{}/{robot}", stage.chunk()))
@@ -165,6 +176,8 @@ mod tests {
         assert_eq!(t.leader(), "formation/t_1/leader");
         assert_eq!(t.reference(), "formation/t_1/reference");
         assert_eq!(t.token(Stage::Ready, 2), "formation/t_1/ready/2");
+        assert_eq!(t.world("ab"), "formation/t_1/world/ab");
+        assert_eq!(t.every_world(), "formation/t_1/world/*");
         assert_eq!(robot_of(&t.command(17)), Some(17));
         assert_eq!(robot_of("formation/t/cmd/x"), None);
     }

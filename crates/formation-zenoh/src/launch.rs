@@ -16,14 +16,15 @@
 
 use crate::inbox::{Topic, subscribe};
 use crate::keys::Team;
-use crate::session::Network;
+use crate::secure::LAUNCHER;
+use crate::session::{Network, Secure};
 use anyhow::{Context, Result, anyhow, bail};
 use formation::agent::message::Message;
 use formation::io::output::write_file;
 use serde::Serialize;
 use std::ffi::OsString;
 use std::fs::File;
-use std::net::{Ipv4Addr, TcpListener, TcpStream};
+use std::net::{Ipv4Addr, SocketAddr, TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::str::FromStr;
@@ -86,6 +87,29 @@ pub struct LaunchPlan {
     pub ros2_domain: Option<u32>,
     /// How long the agents may take to exit after the world.
     pub grace: Duration,
+    /// Where the world listens and the agents connect, `tcp/IP:PORT` (or
+    /// `tls/IP:PORT` when secured); default a free loopback port.
+    pub endpoint: Option<String>,
+    /// The team's keys ([`crate::secure`]): every process runs secured.
+    pub secure: Option<PathBuf>,
+}
+
+/// The socket address of a `tcp/` or `tls/` endpoint.
+///
+/// ```
+/// use formation_zenoh::launch::socket_of;
+/// assert_eq!(socket_of("tcp/127.0.0.1:7447").unwrap().port(), 7447);
+/// assert!(socket_of("udp/127.0.0.1:7447").is_err());
+/// assert!(socket_of("tcp/localhost").is_err());
+/// ```
+pub fn socket_of(endpoint: &str) -> Result<SocketAddr> {
+    let address = endpoint
+        .strip_prefix("tcp/")
+        .or_else(|| endpoint.strip_prefix("tls/"))
+        .with_context(|| format!("--endpoint {endpoint}: use tcp/IP:PORT (tls/IP:PORT secured)"))?;
+    address
+        .parse()
+        .with_context(|| format!("--endpoint {endpoint}: {address} is not IP:PORT"))
 }
 
 /// How one process ended.
@@ -182,8 +206,26 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
     // the first's, which sets the same kind of flag.
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
 
-    let port = free_port()?;
-    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let scheme = if plan.secure.is_some() { "tls" } else { "tcp" };
+    let endpoint = match &plan.endpoint {
+        Some(e) => e.clone(),
+        None => format!("{scheme}/127.0.0.1:{}", free_port()?),
+    };
+    let socket = socket_of(&endpoint)?;
+    if !endpoint.starts_with(scheme) {
+        bail!(
+            "--endpoint {endpoint}: a {scheme} endpoint, as the team is {}",
+            if plan.secure.is_some() {
+                "secured"
+            } else {
+                "not secured"
+            }
+        );
+    }
+    let secure: Vec<OsString> = match &plan.secure {
+        Some(dir) => vec!["--secure".into(), dir.clone().into()],
+        None => Vec::new(),
+    };
     let agents_dir = plan.out.join("agents");
     std::fs::create_dir_all(&agents_dir)
         .with_context(|| format!("cannot create {}", agents_dir.display()))?;
@@ -198,10 +240,11 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
             .args(["--listen", &endpoint, "--out"])
             .arg(&plan.out)
             .args(&plan.world_args)
+            .args(&secure)
             .stdin(Stdio::null()),
     )?;
     let listening = Instant::now() + Duration::from_secs(30);
-    while TcpStream::connect((Ipv4Addr::LOCALHOST, port)).is_err() {
+    while TcpStream::connect(socket).is_err() {
         if interrupted.load(Ordering::SeqCst) {
             bail!("interrupted: every process was stopped");
         }
@@ -222,6 +265,7 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
             .arg(&plan.scenario)
             .args(["--robot", &robot.to_string(), "--connect", &endpoint])
             .args(&plan.agent_args)
+            .args(&secure)
             .stdin(Stdio::null())
             .stdout(out)
             .stderr(err);
@@ -239,6 +283,10 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
     // The run's clock, for the kills.
     let clock = Network {
         connect: vec![endpoint.clone()],
+        secure: plan.secure.as_ref().map(|dir| Secure {
+            dir: dir.clone(),
+            process: LAUNCHER.to_owned(),
+        }),
         ..Network::default()
     }
     .open()?;

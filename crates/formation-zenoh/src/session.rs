@@ -6,10 +6,12 @@
 //! and has **multicast scouting off**: nothing it says leaves the machine
 //! unless an endpoint says so. Peers learn of each other through the endpoint
 //! they connect to (gossip), then talk directly. A file (`--zenoh-config`)
-//! replaces these defaults — for TLS, access control or a router — and the
-//! endpoints given on the command line still override its own.
+//! replaces these defaults — for a router, say — and so does a secured
+//! process's own configuration (`--secure`, [`crate::secure`]: TLS with client
+//! certificates and access control); the endpoints given on the command line
+//! still override their own.
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result, anyhow, bail};
 use std::path::PathBuf;
 use std::time::{SystemTime, UNIX_EPOCH};
 use zenoh::Wait;
@@ -24,16 +26,33 @@ pub struct Network {
     pub listen: Vec<String>,
     /// A Zenoh configuration file (JSON5) that replaces the defaults.
     pub config_file: Option<PathBuf>,
+    /// The team's keys: the process's own secured configuration
+    /// ([`crate::secure::config`]) replaces the defaults.
+    pub secure: Option<Secure>,
+}
+
+/// Which secured configuration a process runs with.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Secure {
+    /// The folder `formation keys` wrote.
+    pub dir: PathBuf,
+    /// The process: `world`, `launcher` or `robot-<k>`.
+    pub process: String,
 }
 
 impl Network {
     /// The session configuration.
     pub fn config(&self) -> Result<zenoh::Config> {
-        let mut config = match &self.config_file {
-            Some(path) => zenoh::Config::from_file(path)
+        let mut config = match (&self.secure, &self.config_file) {
+            (Some(_), Some(path)) => bail!(
+                "--zenoh-config {}: a secured process takes its configuration from its keys (--secure)",
+                path.display()
+            ),
+            (Some(s), None) => crate::secure::config(&s.dir, &s.process)?,
+            (None, Some(path)) => zenoh::Config::from_file(path)
                 .map_err(|e| anyhow!("{e}"))
                 .with_context(|| format!("{}: not a usable Zenoh configuration", path.display()))?,
-            None => {
+            (None, None) => {
                 let mut c = zenoh::Config::default();
                 insert(&mut c, "mode", "\"peer\"", "the default configuration")?;
                 insert(
@@ -96,9 +115,10 @@ pub fn unix_ns() -> u64 {
         .map_or(0, |d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
 }
 
-/// Publish-to-receipt latency of a sample whose attachment is [`sent_now`]'s, s.
+/// Publish-to-receipt latency of a sample whose attachment starts with
+/// [`sent_now`]'s bytes, s.
 pub fn latency(attachment: Option<&ZBytes>) -> Option<f64> {
-    let bytes: [u8; 8] = attachment?.to_bytes().as_ref().try_into().ok()?;
+    let bytes: [u8; 8] = attachment?.to_bytes().get(..8)?.try_into().ok()?;
     let sent = u64::from_le_bytes(bytes);
     Some(unix_ns().saturating_sub(sent) as f64 * 1e-9)
 }
@@ -146,6 +166,11 @@ mod tests {
         let l = latency(Some(&sent)).unwrap();
         assert!((0.002..1.0).contains(&l), "{l}");
         assert_eq!(latency(Some(&ZBytes::from(vec![1u8, 2]))), None);
+        // A world's attachment: the time, then its id.
+        let mut world = (unix_ns() - 3_000_000).to_le_bytes().to_vec();
+        world.extend_from_slice(&[7u8; 16]);
+        let l = latency(Some(&ZBytes::from(world))).unwrap();
+        assert!((0.003..1.0).contains(&l), "{l}");
         assert_eq!(latency(None), None);
     }
 }

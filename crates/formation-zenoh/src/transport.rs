@@ -107,9 +107,15 @@ pub fn publisher(session: &zenoh::Session, key: &str) -> Result<Publisher<'stati
 
 /// Publishes `payload` with the [`sent_now`] attachment.
 pub fn put(publisher: &Publisher<'_>, payload: Vec<u8>) -> Result<()> {
+    put_with(publisher, payload, sent_now().to_vec())
+}
+
+/// Publishes `payload` with `attachment` (one that starts with [`sent_now`]'s
+/// bytes, such as a world's [`crate::world_id::WorldId::attachment`]).
+pub fn put_with(publisher: &Publisher<'_>, payload: Vec<u8>, attachment: Vec<u8>) -> Result<()> {
     publisher
         .put(payload)
-        .attachment(sent_now().to_vec())
+        .attachment(attachment)
         .wait()
         .map_err(|e| anyhow!("cannot publish on {}: {e}", publisher.key_expr()))
 }

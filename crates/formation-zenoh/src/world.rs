@@ -42,7 +42,8 @@
 use crate::deployment::Deployment;
 use crate::inbox::{Arrival, Topic, subscribe};
 use crate::keys::{Stage, robot_of};
-use crate::transport::{publisher, put};
+use crate::transport::{publisher, put_with};
+use crate::world_id::WorldId;
 use anyhow::{Result, anyhow, bail};
 use formation::agent::message::{
     CommandMessage, MAX_SURROUNDINGS, Message, PoseMessage, ReferenceMessage, SurroundingsMessage,
@@ -65,6 +66,7 @@ use std::io::Write;
 use std::sync::mpsc::{self, Receiver};
 use std::time::{Duration, Instant};
 use zenoh::Wait;
+use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::sample::SampleKind;
 
@@ -115,6 +117,9 @@ pub struct World {
     log: Box<dyn Write>,
     /// Whether the reference's clock stops while the leader is held.
     pause_reference: bool,
+    /// Its session's id, on everything it publishes.
+    id: WorldId,
+    _token: LivelinessToken,
 }
 
 impl World {
@@ -179,6 +184,7 @@ impl World {
                     commands_received: 0,
                     late_commands: 0,
                     malformed: 0,
+                    refused_commands: 0,
                     silent_at: Vec::new(),
                     resumed_at: Vec::new(),
                     agent: None,
@@ -190,7 +196,11 @@ impl World {
             Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
             safety,
         );
+        let id = WorldId::of(&session);
+        let token = id.declare(&session, team)?;
         let mut world = Self {
+            id,
+            _token: token,
             plant,
             period_steps: deployment.period_steps(scenario.dt),
             steps: scenario.steps(),
@@ -281,7 +291,8 @@ impl World {
             twist: self.plant.reference_at(t),
         })
         .encode(&mut self.bytes);
-        let mut failed = put(&self.reference, self.bytes.clone()).is_err();
+        let mut failed =
+            put_with(&self.reference, self.bytes.clone(), self.id.attachment()).is_err();
         for robot in 0..=n {
             if let Some(to) = self.surroundings.get(robot) {
                 // The true poses, as the poses below.
@@ -293,7 +304,7 @@ impl World {
                     poses,
                 })
                 .encode(&mut self.bytes);
-                failed |= put(to, self.bytes.clone()).is_err();
+                failed |= put_with(to, self.bytes.clone(), self.id.attachment()).is_err();
             }
             let pose = layout::robot_pose(state, n, Robot::numbered(robot));
             Message::Pose(PoseMessage {
@@ -303,7 +314,8 @@ impl World {
                 pose,
             })
             .encode(&mut self.bytes);
-            failed |= put(&self.poses[robot], self.bytes.clone()).is_err();
+            failed |=
+                put_with(&self.poses[robot], self.bytes.clone(), self.id.attachment()).is_err();
         }
         if failed {
             self.say(format_args!("t = {t:.3} s: a pose could not be published"));
@@ -318,6 +330,13 @@ impl World {
             return;
         };
         match (a.topic, Message::decode(&a.bytes)) {
+            // A command is for a pose already published: one stamped later
+            // would hold the robot's latest command for good.
+            (Topic::Command, Ok(Message::Command(m)))
+                if usize::from(m.robot) == robot && m.stamp > t + 1e-6 * self.deployment.period =>
+            {
+                self.robots[robot].record.refused_commands += 1;
+            }
             (Topic::Command, Ok(Message::Command(m))) if usize::from(m.robot) == robot => {
                 self.latencies.extend(a.latency);
                 let view = &mut self.robots[robot];
@@ -447,6 +466,7 @@ impl World {
         if let Err(e) = self
             .session
             .put(self.deployment.team.end(), self.bytes.clone())
+            .attachment(self.id.attachment())
             .wait()
         {
             self.say(format_args!("cannot announce the end: {e}"));

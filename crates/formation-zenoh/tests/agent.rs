@@ -12,6 +12,7 @@ use formation_zenoh::deployment::Deployment;
 use formation_zenoh::keys::Stage;
 use formation_zenoh::ros2;
 use formation_zenoh::session::Network;
+use formation_zenoh::world_id::WorldId;
 use formation_zenoh::zenoh::Wait;
 use formation_zenoh::zenoh::sample::SampleKind;
 use std::net::{Ipv4Addr, TcpListener};
@@ -30,13 +31,26 @@ fn encode(m: Message) -> Vec<u8> {
 }
 
 /// The test's world session, what it hears of a robot (its `ready` token,
-/// its commands), and the subscribers to keep while listening.
+/// its commands), the subscribers to keep while listening, and the world's
+/// token.
 type Watching = (
     formation_zenoh::zenoh::Session,
     mpsc::Receiver<()>,
     mpsc::Receiver<Vec<u8>>,
-    [formation_zenoh::zenoh::pubsub::Subscriber<()>; 2],
+    (
+        [formation_zenoh::zenoh::pubsub::Subscriber<()>; 2],
+        formation_zenoh::zenoh::liveliness::LivelinessToken,
+    ),
 );
+
+/// Publishes as the world of `session` does: with its id attached.
+fn put_as_world(session: &formation_zenoh::zenoh::Session, key: String, bytes: Vec<u8>) {
+    session
+        .put(key, bytes)
+        .attachment(WorldId::of(session).attachment())
+        .wait()
+        .unwrap();
+}
 
 /// The test's world session listening on `endpoint`, watching robot `robot`.
 fn world_watching(team: &formation_zenoh::keys::Team, endpoint: &str, robot: usize) -> Watching {
@@ -66,7 +80,8 @@ fn world_watching(team: &formation_zenoh::keys::Team, endpoint: &str, robot: usi
         })
         .wait()
         .unwrap();
-    (world, ready_rx, cmd_rx, [ready, commands])
+    let token = WorldId::of(&world).declare(&world, team).unwrap();
+    (world, ready_rx, cmd_rx, ([ready, commands], token))
 }
 
 /// Robot 2's agent loop in a thread, connected to `endpoint`: its report and
@@ -128,7 +143,7 @@ fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
     );
     ready_rx.recv_timeout(Duration::from_secs(20)).unwrap();
 
-    let put = |key: String, bytes: Vec<u8>| world.put(key, bytes).wait().unwrap();
+    let put = |key: String, bytes: Vec<u8>| put_as_world(&world, key, bytes);
     let pose = |robot: u16, stamp: f64| {
         encode(Message::Pose(PoseMessage {
             robot,
@@ -137,9 +152,8 @@ fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
             pose: Pose::new(-3.0, 3.0, 0.5),
         }))
     };
-    // Garbage on each of its keys: 7 byte strings that it must drop and count.
+    // Garbage on each of its keys: 6 byte strings that it must drop and count.
     put(team.pose(2), b"not a message".to_vec());
-    put(team.pose(2), pose(5, 0.0)); // a pose for another robot
     put(
         team.pose(2),
         encode(Message::Reference(ReferenceMessage {
@@ -155,23 +169,37 @@ fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
     let mut nan = pose(2, 0.0);
     nan[18..26].copy_from_slice(&f64::NAN.to_le_bytes());
     put(team.pose(2), nan);
-    // A good neighbour message, then three good poses: three ticks.
-    put(
-        team.estimate(1),
+    // Messages that decode but could not be true, refused and counted by
+    // reason: a pose for another robot, one that is not the world's, an end
+    // long before the run's, an estimate under another robot's key, one from
+    // the future and one older than the staleness timeout.
+    put(team.pose(2), pose(5, 0.0));
+    world.put(team.pose(2), pose(2, 0.0)).wait().unwrap();
+    put(team.end(), encode(Message::End { stamp: 0.06 }));
+    let estimate = |id: u16, seq: u32, stamp: f64| {
         encode(Message::Follower(FollowerMessage {
-            id: 1,
-            seq: 1,
-            stamp: 0.0,
+            id,
+            seq,
+            stamp,
             estimate: LeaderEstimate {
                 pose: Pose::new(2.0, 2.5, 0.6),
                 speed: 3.0,
             },
             rate: PoseRate::new(2.5, 1.7, 0.1),
             hops: 0,
-        })),
-    );
+        }))
+    };
+    put(team.estimate(1), estimate(3, 1, 0.0));
+    put(team.estimate(1), estimate(1, 1000, 50.0));
+    put(team.estimate(1), estimate(1, 1, -1.0));
+    // A good neighbour message, then three good poses (and one replayed):
+    // three ticks.
+    put(team.estimate(1), estimate(1, 2, 0.0));
     let mut commands = Vec::new();
     for k in 0..3 {
+        if k == 2 {
+            put(team.pose(2), pose(2, 0.0));
+        }
         put(team.pose(2), pose(2, 0.02 * f64::from(k)));
         let bytes = cmd_rx.recv_timeout(Duration::from_secs(10)).unwrap();
         match Message::decode(&bytes) {
@@ -179,13 +207,31 @@ fn an_agent_fed_garbage_survives_counts_it_and_still_commands() {
             other => panic!("not a command: {other:?}"),
         }
     }
-    put(team.end(), encode(Message::End { stamp: 0.06 }));
+    put(team.end(), encode(Message::End { stamp: 300.0 }));
     let (report, log) = agent.join().unwrap();
     let report = report.unwrap();
-    assert_eq!(report.malformed, 7, "{report:?}\n{log}");
+    assert_eq!(report.malformed, 6, "{report:?}\n{log}");
     assert_eq!(report.ticks, 3);
-    assert_eq!(report.messages_received, 1);
+    // The good estimate and the stale one reached the agent's tick.
+    assert_eq!(report.messages_received, 2, "{report:?}");
+    let r = report.refused;
+    assert_eq!(
+        (
+            r.wrong_sender,
+            r.not_from_world,
+            r.early_end,
+            r.future,
+            r.stale,
+            r.replayed
+        ),
+        (2, 1, 1, 1, 1, 1),
+        "{report:?}"
+    );
     assert!(log.contains("cannot reach robots 1, 3"), "{log}");
+    assert!(
+        log.contains("refused an end stamped 0.060 s (EarlyEnd)"),
+        "{log}"
+    );
     let stamps: Vec<f64> = commands.iter().map(|c: &CommandMessage| c.stamp).collect();
     assert_eq!(stamps, [0.0, 0.02, 0.04]);
     assert!(
@@ -224,7 +270,7 @@ fn an_agent_with_a_safety_filter_uses_its_surroundings_and_counts_what_is_wrong(
     let agent = spawn_agent(scenario, deployment.clone(), endpoint, None);
     ready_rx.recv_timeout(Duration::from_secs(20)).unwrap();
 
-    let put = |key: String, bytes: Vec<u8>| world.put(key, bytes).wait().unwrap();
+    let put = |key: String, bytes: Vec<u8>| put_as_world(&world, key, bytes);
     let pose = |stamp: f64| {
         encode(Message::Pose(PoseMessage {
             robot: 2,
@@ -262,7 +308,7 @@ fn an_agent_with_a_safety_filter_uses_its_surroundings_and_counts_what_is_wrong(
             other => panic!("not a command: {other:?}"),
         }
     }
-    put(team.end(), encode(Message::End { stamp: 0.06 }));
+    put(team.end(), encode(Message::End { stamp: 300.0 }));
     let (report, log) = agent.join().unwrap();
     let report = report.unwrap();
     assert_eq!(report.ticks, 3);

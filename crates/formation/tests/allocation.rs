@@ -42,6 +42,9 @@ fn allocations_of_run(scenario: &Scenario, recorder: &mut dyn Recorder) -> usize
 
 #[test]
 fn run_allocations_do_not_depend_on_the_number_of_steps_or_rows() {
+    // The thread pool's workers allocate as they start, on their own threads,
+    // whenever that happens to be: started (and so done) before any count.
+    rayon::broadcast(|_| ());
     steps_allocate_nothing();
     rows_allocate_nothing();
 }

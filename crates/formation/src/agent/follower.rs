@@ -3,6 +3,7 @@
 //! shunting-filter step the leader's agent shares.
 
 use super::message::{FollowerMessage, LeaderMessage, Message, NO_PATH};
+use super::plausibility::{Refusal, Refusals, window};
 use super::recovery::{Caps, Recovery};
 use super::safety::SafetyStage;
 use super::source::{Neighbour, Source};
@@ -70,6 +71,8 @@ pub struct AgentStats {
     pub path_lost_at: Vec<f64>,
     /// Ticks at which it found a path again, s.
     pub path_regained_at: Vec<f64>,
+    /// Decoded messages it refused, by reason.
+    pub refused: Refusals,
 }
 
 /// A follower's agent.
@@ -212,39 +215,40 @@ impl FollowerAgent {
         self.safety.as_ref()
     }
 
-    /// A received message: decoded, checked (a follower message must come from
-    /// one of its neighbours, a leader message counts only if it hears the
-    /// leader; others, and the plant interface's kinds, are ignored but still
-    /// counted as received), kept if newer
-    /// (seq) than the last one from that source; undecodable bytes are counted
-    /// (`undecodable`) and dropped.
+    /// A received message: decoded, checked, and kept if it is the newest
+    /// plausible one of its source (docs/method.md §16.1); undecodable bytes
+    /// are counted (`undecodable`) and dropped.
     ///
     /// `now` is the local time of arrival, which staleness is measured from.
+    /// A message is refused, and counted by its [`Refusal`] in `refused`, if
+    /// it is not from one of the agent's sources — a follower message from a
+    /// non-neighbour, a leader message when it does not hear the leader, or a
+    /// kind of the plant interface ([`Refusal::WrongSender`]) — if its stamp
+    /// is outside `[now − timeout, now]` ([`Refusal::Stale`],
+    /// [`Refusal::Future`]), or if its `seq` is not newer than the last one
+    /// kept of its source ([`Refusal::Replayed`]). Every decoded message is
+    /// counted as received.
     pub fn receive(&mut self, bytes: &[u8], now: f64) {
         let Ok(message) = Message::decode(bytes) else {
             self.stats.undecodable += 1;
             return;
         };
         self.stats.received += 1;
-        match message {
-            Message::Leader(m) => {
-                if self.leader_weight.is_some() {
-                    self.leader.offer(m, now);
+        let taken = window(message.stamp(), now, self.config.timeout, 0.0).and_then(|()| {
+            match message {
+                Message::Leader(m) if self.leader_weight.is_some() => self.leader.offer(m, now),
+                Message::Follower(m) => {
+                    let from = Robot::numbered(usize::from(m.id)).follower();
+                    match self.neighbours.iter_mut().find(|n| Some(n.index) == from) {
+                        Some(n) => n.source.offer(m, now),
+                        None => Err(Refusal::WrongSender),
+                    }
                 }
+                // The plant interface's kinds are not for agents to hear.
+                _ => Err(Refusal::WrongSender),
             }
-            Message::Follower(m) => {
-                let from = Robot::numbered(usize::from(m.id)).follower();
-                if let Some(n) = self.neighbours.iter_mut().find(|n| Some(n.index) == from) {
-                    n.source.offer(m, now);
-                }
-            }
-            // The plant interface's kinds are not for agents to hear.
-            Message::Pose(_)
-            | Message::Reference(_)
-            | Message::Command(_)
-            | Message::End { .. }
-            | Message::Surroundings(_) => {}
-        }
+        });
+        let _ = self.stats.refused.note(taken);
     }
 
     /// One control tick at `now` with its sensed pose; returns the command to
@@ -689,7 +693,7 @@ mod tests {
     }
 
     #[test]
-    fn plant_interface_messages_are_received_and_ignored() {
+    fn plant_interface_messages_are_received_and_refused() {
         use super::super::message::tests::{command_message, pose_message};
         let mut agent = busy_agent();
         let mut expected = agent.clone();
@@ -706,6 +710,10 @@ mod tests {
             agent.receive(&bytes, 0.04 + 1e-3 * k as f64);
         }
         expected.stats.received += 3;
+        // The pose (stamped 0.3 s) and the command (10 s) are ahead of the
+        // agent's clock; the end is not a kind agents send.
+        expected.stats.refused.future = 2;
+        expected.stats.refused.wrong_sender = 1;
         assert_eq!(agent, expected);
     }
 
@@ -719,15 +727,21 @@ mod tests {
         let kept = agent.neighbours[0].source.last;
         assert!(kept.is_some());
         let ignored = [
-            neighbour_bytes(2, 11, 0.0, est, 0), // follower 3: not a neighbour
-            neighbour_bytes(1, 11, 0.0, est, 0), // itself
-            neighbour_bytes(0, 10, 0.0, est, 1), // same seq
-            neighbour_bytes(0, 9, 0.0, est, 1),  // older
-            leader_bytes(1, 0.0, LeaderState::default()), // it does not hear the leader
+            (neighbour_bytes(2, 11, 0.0, est, 0), Refusal::WrongSender), // follower 3: not a neighbour
+            (neighbour_bytes(1, 11, 0.0, est, 0), Refusal::WrongSender), // itself
+            (neighbour_bytes(0, 10, 0.0, est, 1), Refusal::Replayed),    // same seq
+            (neighbour_bytes(0, 9, 0.0, est, 1), Refusal::Replayed),     // older
+            (
+                leader_bytes(1, 0.0, LeaderState::default()),
+                Refusal::WrongSender,
+            ), // it does not hear the leader
+            (neighbour_bytes(0, 12, 0.02, est, 1), Refusal::Future),     // after its clock
+            (neighbour_bytes(0, 12, -0.05, est, 1), Refusal::Stale), // older than the timeout, 0.05 s
         ];
-        for (k, b) in ignored.iter().enumerate() {
+        for (k, (b, why)) in ignored.iter().enumerate() {
             let mut expected = agent.clone();
             expected.stats.received += 1;
+            expected.stats.refused.count(*why);
             agent.receive(b, 0.01);
             assert_eq!(agent, expected, "message {k}");
         }

@@ -7,7 +7,8 @@
 //!   15–18) from the messages it last heard — one Jacobi sweep of the exact solve
 //!   per control period — then its formation reference (§7) and its controller
 //!   (§8), and publishes `{id, seq, stamp, ξ_i, v̂_i, ξ̇_i, hops}`.
-//! - [`message`] is the versioned binary codec of those messages.
+//! - [`message`] is the versioned binary codec of those messages, and
+//!   [`plausibility`] what an agent believes of them (docs/method.md §16.1).
 //! - A [`Transport`] carries them: a simulated network or a middleware.
 //! - [`stability`] computes their discrete stability margins at a period.
 //! - [`Recovery`] is what they do about a cut (docs/method.md §15).
@@ -19,6 +20,7 @@
 mod follower;
 mod leader;
 pub mod message;
+pub mod plausibility;
 mod recovery;
 mod safety;
 mod source;

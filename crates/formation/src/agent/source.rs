@@ -4,6 +4,7 @@
 //! its rate describes.
 
 use super::message::{FollowerMessage, LeaderMessage};
+use super::plausibility::Refusal;
 use crate::model::arc::{along_arc, turned};
 use crate::model::unicycle::{Pose, PoseRate};
 
@@ -78,13 +79,17 @@ impl<M: Broadcast> Source<M> {
         }
     }
 
-    /// Keeps `message` if it is newer (by `seq`) than the last one.
-    pub(super) fn offer(&mut self, message: M, now: f64) {
+    /// Keeps `message` if it is newer (by `seq`) than the last one; refuses it
+    /// as [`Refusal::Replayed`] otherwise.
+    pub(super) fn offer(&mut self, message: M, now: f64) -> Result<(), Refusal> {
         if self
             .last
             .is_none_or(|(last, _)| is_newer(message.seq(), last.seq()))
         {
             self.last = Some((message, now));
+            Ok(())
+        } else {
+            Err(Refusal::Replayed)
         }
     }
 

@@ -5,6 +5,7 @@
 //! A summary lists every follower up to [`PER_FOLLOWER_LIST_UP_TO`] of them;
 //! above, it gives the [`FollowerDistribution`] instead.
 
+use crate::agent::plausibility::Refusals;
 use crate::metrics::distribution::Distribution;
 use serde::{Deserialize, Serialize};
 
@@ -240,6 +241,11 @@ pub struct AgentReport {
     pub publish_errors: u64,
     /// Latency of the messages it received (poses and other agents').
     pub latency: Option<LatencySummary>,
+    /// Decoded messages it refused as implausible, by reason
+    /// (docs/method.md §16.1); absent from the reports of agents that predate
+    /// the checks.
+    #[serde(default)]
+    pub refused: Refusals,
     /// Ticks at which its safety filter changed its command (docs/method.md
     /// §14). This and the following fields are present only with a `[safety]`
     /// section (and absent from the reports of agents that predate them).
@@ -281,6 +287,10 @@ pub struct RobotDeployment {
     /// Byte strings on its command key that did not decode or named another
     /// robot (dropped).
     pub malformed: u64,
+    /// Commands stamped after the world's tick (no agent can have computed
+    /// them yet), refused (docs/method.md §16.1).
+    #[serde(default)]
+    pub refused_commands: u64,
     /// When the world found it silent (no command for the timeout) and held it
     /// at zero speed, s.
     pub silent_at: Vec<f64>,
