@@ -10,7 +10,9 @@ use formation::sim::simulation::Simulation;
 use formation::transport::network::DEFAULT_SILENCE;
 use formation_zenoh::agent::{AgentSettings, Ros2Target, check_robot, run_agent};
 use formation_zenoh::deployment::Deployment;
-use formation_zenoh::launch::{Kill, LaunchPlan, launch as launch_team};
+use formation_zenoh::launch::{
+    Kill, LaunchPlan, endpoint as launch_endpoint, launch as launch_team,
+};
 use formation_zenoh::ros2;
 use formation_zenoh::secure::{self, WORLD, robot_process};
 use formation_zenoh::session::{Network, Secure};
@@ -81,6 +83,17 @@ impl NetArgs {
     }
 }
 
+/// A secured team's access control covers its own keys only: a ROS 2
+/// `cmd_vel` would be dropped unseen, so the two are refused together.
+fn secured_without_ros2(secured: bool, ros2_domain: Option<u32>) -> Result<(), Failure> {
+    if secured && ros2_domain.is_some() {
+        return Err(invalid(anyhow::anyhow!(
+            "--ros2-domain with --secure: the secured mode allows only the team's formation/<TEAM>/ keys, so the ROS 2 commands would never leave the process (see docs/deployment.md, \"Security\")"
+        )));
+    }
+    Ok(())
+}
+
 fn wait(seconds: f64, flag: &str) -> Result<Duration, Failure> {
     Duration::try_from_secs_f64(seconds)
         .map_err(|_| invalid(anyhow::anyhow!("{flag} {seconds}: not a number of seconds")))
@@ -104,6 +117,7 @@ pub fn agent(
     let (scenario, _) = load(scenario)?;
     let deployment = deployment(&scenario, team)?;
     check_robot(&scenario, robot).map_err(invalid)?;
+    secured_without_ros2(net.secure.is_some(), ros2_args.ros2_domain)?;
     if !ros2::valid_namespace(&ros2_args.ros2_namespace) {
         return Err(invalid(anyhow::anyhow!(
             "--ros2-namespace {:?}: not a ROS 2 namespace (names of letters, digits and _, separated by /)",
@@ -218,6 +232,8 @@ pub fn launch(
     } = args;
     let (scenario, _) = load(scenario_arg)?;
     let deployment = deployment(&scenario, team)?;
+    secured_without_ros2(secure.is_some(), ros2_domain)?;
+    let endpoint = launch_endpoint(secure.is_some(), endpoint.as_deref()).map_err(invalid)?;
     let robots = scenario.followers.len() + 1;
     if let Some(k) = kills.iter().find(|k| k.robot >= robots) {
         return Err(invalid(anyhow::anyhow!(

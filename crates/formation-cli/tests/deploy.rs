@@ -470,10 +470,16 @@ fn bad_deployment_arguments_are_named() {
     );
 }
 
-/// A loopback endpoint nobody listens on now.
+/// A loopback endpoint nobody listens on now: `tcp/…`, or `quic/…` (UDP).
 fn free_endpoint(scheme: &str) -> String {
-    let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    format!("{scheme}/127.0.0.1:{}", l.local_addr().unwrap().port())
+    let port = if scheme == "quic" {
+        let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+        s.local_addr().unwrap().port()
+    } else {
+        let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        l.local_addr().unwrap().port()
+    };
+    format!("{scheme}/127.0.0.1:{port}")
 }
 
 /// Runs `formation launch` of the shortened `paper-formation` in the
@@ -502,9 +508,9 @@ fn succeeded(child: std::process::Child) {
     );
 }
 
-/// Waits until something listens on `endpoint`.
+/// Waits until something listens on `endpoint` (a `tcp/…` one).
 fn until_listening(endpoint: &str) {
-    let address = &endpoint[4..];
+    let address = endpoint.strip_prefix("tcp/").unwrap();
     let deadline = Instant::now() + Duration::from_secs(30);
     while std::net::TcpStream::connect(address).is_err() {
         assert!(Instant::now() < deadline, "nothing listens on {endpoint}");
@@ -689,6 +695,215 @@ fn forged_messages_are_refused_and_the_team_runs_as_without_them() {
     assert!(
         compared >= 100,
         "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
+    );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+/// A peer holding robot 2's certificate, with its own access control off, so
+/// that only the team's stops it.
+fn robot_2_impostor(keys: &Path, endpoint: &str) -> formation_zenoh::zenoh::Session {
+    use formation_zenoh::zenoh::Wait;
+    let mut config = formation_zenoh::secure::config(keys, "robot-2").unwrap();
+    for (key, value) in [
+        ("access_control/enabled", "false".to_owned()),
+        ("connect/endpoints", format!("[\"{endpoint}\"]")),
+        ("listen/endpoints", "[\"quic/127.0.0.1:0\"]".to_owned()),
+    ] {
+        config.insert_json5(key, &value).unwrap();
+    }
+    formation_zenoh::zenoh::open(config).wait().unwrap()
+}
+
+#[test]
+fn a_secured_team_ignores_a_robot_that_speaks_for_others() {
+    use formation::agent::message::{FollowerMessage, Message, PoseMessage};
+    use formation::model::unicycle::Pose;
+    use formation_zenoh::keys::Team;
+    use formation_zenoh::world_id::WorldId;
+    use formation_zenoh::zenoh::Wait;
+
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("secured");
+    let keys = dir.join("keys");
+    run_ok(
+        formation()
+            .arg("keys")
+            .arg(scenario(&dir))
+            .arg("--out")
+            .arg(&keys),
+    );
+    let endpoint = free_endpoint("quic");
+    let keys_arg = keys.to_str().unwrap();
+    let launch = launch_in_background(&dir, &endpoint, &["--secure", keys_arg]);
+
+    // Robot 2's certificate lets it hear its own pose (the run's clock here)
+    // and robot 1's estimates; it copies them, and the world's id, into
+    // messages every agent would believe: robot 1's estimate one period on,
+    // a pose of robot 1 and the end of the run, stamped with the world's id.
+    let impostor = robot_2_impostor(&keys, &endpoint);
+    let team = Team::new("paper-formation").unwrap();
+    let (clock_tx, clock) = mpsc::channel();
+    let _pose = impostor
+        .declare_subscriber(team.pose(2))
+        .callback(move |s| {
+            if let Ok(m) = Message::decode(&s.payload().to_bytes()) {
+                let _ = clock_tx.send((m.stamp(), WorldId::in_attachment(s.attachment())));
+            }
+        })
+        .wait()
+        .unwrap();
+    let (estimates_tx, estimates) = mpsc::channel();
+    let _estimates = impostor
+        .declare_subscriber(team.estimate(1))
+        .callback(move |s| {
+            if let Ok(Message::Follower(f)) = Message::decode(&s.payload().to_bytes()) {
+                let _ = estimates_tx.send(f);
+            }
+        })
+        .wait()
+        .unwrap();
+    let put = |key: String, m: Message, world: WorldId| {
+        let mut bytes = Vec::new();
+        m.encode(&mut bytes);
+        impostor
+            .put(key, bytes)
+            .attachment(world.attachment())
+            .wait()
+            .unwrap();
+    };
+    let mut rounds = 0;
+    for at in [2.0, 4.0, 6.0] {
+        let (now, world) = loop {
+            let (t, world) = clock.recv_timeout(Duration::from_secs(30)).unwrap();
+            if t >= at {
+                break (t, world.expect("the world's id on its poses"));
+            }
+        };
+        let latest = estimates.try_iter().last().expect("robot 1's estimates");
+        let forged = FollowerMessage {
+            seq: latest.seq.wrapping_add(1),
+            stamp: latest.stamp + 0.02,
+            estimate: formation::estimation::estimator::LeaderEstimate {
+                pose: Pose::new(50.0, 50.0, 0.0),
+                speed: 9.0,
+            },
+            ..latest
+        };
+        put(team.estimate(1), Message::Follower(forged), world);
+        let pose = Message::Pose(PoseMessage {
+            robot: 1,
+            seq: 1,
+            stamp: now + 0.01,
+            pose: Pose::new(50.0, 50.0, 0.0),
+        });
+        put(team.pose(1), pose, world);
+        put(team.end(), Message::End { stamp: 30.0 }, world);
+        rounds += 1;
+    }
+    assert_eq!(rounds, 3);
+    // Closed while the team still runs (a session waits out links to
+    // processes that are gone).
+    drop((_pose, _estimates));
+    impostor.close().wait().unwrap();
+    succeeded(launch);
+
+    // None of it reached anyone: nothing refused, nothing ended early, and
+    // the team ran bit for bit as the simulation, until a message missed its
+    // period.
+    let summary = json(&dir.join("launch/summary.json"));
+    for r in summary["deployment"]["robots"].as_array().unwrap() {
+        let refused = &r["agent"]["refused"];
+        for (why, count) in refused.as_object().unwrap() {
+            assert_eq!(count, 0, "robot {}: refused {why}", r["robot"]);
+        }
+        assert!(r["agent"]["ticks"].as_u64().unwrap() >= 1500, "{r}");
+    }
+    let (_, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario(&dir), &summary);
+    assert!(
+        compared >= 100,
+        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
+    );
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_keys_and_secured_flags_are_named() {
+    let dir = temp_dir("bad-keys");
+    let (keys, other) = (dir.join("keys"), dir.join("other"));
+    for out in [&keys, &other] {
+        run_ok(
+            formation()
+                .args(["keys", "paper-formation", "--out"])
+                .arg(out),
+        );
+    }
+    let keys_arg = keys.to_str().unwrap();
+    // Never over a team's keys.
+    fails_with(&["keys", "paper-formation", "--out", keys_arg], keys_arg);
+    // A certificate of another team's CA, under robot 1's name.
+    fs::copy(
+        other.join("robot-1/cert.pem"),
+        keys.join("robot-1/cert.pem"),
+    )
+    .unwrap();
+    fs::copy(other.join("robot-1/key.pem"), keys.join("robot-1/key.pem")).unwrap();
+    let cert = keys.join("robot-1/cert.pem");
+    fails_with(
+        &[
+            "agent",
+            "paper-formation",
+            "--robot",
+            "1",
+            "--secure",
+            keys_arg,
+        ],
+        &format!("{}: not signed by the team's CA", cert.display()),
+    );
+    fails_with(
+        &[
+            "agent",
+            "paper-formation",
+            "--robot",
+            "9",
+            "--secure",
+            keys_arg,
+        ],
+        "--robot 9",
+    );
+    fails_with(
+        &[
+            "agent",
+            "paper-formation",
+            "--robot",
+            "2",
+            "--secure",
+            keys_arg,
+            "--ros2-domain",
+            "0",
+        ],
+        "--ros2-domain with --secure",
+    );
+    fails_with(
+        &[
+            "launch",
+            "paper-formation",
+            "--secure",
+            keys_arg,
+            "--endpoint",
+            "tcp/127.0.0.1:7447",
+        ],
+        "its endpoint is quic/IP:PORT",
+    );
+    fails_with(
+        &[
+            "world",
+            "paper-formation",
+            "--secure",
+            keys_arg,
+            "--zenoh-config",
+            "z.json5",
+        ],
+        "cannot be used with",
     );
     let _ = fs::remove_dir_all(&dir);
 }

@@ -1,8 +1,8 @@
 //! `formation launch`: the world and one agent process per robot on loopback,
 //! supervised until the run ends.
 //!
-//! The launcher picks a free loopback port for the world to listen on, starts
-//! the world, then the agents (each connecting to the world and listening on an
+//! The launcher picks a free loopback port for the world to listen on (or
+//! takes `--endpoint`), starts the world, waits for its token, then the agents (each connecting to the world and listening on an
 //! ephemeral loopback port of its own, so that they talk to each other
 //! directly), and follows the run's clock on the `reference` key. It kills a
 //! robot's process (SIGKILL: no goodbye) when the run's time reaches the time
@@ -14,7 +14,7 @@
 //! Each agent's output goes to `<out>/agents/robot-<id>.log`; `<out>/launch.json`
 //! lists every process and how it ended.
 
-use crate::inbox::{Topic, subscribe};
+use crate::inbox::{Topic, subscribe, watch_worlds};
 use crate::keys::Team;
 use crate::secure::LAUNCHER;
 use crate::session::{Network, Secure};
@@ -24,7 +24,7 @@ use formation::io::output::write_file;
 use serde::Serialize;
 use std::ffi::OsString;
 use std::fs::File;
-use std::net::{Ipv4Addr, SocketAddr, TcpListener, TcpStream};
+use std::net::{Ipv4Addr, TcpListener, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::str::FromStr;
@@ -32,6 +32,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
+use zenoh::Wait;
 
 /// `ROBOT@T`: kill robot `ROBOT`'s process when the run reaches `T` s.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,29 +88,35 @@ pub struct LaunchPlan {
     pub ros2_domain: Option<u32>,
     /// How long the agents may take to exit after the world.
     pub grace: Duration,
-    /// Where the world listens and the agents connect, `tcp/IP:PORT` (or
-    /// `tls/IP:PORT` when secured); default a free loopback port.
-    pub endpoint: Option<String>,
+    /// Where the world listens and the agents connect ([`endpoint`]).
+    pub endpoint: String,
     /// The team's keys ([`crate::secure`]): every process runs secured.
     pub secure: Option<PathBuf>,
 }
 
-/// The socket address of a `tcp/` or `tls/` endpoint.
+/// Where a launched team's world listens: `given`, which must be
+/// `tcp/IP:PORT` — `quic/IP:PORT` for a `secured` team —, else a free
+/// loopback port.
 ///
 /// ```
-/// use formation_zenoh::launch::socket_of;
-/// assert_eq!(socket_of("tcp/127.0.0.1:7447").unwrap().port(), 7447);
-/// assert!(socket_of("udp/127.0.0.1:7447").is_err());
-/// assert!(socket_of("tcp/localhost").is_err());
+/// use formation_zenoh::launch::endpoint;
+/// assert!(endpoint(false, None).unwrap().starts_with("tcp/127.0.0.1:"));
+/// assert!(endpoint(true, None).unwrap().starts_with("quic/127.0.0.1:"));
+/// assert!(endpoint(true, Some("tcp/10.0.0.1:7447")).is_err());
+/// assert_eq!(endpoint(false, Some("tcp/10.0.0.1:7447")).unwrap(), "tcp/10.0.0.1:7447");
 /// ```
-pub fn socket_of(endpoint: &str) -> Result<SocketAddr> {
-    let address = endpoint
-        .strip_prefix("tcp/")
-        .or_else(|| endpoint.strip_prefix("tls/"))
-        .with_context(|| format!("--endpoint {endpoint}: use tcp/IP:PORT (tls/IP:PORT secured)"))?;
-    address
-        .parse()
-        .with_context(|| format!("--endpoint {endpoint}: {address} is not IP:PORT"))
+pub fn endpoint(secured: bool, given: Option<&str>) -> Result<String> {
+    let scheme = if secured { "quic" } else { "tcp" };
+    let Some(given) = given else {
+        return Ok(format!("{scheme}/127.0.0.1:{}", free_port(scheme)?));
+    };
+    if !given.starts_with(&format!("{scheme}/")) {
+        bail!(
+            "--endpoint {given}: the team is {}, so its endpoint is {scheme}/IP:PORT",
+            if secured { "secured" } else { "not secured" }
+        );
+    }
+    Ok(given.to_owned())
 }
 
 /// How one process ended.
@@ -185,10 +192,14 @@ impl Drop for Processes {
 }
 
 /// A loopback port nobody listens on now.
-fn free_port() -> Result<u16> {
-    let listener =
-        TcpListener::bind((Ipv4Addr::LOCALHOST, 0)).context("cannot find a free loopback port")?;
-    Ok(listener.local_addr()?.port())
+fn free_port(scheme: &str) -> Result<u16> {
+    let local = (Ipv4Addr::LOCALHOST, 0);
+    let bound = if scheme == "quic" {
+        UdpSocket::bind(local).and_then(|s| s.local_addr())
+    } else {
+        TcpListener::bind(local).and_then(|l| l.local_addr())
+    };
+    Ok(bound.context("cannot find a free loopback port")?.port())
 }
 
 fn log_file(dir: &Path, robot: usize) -> Result<(File, File)> {
@@ -206,22 +217,7 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
     // the first's, which sets the same kind of flag.
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
 
-    let scheme = if plan.secure.is_some() { "tls" } else { "tcp" };
-    let endpoint = match &plan.endpoint {
-        Some(e) => e.clone(),
-        None => format!("{scheme}/127.0.0.1:{}", free_port()?),
-    };
-    let socket = socket_of(&endpoint)?;
-    if !endpoint.starts_with(scheme) {
-        bail!(
-            "--endpoint {endpoint}: a {scheme} endpoint, as the team is {}",
-            if plan.secure.is_some() {
-                "secured"
-            } else {
-                "not secured"
-            }
-        );
-    }
+    let endpoint = plan.endpoint.clone();
     let secure: Vec<OsString> = match &plan.secure {
         Some(dir) => vec!["--secure".into(), dir.clone().into()],
         None => Vec::new(),
@@ -243,16 +239,29 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
             .args(&secure)
             .stdin(Stdio::null()),
     )?;
+    // The run's clock (for the kills), and the world's token: the agents
+    // start once the world is up.
+    let clock = Network {
+        connect: vec![endpoint.clone()],
+        secure: plan.secure.as_ref().map(|dir| Secure {
+            dir: dir.clone(),
+            process: LAUNCHER.to_owned(),
+        }),
+        ..Network::default()
+    }
+    .open()?;
+    let (tx, rx) = mpsc::channel();
+    let _worlds = watch_worlds(&clock, &plan.team, &tx)?;
     let listening = Instant::now() + Duration::from_secs(30);
-    while TcpStream::connect(socket).is_err() {
+    while rx.try_recv().is_err() {
         if interrupted.load(Ordering::SeqCst) {
             bail!("interrupted: every process was stopped");
         }
         if !processes.running(world) {
-            bail!("the world exited before listening on {endpoint}");
+            bail!("the world exited before it came up on {endpoint}");
         }
         if Instant::now() > listening {
-            bail!("the world does not listen on {endpoint} after 30 s");
+            bail!("the world is not up on {endpoint} after 30 s");
         }
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -280,16 +289,6 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
         agents.push(processes.spawn(format!("robot {robot}"), &mut command)?);
     }
 
-    // The run's clock, for the kills.
-    let clock = Network {
-        connect: vec![endpoint.clone()],
-        secure: plan.secure.as_ref().map(|dir| Secure {
-            dir: dir.clone(),
-            process: LAUNCHER.to_owned(),
-        }),
-        ..Network::default()
-    }
-    .open()?;
     let (tx, rx) = mpsc::channel();
     let _reference = subscribe(&clock, &plan.team.reference(), Topic::Reference, &tx)?;
     let mut pending: Vec<Kill> = plan.kills.clone();
@@ -311,6 +310,11 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
         }
         std::thread::sleep(Duration::from_millis(5));
     }
+    // Closing waits out the links to processes that are gone (10 s over
+    // QUIC, whose peers do not answer a close once they have exited): the
+    // clock is closed on a thread of its own, not waited for.
+    drop((_reference, _worlds));
+    std::thread::spawn(move || clock.close().wait());
     let grace = Instant::now() + plan.grace;
     while agents.iter().any(|&k| processes.running(k)) && Instant::now() < grace {
         std::thread::sleep(Duration::from_millis(20));

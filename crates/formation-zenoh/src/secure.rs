@@ -78,7 +78,7 @@ pub const WORLD: &str = "world";
 /// The launcher's process name (and certificate common name).
 pub const LAUNCHER: &str = "launcher";
 /// The world's default listening endpoint, which the others connect to.
-pub const WORLD_ENDPOINT: &str = "tls/127.0.0.1:7447";
+pub const WORLD_ENDPOINT: &str = "quic/127.0.0.1:7447";
 
 /// How far back a new certificate's validity starts, for clocks that differ a
 /// little between machines.
@@ -351,7 +351,7 @@ fn zenoh_json5(team: &Team, robots: usize, process: Process) -> String {
     };
     let (listen, connect) = match process {
         Process::World => (WORLD_ENDPOINT, vec![]),
-        _ => ("tls/127.0.0.1:0", vec![WORLD_ENDPOINT.to_owned()]),
+        _ => ("quic/127.0.0.1:0", vec![WORLD_ENDPOINT.to_owned()]),
     };
     let mut s = String::new();
     let _ = writeln!(
@@ -381,7 +381,7 @@ fn zenoh_json5(team: &Team, robots: usize, process: Process) -> String {
     s.push_str(
         "  transport: {\n    link: {\n      \
          // TLS only: a tcp endpoint is refused rather than silently unauthenticated.\n      \
-         protocols: [\"tls\"],\n      \
+         protocols: [\"quic\"],\n      \
          tls: {\n        \
          // Relative to this file's folder (secure::config makes them absolute).\n        \
          root_ca_certificate: \"../ca.pem\",\n        \

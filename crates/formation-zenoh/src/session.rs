@@ -82,8 +82,10 @@ impl Network {
         Ok(config)
     }
 
-    /// Opens a session.
+    /// Opens a session. With `RUST_LOG` set, Zenoh's own log goes to stderr
+    /// (`RUST_LOG=zenoh=warn` shows links refused or closed).
     pub fn open(&self) -> Result<zenoh::Session> {
+        zenoh::try_init_log_from_env();
         let config = self.config()?;
         zenoh::open(config)
             .wait()

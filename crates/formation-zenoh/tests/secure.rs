@@ -48,7 +48,7 @@ fn set(config: &mut zenoh::Config, key: &str, json: &str) {
 /// connecting to it (everyone else).
 fn secured(dir: &Path, process: &str, port: u16) -> zenoh::Config {
     let mut config = secure::config(dir, process).unwrap();
-    let endpoint = format!("[\"tls/127.0.0.1:{port}\"]");
+    let endpoint = format!("[\"quic/127.0.0.1:{port}\"]");
     if process == secure::WORLD {
         set(&mut config, "listen/endpoints", &endpoint);
         set(&mut config, "connect/endpoints", "[]");
@@ -257,7 +257,7 @@ fn a_peer_without_the_teams_certificate_gets_nothing_through() {
     let robot1 = open(secured(&dir, "robot-1", port));
     put_until_heard(&robot1, &t.command(1), b"cmd", &world_cmd);
 
-    let endpoint = format!("[\"tls/127.0.0.1:{port}\"]");
+    let endpoint = format!("[\"quic/127.0.0.1:{port}\"]");
     // 1. A plain peer: no CA, no certificate.
     let mut plain = zenoh::Config::default();
     set(&mut plain, "scouting/multicast/enabled", "false");
