@@ -201,6 +201,17 @@ fn compare_with_simulation(
     (json(&dir.join("sim/summary.json")), compared, rows, cutoff)
 }
 
+/// The deployed shortened `paper-formation` in `dir/launch` is its
+/// simulation, bit for bit, for at least 100 rows (2 s) — up to the first
+/// period a message missed, if one did.
+fn like_the_simulation(dir: &Path, summary: &Value) {
+    let (_, compared, rows, cutoff) = compare_with_simulation(dir, &scenario(dir), summary);
+    assert!(
+        compared >= 100,
+        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
+    );
+}
+
 #[test]
 fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
@@ -229,11 +240,7 @@ fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
         "the bodies' columns"
     );
     assert!(summary.get("safety").is_none(), "no [safety] section");
-    let (_, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario(&dir), &summary);
-    assert!(
-        compared >= 100,
-        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
-    );
+    like_the_simulation(&dir, &summary);
     let _ = fs::remove_dir_all(&dir);
 }
 
@@ -691,11 +698,7 @@ fn forged_messages_are_refused_and_the_team_runs_as_without_them() {
     // simulation, until a message missed its period.
     let rms = summary["formation"]["final_position_rms"].as_f64().unwrap();
     assert!(rms < 0.2, "final position RMS {rms} m");
-    let (_, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario(&dir), &summary);
-    assert!(
-        compared >= 100,
-        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
-    );
+    like_the_simulation(&dir, &summary);
     let _ = fs::remove_dir_all(&dir);
 }
 
@@ -818,11 +821,7 @@ fn a_secured_team_ignores_a_robot_that_speaks_for_others() {
         }
         assert!(r["agent"]["ticks"].as_u64().unwrap() >= 1500, "{r}");
     }
-    let (_, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario(&dir), &summary);
-    assert!(
-        compared >= 100,
-        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
-    );
+    like_the_simulation(&dir, &summary);
     let _ = fs::remove_dir_all(&dir);
 }
 

@@ -9,8 +9,9 @@
 //!    surroundings (`surroundings/<robot>`, the poses of the robots around it);
 //!    and to the end of the run.
 //! 2. It declares its `alive` token, waits (at most `wait`) until it sees the
-//!    `alive` tokens of every robot it talks to, then declares `ready`; a peer
-//!    that does not show up is named, and the agent runs without it.
+//!    world's token ([`crate::world_id`]) and the `alive` tokens of every robot
+//!    it talks to, then declares `ready`; a peer that does not show up is
+//!    named, and the agent runs without it.
 //! 3. It **ticks on its pose**: at the first pose stamped at or after its next
 //!    tick (one control period after the last), with the pose's stamp as the
 //!    time — the leader also needs the reference of the same stamp. It takes
@@ -32,9 +33,12 @@
 //!    time series, and it counts what its filter did over the run
 //!    (`safety_changed`, `safety_infeasible`, `safety_blocked`), for the
 //!    world's summary.
-//! 5. It keeps running whatever it hears: bytes that do not decode, or name the
-//!    wrong robot, are dropped and counted (`malformed`), so are surroundings
-//!    with an implausible stamp (`surroundings_refused`); silence is reported
+//! 5. It keeps running whatever it hears: bytes that do not decode are dropped
+//!    and counted (`malformed`); messages that could not be true — not from
+//!    the team's world, under another robot's key, replayed, from the future,
+//!    an end before the run's — are refused and counted by reason (`refused`,
+//!    [`crate::gate`], docs/method.md §16), so are surroundings with an
+//!    implausible stamp (`surroundings_refused`); silence is reported
 //!    on its log (no pose for a while, a source gone stale, no path to the
 //!    leader, surroundings gone missing).
 //! 6. At the end of the run it sends its [`AgentReport`] and returns it.

@@ -1,5 +1,5 @@
 //! Secured mode: a team whose processes authenticate each other with
-//! certificates (mutual TLS) and may only say and hear what their role allows
+//! certificates (mutual TLS, inside QUIC) and may only say and hear what their role allows
 //! (Zenoh's access control).
 //!
 //! Without it, anyone who reaches a team's endpoints can publish a pose to a
@@ -9,7 +9,9 @@
 //!   holds a key and a certificate signed by the team's own certificate
 //!   authority, whose common name is the process's name. A peer that cannot
 //!   show such a certificate gets no Zenoh session with the team at all: the TLS
-//!   handshake fails (mutual TLS, and only `tls` links are allowed).
+//!   handshake fails (mutual TLS, and only `quic` links are allowed: Zenoh's
+//!   TLS-over-TCP link, in 1.10.2, closes under concurrent reads and writes;
+//!   docs/deployment.md, "Security").
 //! - **What**: each process's Zenoh configuration carries an access-control
 //!   policy, default deny, keyed on the remote certificate's common name. What a
 //!   process accepts from a remote (ingress) is what that remote's role
@@ -380,8 +382,9 @@ fn zenoh_json5(team: &Team, robots: usize, process: Process) -> String {
     );
     s.push_str(
         "  transport: {\n    link: {\n      \
-         // TLS only: a tcp endpoint is refused rather than silently unauthenticated.\n      \
+         // QUIC only (TLS 1.3 inside): a tcp endpoint is refused rather than silently unauthenticated.\n      \
          protocols: [\"quic\"],\n      \
+         // QUIC takes its certificates from the `tls` section.\n      \
          tls: {\n        \
          // Relative to this file's folder (secure::config makes them absolute).\n        \
          root_ca_certificate: \"../ca.pem\",\n        \

@@ -1,4 +1,4 @@
-//! The world's session, named (docs/method.md §16.1): which poses, references
+//! The world's session, named (docs/method.md §16.2): which poses, references
 //! and ends an agent believes.
 //!
 //! The world declares the liveliness token `world/<id>`, where `<id>` is its

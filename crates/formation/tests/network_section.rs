@@ -701,3 +701,22 @@ fn bad_faults_are_named_by_their_key() {
     ));
     assert!(e.to_string().contains("speed"), "{e}");
 }
+
+#[test]
+fn a_latency_past_the_timeout_is_warned_of() {
+    // Read at the first tick after arrival: 0.05 s of latency at 0.02 s is
+    // read 0.06 s old, within the default timeout of 5 periods (0.1 s).
+    let fine = ok("[network]\nperiod = 0.02\nlatency = 0.05");
+    assert!(fine.warnings.is_empty(), "{:?}", fine.warnings);
+    // 0.09 + 0.02 s of jitter: read up to 0.12 s old.
+    let late = ok("[network]\nperiod = 0.02\nlatency = 0.09\njitter = 0.02");
+    assert_eq!(late.warnings.len(), 1, "{:?}", late.warnings);
+    assert!(
+        late.warnings[0].contains("0.12 s old")
+            && late.warnings[0].contains("network.timeout = 0.1 s"),
+        "{:?}",
+        late.warnings
+    );
+    let longer = ok("[network]\nperiod = 0.02\nlatency = 0.09\njitter = 0.02\ntimeout = 0.2");
+    assert!(longer.warnings.is_empty(), "{:?}", longer.warnings);
+}

@@ -320,6 +320,16 @@ pub(super) fn network(
             "network.outages or network.partitions without network.recovery: a robot a cut leaves far behind may never catch up (docs/method.md §15); add `recovery = {}`".to_owned(),
         );
     }
+    if let (Some(p), Some(t), Some(l), Some(j)) = (period, timeout, latency, jitter) {
+        // A message is read at the first tick after it arrives.
+        let oldest = ((l + j) / p).ceil() * p;
+        if oldest > t {
+            c.warnings.push(format!(
+                "network.latency + network.jitter = {} s: a message can be {oldest} s old when its receiver reads it, more than network.timeout = {t} s, and is refused as stale (docs/method.md §16.1)",
+                l + j
+            ));
+        }
+    }
     Some(NetworkSpec {
         period: period?,
         timeout: timeout?,
