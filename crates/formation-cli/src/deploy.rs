@@ -54,7 +54,7 @@ pub struct NetArgs {
     zenoh_config: Option<PathBuf>,
     /// Run secured with the team's keys from `formation keys`: mutual TLS, and
     /// only the right process may publish on each key. Endpoints are then
-    /// tls/IP:PORT.
+    /// quic/IP:PORT.
     #[arg(long, value_name = "DIR")]
     secure: Option<PathBuf>,
 }

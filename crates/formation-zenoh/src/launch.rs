@@ -2,9 +2,9 @@
 //! supervised until the run ends.
 //!
 //! The launcher picks a free loopback port for the world to listen on (or
-//! takes `--endpoint`), starts the world, waits for its token, then the agents (each connecting to the world and listening on an
-//! ephemeral loopback port of its own, so that they talk to each other
-//! directly), and follows the run's clock on the `reference` key. It kills a
+//! takes `--endpoint`), starts the world, waits for its token, then starts the
+//! agents (each connecting to the world and listening on an ephemeral loopback
+//! port of its own, so that they talk to each other directly), and follows the run's clock on the `reference` key. It kills a
 //! robot's process (SIGKILL: no goodbye) when the run's time reaches the time
 //! asked by `--kill`. When the world exits, the agents have been told the run
 //! is over; any still running after a grace period is killed. Whatever happens
