@@ -489,13 +489,18 @@ fn free_endpoint(scheme: &str) -> String {
     format!("{scheme}/127.0.0.1:{port}")
 }
 
-/// Runs `formation launch` of the shortened `paper-formation` in the
-/// background, its world listening on `endpoint`.
-fn launch_in_background(dir: &Path, endpoint: &str, extra: &[&str]) -> std::process::Child {
+/// Runs `formation launch` of the shortened `paper-formation` at `rate` in
+/// the background, its world listening on `endpoint`.
+fn launch_in_background(
+    dir: &Path,
+    rate: &str,
+    endpoint: &str,
+    extra: &[&str],
+) -> std::process::Child {
     formation()
         .arg("launch")
         .arg(scenario(dir))
-        .args(["--rate", "2", "--quiet", "--endpoint", endpoint, "--out"])
+        .args(["--rate", rate, "--quiet", "--endpoint", endpoint, "--out"])
         .arg(dir.join("launch"))
         .args(extra)
         .stdout(Stdio::piped())
@@ -560,7 +565,7 @@ fn forged_messages_are_refused_and_the_team_runs_as_without_them() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = temp_dir("forged");
     let endpoint = free_endpoint("tcp");
-    let launch = launch_in_background(&dir, &endpoint, &[]);
+    let launch = launch_in_background(&dir, "2", &endpoint, &[]);
     until_listening(&endpoint);
 
     // A stranger on the team's network: it reads what anyone can read — the
@@ -737,7 +742,9 @@ fn a_secured_team_ignores_a_robot_that_speaks_for_others() {
     );
     let endpoint = free_endpoint("quic");
     let keys_arg = keys.to_str().unwrap();
-    let launch = launch_in_background(&dir, &endpoint, &["--secure", keys_arg]);
+    // At real time: QUIC's stalls of 15 ms were seen under CI's load, more
+    // than the 10 ms a period has at twice real time.
+    let launch = launch_in_background(&dir, "1", &endpoint, &["--secure", keys_arg]);
 
     // Robot 2's certificate lets it hear its own pose (the run's clock here)
     // and robot 1's estimates; it copies them, and the world's id, into

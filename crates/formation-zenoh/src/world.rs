@@ -31,6 +31,13 @@
 //! agent and carried in its report; the world adds it to its record before the
 //! summary. Without a `[safety]` section nothing more is published.
 //!
+//! Before it waits for the agents, the world declares its token `world/<id>`,
+//! and it attaches its session id to everything it publishes
+//! ([`crate::world_id`]), so that agents believe only the team's world. A
+//! command stamped after the world's current tick — which no agent can have
+//! computed yet — is refused and counted (`refused_commands`): kept, it would
+//! stay the robot's latest command for good.
+//!
 //! A robot whose commands stop for `silence` seconds of run time is held at
 //! zero speed and reported (`silent_at`, `failures`); if its commands come
 //! back it resumes. With `[network] recovery` the reference robot's clock
