@@ -1,4 +1,5 @@
-//! `formation`: run, check, compare and list formation-control scenarios.
+//! `formation`: run, check, compare and list formation-control scenarios, and
+//! reproduce the paper.
 //!
 //! A thin layer over the `formation` and `formation-report` libraries: argument
 //! parsing, messages and exit codes (0 success, 1 a run that failed, 2 invalid
@@ -11,6 +12,7 @@ mod compare;
 mod deploy;
 mod failure;
 mod input;
+mod reproduce;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -94,6 +96,17 @@ enum Command {
         out: Option<PathBuf>,
         /// Figure formats, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "png,svg", value_parser = formats)]
+        formats: Vec<Format>,
+    },
+    /// Reproduce the paper: run every experiment and ablation its claims need,
+    /// and write the report (DIR/reproduction.md with its figures under
+    /// DIR/img/reproduction/, and DIR/report.html) with a verdict on each claim.
+    Reproduce {
+        /// Output folder [default: out/reproduce/].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Figure formats besides PNG (which the Markdown shows), comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "png", value_parser = formats)]
         formats: Vec<Format>,
     },
     /// Validate a scenario and print the facts of its communication graph.
@@ -286,6 +299,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             run::run(&scenario, &text, out, &options)?
         }
         Command::Compare { runs, out, formats } => compare::compare(&runs, out, &formats, quiet)?,
+        Command::Reproduce { out, formats } => reproduce::reproduce(out, &formats, quiet)?,
         Command::Check { scenario } => check::check(&load(&scenario)?.0),
         Command::Bench {
             sizes,

@@ -1562,3 +1562,62 @@ fn formation_swap_compared_without_its_safety_section() {
         .assert_stdout("| min separation | m | 0.009094 | 0.4768 |")
         .assert_stdout("| violations (centres < distance) | steps | – | 0 |");
 }
+
+// ---------------------------------------------------------------------------
+// formation reproduce
+// ---------------------------------------------------------------------------
+
+#[test]
+fn reproduce_writes_the_report_its_figures_and_the_verdicts() {
+    let scratch = Scratch::new("reproduce");
+    let run = scratch.formation(&["reproduce", "--out", "rep", "--formats", "png,svg"]);
+    run.assert_status(0);
+    let dir = scratch.path("rep");
+    let markdown = fs::read_to_string(dir.join("reproduction.md")).expect("reproduction.md");
+    let html = fs::read_to_string(dir.join("report.html")).expect("report.html");
+    // Each verdict line on stdout is the one in the document's table.
+    let verdicts: Vec<&str> = run
+        .stdout
+        .lines()
+        .filter(|l| !l.starts_with("wrote"))
+        .collect();
+    assert_eq!(verdicts.len(), 10, "{}", run.describe());
+    for line in verdicts {
+        let (claim, verdict) = line.split_once("  ").expect("claim  verdict");
+        let row = format!(
+            "| {} |",
+            claim.trim().replace('[', "\\[").replace(']', "\\]")
+        );
+        let in_table = markdown
+            .lines()
+            .find(|l| l.starts_with(&row))
+            .unwrap_or_else(|| panic!("no row {row:?} in the table"));
+        assert!(
+            in_table.ends_with(&format!("| {} |", verdict.trim())),
+            "{in_table}"
+        );
+    }
+    // Every figure the Markdown shows exists, in both formats, and is inlined
+    // in the page.
+    let figures: Vec<&str> = markdown
+        .lines()
+        .filter_map(|l| l.strip_prefix("![").and_then(|l| l.split_once("](")))
+        .map(|(_, rest)| rest.trim_end_matches(')'))
+        .collect();
+    assert_eq!(figures.len(), 9, "{markdown}");
+    for f in figures {
+        assert!(dir.join(f).is_file(), "{f}");
+        assert!(dir.join(f.replace(".png", ".svg")).is_file(), "{f}");
+    }
+    assert_eq!(html.matches("<svg").count(), 9);
+    assert!(html.contains("id=\"fault-tolerance\""));
+}
+
+#[test]
+fn reproduce_into_a_file_fails_with_status_1_naming_it() {
+    let scratch = Scratch::new("reproduce-blocked");
+    scratch.write("blocked", "not a folder");
+    let run = scratch.formation(&["reproduce", "--out", "blocked"]);
+    run.assert_status(1);
+    assert!(run.stderr.contains("blocked"), "{}", run.describe());
+}

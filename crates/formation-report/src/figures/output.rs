@@ -144,7 +144,8 @@ fn svg_text(figure: &Figure) -> Result<String, FigureError> {
     Ok(svg)
 }
 
-fn svg_figures(figures: &[Figure]) -> Result<Vec<SvgFigure>, FigureError> {
+/// Every figure as SVG text, in order.
+pub(super) fn svg_figures(figures: &[Figure]) -> Result<Vec<SvgFigure>, FigureError> {
     in_parallel(figures, |figure| {
         Ok(SvgFigure {
             name: figure.name.to_owned(),
@@ -182,7 +183,10 @@ fn write_figure(figure: &Figure, dir: &Path, format: Format) -> Result<PathBuf, 
     pending.commit().map_err(io_error(&path))
 }
 
-fn write_figures(
+/// Every figure written into `dir` (created if missing) in each format (each
+/// format once); the files written, figure by figure, each in the order of
+/// `formats`.
+pub(super) fn write_figures(
     figures: &[Figure],
     dir: &Path,
     formats: &[Format],

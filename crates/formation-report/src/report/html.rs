@@ -37,7 +37,7 @@ pub(super) fn script_json(value: &Value) -> String {
 }
 
 /// `svg` without a leading XML declaration or doctype.
-pub(super) fn inline_svg(svg: &str) -> &str {
+pub(crate) fn inline_svg(svg: &str) -> &str {
     let mut s = svg.trim_start();
     loop {
         let skip = if s.starts_with("<?xml") {

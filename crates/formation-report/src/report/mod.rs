@@ -22,4 +22,6 @@ mod tables;
 pub use crate::numbers::format_value;
 pub use crate::palette::{FOLLOWER_COLORS, LEADER_COLOR, REFERENCE_COLOR, follower_color};
 pub use html::escape;
+pub(crate) use html::inline_svg;
+pub(crate) use page::document_page;
 pub use page::{comparison_report, run_report};
