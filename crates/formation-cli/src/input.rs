@@ -2,6 +2,7 @@
 
 use crate::failure::{Failure, invalid};
 use formation::scenario::Scenario;
+use formation::scenario::overrides::{self, Override};
 use formation::scenario::presets::{self, PRESETS};
 use std::path::Path;
 
@@ -27,4 +28,20 @@ pub fn load(arg: &str) -> Result<(Scenario, String), Failure> {
             unknown_preset(arg)
         ))),
     }
+}
+
+/// [`load`], then `sets` applied and the result validated like a file (the
+/// base is checked first, so that its own problems keep their lines).
+pub fn load_with(arg: &str, sets: &[Override]) -> Result<(Scenario, String), Failure> {
+    let (scenario, text) = load(arg)?;
+    if sets.is_empty() {
+        return Ok((scenario, text));
+    }
+    let path = Path::new(arg);
+    let (source, base) = if path.is_file() {
+        (arg.to_owned(), path.parent().unwrap_or(Path::new("")))
+    } else {
+        (format!("preset {arg}"), Path::new(""))
+    };
+    overrides::load(&text, sets, &source, &scenario.name, base).map_err(invalid)
 }

@@ -14,14 +14,16 @@ mod failure;
 mod input;
 mod reproduce;
 mod run;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use failure::{Failure, invalid};
 use formation::io::output::RobotSelection;
+use formation::scenario::overrides::Override;
 use formation::scenario::presets::{self, PRESETS};
 use formation::sim::benchmark::Graph;
 use formation_report::figures::Format;
-use input::{load, unknown_preset};
+use input::{load_with, unknown_preset};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -52,9 +54,79 @@ fn formats(arg: &str) -> Result<Format, String> {
     Format::parse(arg).ok_or_else(|| format!("unknown format {arg:?} (png, svg)"))
 }
 
+/// `KEY=VALUE`.
+fn set(arg: &str) -> Result<Override, String> {
+    Override::parse(arg).map_err(|e| e.to_string())
+}
+
 /// `all` or `1,2,17`.
 fn robots(arg: &str) -> Result<RobotSelection, String> {
     arg.parse()
+}
+
+/// `formation sweep SWEEP.toml …` or `formation sweep merge DIR… --out DIR`.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// The sweep file.
+    #[arg(required = true)]
+    sweep: Option<PathBuf>,
+    /// Output folder [default: out/STEM/, STEM the sweep file's]; runs it
+    /// already holds are skipped.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Runs at a time [default: the number of cores]; each run is
+    /// single-threaded, and the rows are the same whatever the number.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    jobs: Option<u64>,
+    /// Run only the I-th of N deterministic slices of the runs (1 ≤ I ≤ N);
+    /// no figures (merge the shards to draw them).
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    #[command(flatten)]
+    drawing: DrawingArgs,
+}
+
+/// The figures of a sweep.
+#[derive(clap::Args)]
+struct DrawingArgs {
+    /// Draw no figures and no report.html.
+    #[arg(long)]
+    no_figures: bool,
+    /// Figure formats, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "png,svg", value_parser = formats)]
+    formats: Vec<Format>,
+}
+
+impl DrawingArgs {
+    fn drawing(self) -> sweep::Drawing {
+        sweep::Drawing {
+            figures: !self.no_figures,
+            formats: self.formats,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join the results of a sweep's shards into exactly the rows of the whole
+    /// sweep (every shard must come from the same sweep file).
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true, num_args = 1..)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Merge even if runs are missing (no figures then); by default an
+        /// incomplete sweep is an error naming the missing runs.
+        #[arg(long)]
+        partial: bool,
+        #[command(flatten)]
+        drawing: DrawingArgs,
+    },
 }
 
 #[derive(Subcommand)]
@@ -83,6 +155,11 @@ enum Command {
         /// followers' columns) [default: all up to 50 followers, none above].
         #[arg(long, value_name = "all|N,N,…", value_parser = robots)]
         robots: Option<RobotSelection>,
+        /// Override a key of the scenario by its dotted path, followers counted
+        /// from 1 (`duration=20`, `estimator.alpha=10`, `follower.2.gains=[1,1,1]`);
+        /// the value is TOML, or else text. Repeatable; validated like the file.
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = set)]
+        sets: Vec<Override>,
     },
     /// Compare runs side by side: overlaid figures, a metrics table (Markdown and
     /// CSV) and report.html. Each RUN is a run folder, a scenario file or a preset
@@ -109,10 +186,17 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "png", value_parser = formats)]
         formats: Vec<Format>,
     },
+    /// Run a parameter sweep (docs/sweeps.md): the product of its axes, on
+    /// every core, into DIR/results.csv and results.json, with figures and
+    /// report.html; or one shard of it; `formation sweep merge` joins shards.
+    Sweep(SweepArgs),
     /// Validate a scenario and print the facts of its communication graph.
     Check {
         /// A scenario file (.toml) or a preset name.
         scenario: String,
+        /// Override a key, as `formation run --set`.
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = set)]
+        sets: Vec<Override>,
     },
     /// Measure robot-steps per second of generated swarms (RK4, distributed
     /// estimator, bioinspired followers) on path and grid graphs, with the
@@ -252,6 +336,7 @@ fn main() -> ExitCode {
         formats: vec![Format::Png, Format::Svg],
         continuous: false,
         robots: None,
+        sets: Vec::new(),
     });
     match execute(command, cli.quiet) {
         Ok(()) => ExitCode::SUCCESS,
@@ -287,8 +372,9 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             formats,
             continuous,
             robots,
+            sets,
         } => {
-            let (scenario, text) = load(&scenario)?;
+            let (scenario, text) = load_with(&scenario, &sets)?;
             let options = run::Options {
                 figures: !no_figures,
                 formats,
@@ -300,7 +386,27 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
         }
         Command::Compare { runs, out, formats } => compare::compare(&runs, out, &formats, quiet)?,
         Command::Reproduce { out, formats } => reproduce::reproduce(out, &formats, quiet)?,
-        Command::Check { scenario } => check::check(&load(&scenario)?.0),
+        Command::Sweep(args) => match (args.merge, args.sweep) {
+            (
+                Some(SweepCommand::Merge {
+                    dirs,
+                    out,
+                    partial,
+                    drawing,
+                }),
+                _,
+            ) => sweep::merge_shards(&dirs, &out, partial, &drawing.drawing(), quiet)?,
+            (None, Some(file)) => sweep::sweep(
+                &file,
+                args.out,
+                args.jobs.map(|j| j as usize),
+                args.shard.as_deref(),
+                &args.drawing.drawing(),
+                quiet,
+            )?,
+            (None, None) => return Err(invalid(anyhow::anyhow!("a sweep file is required"))),
+        },
+        Command::Check { scenario, sets } => check::check(&load_with(&scenario, &sets)?.0),
         Command::Bench {
             sizes,
             graphs,

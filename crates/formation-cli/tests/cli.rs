@@ -1621,3 +1621,240 @@ fn reproduce_into_a_file_fails_with_status_1_naming_it() {
     run.assert_status(1);
     assert!(run.stderr.contains("blocked"), "{}", run.describe());
 }
+
+// ---------------------------------------------------------------------------
+// --set
+// ---------------------------------------------------------------------------
+
+#[test]
+fn set_overrides_keys_and_the_run_keeps_the_overridden_scenario() {
+    let scratch = Scratch::new("set");
+    let run = scratch.formation(&[
+        "run",
+        "paper-formation",
+        "--set",
+        "duration=2",
+        "--set",
+        "follower.2.controller=backstepping",
+        "--out",
+        "r",
+        "--no-figures",
+        "-q",
+    ]);
+    run.assert_status(0);
+    let summary: Value =
+        serde_json::from_str(&fs::read_to_string(scratch.path("r/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["duration"], 2.0);
+    assert_eq!(summary["steps"], 2000);
+    let toml = fs::read_to_string(scratch.path("r/scenario.toml")).unwrap();
+    let controllers: Vec<&str> = toml
+        .lines()
+        .filter(|l| l.starts_with("controller"))
+        .collect();
+    assert_eq!(
+        controllers,
+        [
+            "controller = \"bioinspired\"",
+            "controller = \"bioinspired\"",
+            "controller = \"backstepping\"",
+            "controller = \"bioinspired\""
+        ]
+    );
+}
+
+#[test]
+fn a_bad_set_exits_2_naming_the_key_and_writes_nothing() {
+    let scratch = Scratch::new("set-bad");
+    for (arg, says) in [
+        ("estimator.alpah=1", "unknown field `alpah`"),
+        ("follower.4.gains=[1, 1, 1]", "there is no number 4"),
+        ("estimator.alpha=-1", "`estimator.alpha`: must be positive"),
+        ("duration", "expected KEY=VALUE"),
+    ] {
+        let run = scratch.formation(&["run", "paper-formation", "--set", arg, "-q"]);
+        run.assert_status(2);
+        assert!(run.stderr.contains(says), "{}", run.describe());
+        assert!(!scratch.path("out").exists(), "{arg} wrote something");
+    }
+}
+
+// ---------------------------------------------------------------------------
+// formation sweep
+// ---------------------------------------------------------------------------
+
+/// A small sweep: 3 × 2 grid points, 2 replicates each, one axis a string.
+const SWEEP: &str = r#"
+base = "paper-formation"
+seed = 3
+replicates = 2
+seed_key = "network.seed"
+[set]
+duration = 2.0
+network.period = 0.01
+network.loss = 0.2
+[[axis]]
+key = "estimator.alpha"
+values = [5.0, 10.0, 20.0]
+[[axis]]
+key = "follower.1.controller"
+values = ["bioinspired", "backstepping"]
+"#;
+
+fn results(dir: &Path) -> (String, String) {
+    let read = |f: &str| fs::read_to_string(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+    (read("results.csv"), read("results.json"))
+}
+
+#[test]
+fn a_sweep_gives_the_same_rows_whatever_the_jobs_and_its_shards_merge_into_them() {
+    let scratch = Scratch::new("sweep");
+    scratch.write("s.toml", SWEEP);
+    scratch
+        .formation(&[
+            "sweep",
+            "s.toml",
+            "--out",
+            "one",
+            "--jobs",
+            "1",
+            "--no-figures",
+        ])
+        .assert_status(0);
+    let two = scratch.formation(&["sweep", "s.toml", "--out", "two", "--jobs", "2"]);
+    two.assert_status(0);
+    assert!(
+        two.stdout.contains("12 runs, 0 failed"),
+        "{}",
+        two.describe()
+    );
+    let (csv, json) = results(&scratch.path("one"));
+    assert_eq!(results(&scratch.path("two")), (csv.clone(), json.clone()));
+    assert_eq!(csv.lines().count(), 13);
+    assert!(scratch.path("two/report.html").is_file());
+    assert!(scratch.path("two/figures/sweep-final_E-heat.png").is_file());
+    // Three shards, each its own process, merged in another order.
+    for i in 1..=3 {
+        let shard = format!("{i}/3");
+        let out = format!("shard-{i}");
+        let run = scratch.formation(&["sweep", "s.toml", "--out", &out, "--shard", &shard]);
+        run.assert_status(0);
+        assert!(run.stdout.contains("4 runs (shard"), "{}", run.describe());
+    }
+    let incomplete = scratch.formation(&["sweep", "merge", "shard-3", "shard-1", "--out", "m"]);
+    incomplete.assert_status(1);
+    assert!(
+        incomplete.stderr.contains("missing: 1, 4, 7, 10"),
+        "{}",
+        incomplete.describe()
+    );
+    scratch
+        .formation(&[
+            "sweep", "merge", "shard-3", "shard-1", "shard-2", "--out", "m",
+        ])
+        .assert_status(0);
+    assert_eq!(results(&scratch.path("m")), (csv, json));
+    assert!(scratch.path("m/report.html").is_file());
+}
+
+#[test]
+fn a_sweep_resumes_skipping_the_runs_it_holds() {
+    let scratch = Scratch::new("sweep-resume");
+    scratch.write("s.toml", SWEEP);
+    scratch
+        .formation(&["sweep", "s.toml", "--out", "all", "--no-figures"])
+        .assert_status(0);
+    scratch
+        .formation(&[
+            "sweep",
+            "s.toml",
+            "--out",
+            "part",
+            "--shard",
+            "1/2",
+            "--no-figures",
+        ])
+        .assert_status(0);
+    // The same folder, now the whole sweep: only the other half runs.
+    let rest = scratch.formation(&["sweep", "s.toml", "--out", "part", "--no-figures"]);
+    rest.assert_status(0);
+    assert!(rest.stdout.contains("6 ran in"), "{}", rest.describe());
+    assert!(rest.stdout.contains("6 done before"), "{}", rest.describe());
+    assert_eq!(
+        results(&scratch.path("part")),
+        results(&scratch.path("all"))
+    );
+}
+
+#[test]
+fn the_slurm_example_runs_a_shard_of_the_array() {
+    let scratch = Scratch::new("sweep-slurm");
+    scratch.write("s.toml", SWEEP);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/slurm-sweep.sbatch");
+    let bin = Path::new(env!("CARGO_BIN_EXE_formation"))
+        .parent()
+        .expect("the binary's folder")
+        .to_owned();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    for task in ["1", "2"] {
+        let output = Command::new("bash")
+            .arg(&script)
+            .args(["s.toml", "results"])
+            .current_dir(&scratch.dir)
+            .env("PATH", &path)
+            .env("SLURM_ARRAY_TASK_ID", task)
+            .env("SLURM_ARRAY_TASK_COUNT", "2")
+            .env("SLURM_CPUS_PER_TASK", "2")
+            .output()
+            .expect("run bash");
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    scratch
+        .formation(&["sweep", "s.toml", "--out", "all", "--no-figures"])
+        .assert_status(0);
+    scratch
+        .formation(&[
+            "sweep",
+            "merge",
+            "results/shard-1",
+            "results/shard-2",
+            "--out",
+            "merged",
+            "--no-figures",
+        ])
+        .assert_status(0);
+    assert_eq!(
+        results(&scratch.path("merged")),
+        results(&scratch.path("all"))
+    );
+}
+
+#[test]
+fn a_bad_sweep_exits_2_naming_the_file_and_the_key() {
+    let scratch = Scratch::new("sweep-bad");
+    scratch.write(
+        "bad.toml",
+        "base = \"paper-formation\"\n[[axis]]\nkey = \"estimator.alpah\"\nvalues = [1.0]\n",
+    );
+    let run = scratch.formation(&["sweep", "bad.toml", "--out", "o"]);
+    run.assert_status(2);
+    assert!(
+        run.stderr.contains("bad.toml") && run.stderr.contains("alpah"),
+        "{}",
+        run.describe()
+    );
+    scratch.write("s.toml", SWEEP);
+    for shard in ["0/2", "3/2", "x"] {
+        let run = scratch.formation(&["sweep", "s.toml", "--out", "o", "--shard", shard]);
+        run.assert_status(2);
+        assert!(run.stderr.contains("--shard"), "{}", run.describe());
+    }
+    assert!(!scratch.path("o").exists());
+}

@@ -19,3 +19,4 @@ pub mod numbers;
 pub mod palette;
 pub mod report;
 pub mod reproduction;
+pub mod sweep;

@@ -25,6 +25,7 @@
 //! | [`metrics`] | `formation_error`, `separation`, `distribution`, `summary` | errors, peaks, convergence, the summary | §10 |
 //! | [`sim`] | `simulation`, `system`, `sampled`, `benchmark` | the run driver, the sampled-data loop, the scale benchmark | §8, §9, §13 |
 //! | [`io`] | `output` | `timeseries.csv` and `summary.json`, written whole or not at all | — |
+//! | [`sweep`] | `file`, `seeds`, `execute`, `shard`, `results` | parameter sweeps of a base scenario: the sweep file, its runs and seeds, running them, shards, `results.csv`, resume and merge (docs/sweeps.md) | — |
 //!
 //! Every robot's command is computed by one law, [`control::law::Tracking`]
 //! (its formation point or reference, its errors, its controller), from that
@@ -50,5 +51,6 @@ pub mod metrics;
 pub mod model;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 pub mod team;
 pub mod transport;

@@ -189,8 +189,11 @@ proptest! {
 
     /// Hundreds of random crossings, continuous and sampled at 20 Hz: no two
     /// centres ever closer than `distance`, at any integration step, measured
-    /// from the poses alone. Cases the validation refuses (robots starting
-    /// closer than `distance`) are skipped.
+    /// from the poses alone. Cases outside the guarantee's precondition
+    /// (docs/method.md §14.2) are skipped: those the validation refuses (robots
+    /// starting closer than `distance`) and those it warns of (look-ahead
+    /// points starting inside the margin, where a barrier may be broken from
+    /// the start and the filter find no command).
     #[test]
     fn random_crossings_never_come_closer_than_distance(case in cases()) {
         for network in [false, true] {
@@ -198,6 +201,9 @@ proptest! {
             let Ok(scenario) = Scenario::from_toml(&text, "crossing", "crossing") else {
                 return Ok(());
             };
+            if scenario.warnings.iter().any(|w| w.contains("start with look-ahead points")) {
+                return Ok(());
+            }
             let (summary, poses) = run(&scenario, false);
             let safety = summary.safety.unwrap();
             let measured = poses.min_distance(0.0);

@@ -99,6 +99,7 @@ pub(super) fn ranges(panel: &Panel, plot: (f64, f64)) -> (Range<f64>, Range<f64>
                     .iter()
                     .flat_map(|d| [d.center.0 - d.radius, d.center.0 + d.radius]),
             )
+            .chain(panel.cells.iter().flat_map(|c| [c.x.0, c.x.1]))
     };
     let ys = || {
         panel
@@ -112,6 +113,7 @@ pub(super) fn ranges(panel: &Panel, plot: (f64, f64)) -> (Range<f64>, Range<f64>
                     .iter()
                     .flat_map(|d| [d.center.1 - d.radius, d.center.1 + d.radius]),
             )
+            .chain(panel.cells.iter().flat_map(|c| [c.y.0, c.y.1]))
     };
     if panel.equal_aspect {
         let (x0, x1) = widen(finite_bounds(xs()), 0.05);

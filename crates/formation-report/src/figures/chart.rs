@@ -2,9 +2,10 @@
 //! (a study's sweeps, a convergence table drawn as curves): a [`Chart`] is
 //! turned into the figure model and drawn like every other figure.
 
-use super::model::{Curve, Figure, Marker, Panel, Shape};
+use super::model::{Cell, Curve, Figure, Marker, Note, Panel, Shape};
 use super::output::{FigureError, Format, SvgFigure, svg_figures, write_figures};
 use super::style::{COMMAND_STROKE, Stroke, run_color};
+use plotters::style::RGBColor;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -18,7 +19,7 @@ const MARKER_SIZE: u32 = 4;
 pub struct Chart {
     /// The file stem (letters, digits, `_` and `-`), unique among the charts
     /// drawn together, e.g. `convergence`.
-    pub name: &'static str,
+    pub name: String,
     /// The title drawn over the panels.
     pub title: String,
     /// The panels, top to bottom.
@@ -40,6 +41,47 @@ pub struct ChartPanel {
     /// The series, drawn in order; series `k` has the `k`-th colour of the
     /// palette.
     pub series: Vec<Series>,
+    /// A heat map under the series: filled cells, each coloured by its value
+    /// from light (the smallest finite value) to dark (the largest), its value
+    /// written at its centre; a cell without a finite value is grey.
+    pub cells: Vec<HeatCell>,
+}
+
+/// One cell of a heat map.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct HeatCell {
+    /// Its x extent, data units.
+    pub x: (f64, f64),
+    /// Its y extent, data units.
+    pub y: (f64, f64),
+    /// The value that colours it.
+    pub value: f64,
+    /// The text written at its centre.
+    pub label: String,
+}
+
+/// The heat map's colours: from light yellow (smallest) to dark blue (largest),
+/// and grey for a cell without a value.
+const HEAT_LOW: (f64, f64, f64) = (255.0, 247.0, 188.0);
+const HEAT_HIGH: (f64, f64, f64) = (37.0, 52.0, 148.0);
+const HEAT_NONE: RGBColor = RGBColor(200, 200, 200);
+
+/// The colour of `value` in `[low, high]`.
+fn heat_color(value: f64, low: f64, high: f64) -> RGBColor {
+    if !value.is_finite() {
+        return HEAT_NONE;
+    }
+    let f = if high > low {
+        ((value - low) / (high - low)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
+    RGBColor(
+        mix(HEAT_LOW.0, HEAT_HIGH.0),
+        mix(HEAT_LOW.1, HEAT_HIGH.1),
+        mix(HEAT_LOW.2, HEAT_HIGH.2),
+    )
 }
 
 /// A series of a [`ChartPanel`]: a polyline through its points, with its legend
@@ -89,7 +131,7 @@ fn chart_figures(charts: &[Chart]) -> Result<Vec<Figure>, FigureError> {
             .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
         {
             Some("a chart's name may only hold letters, digits, '_' and '-'")
-        } else if !seen.insert(chart.name) {
+        } else if !seen.insert(chart.name.as_str()) {
             Some("two charts have this name")
         } else {
             None
@@ -106,7 +148,7 @@ fn chart_figures(charts: &[Chart]) -> Result<Vec<Figure>, FigureError> {
 
 fn figure(chart: &Chart) -> Figure {
     Figure::new(
-        chart.name,
+        chart.name.clone(),
         chart.title.clone(),
         chart.panels.iter().map(panel).collect(),
     )
@@ -120,6 +162,25 @@ fn panel(chart: &ChartPanel) -> Panel {
         log_y: chart.log_y,
         ..Panel::default()
     };
+    let values = chart
+        .cells
+        .iter()
+        .map(|c| c.value)
+        .filter(|v| v.is_finite());
+    let (low, high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(v), h.max(v))
+    });
+    for cell in &chart.cells {
+        panel.cells.push(Cell {
+            x: cell.x,
+            y: cell.y,
+            color: heat_color(cell.value, low, high),
+        });
+        panel.notes.push(Note {
+            text: cell.label.clone(),
+            at: ((cell.x.0 + cell.x.1) / 2.0, (cell.y.0 + cell.y.1) / 2.0),
+        });
+    }
     for (k, series) in chart.series.iter().enumerate() {
         let color = run_color(k);
         // On a log axis a point at y <= 0 has no place: it becomes a gap.
@@ -170,7 +231,7 @@ mod tests {
 
     fn two_panels() -> Chart {
         Chart {
-            name: "convergence",
+            name: "convergence".to_owned(),
             title: "Convergence <of> E & ω".to_owned(),
             panels: vec![
                 ChartPanel {
@@ -192,6 +253,7 @@ mod tests {
                             markers: true,
                         },
                     ],
+                    cells: Vec::new(),
                 },
                 ChartPanel {
                     caption: None,
@@ -210,6 +272,7 @@ mod tests {
                             ..Series::default()
                         },
                     ],
+                    cells: Vec::new(),
                 },
             ],
         }
@@ -302,7 +365,7 @@ mod tests {
             let charts: Vec<Chart> = names
                 .iter()
                 .map(|&name| Chart {
-                    name,
+                    name: name.to_owned(),
                     ..Chart::default()
                 })
                 .collect();
@@ -317,12 +380,12 @@ mod tests {
     fn empty_charts_still_draw() {
         let charts = [
             Chart {
-                name: "nothing",
+                name: "nothing".to_owned(),
                 title: "Nothing".to_owned(),
                 panels: Vec::new(),
             },
             Chart {
-                name: "log_of_nothing",
+                name: "log_of_nothing".to_owned(),
                 title: "Log of nothing".to_owned(),
                 panels: vec![ChartPanel {
                     log_y: true,

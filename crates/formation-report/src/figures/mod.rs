@@ -23,7 +23,7 @@ mod render;
 mod safety;
 mod style;
 
-pub use chart::{Chart, ChartPanel, Series, chart_svgs, draw_charts};
+pub use chart::{Chart, ChartPanel, HeatCell, Series, chart_svgs, draw_charts};
 pub use output::{
     FigureError, Format, SvgFigure, comparison_svgs, draw_comparison, draw_run, run_svgs,
 };

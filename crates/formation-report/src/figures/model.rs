@@ -110,6 +110,16 @@ pub(super) struct Disc {
     pub(super) color: RGBColor,
 }
 
+/// A filled rectangle in data coordinates (a heat map's cell).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Cell {
+    /// Its x extent, data units.
+    pub(super) x: (f64, f64),
+    /// Its y extent, data units.
+    pub(super) y: (f64, f64),
+    pub(super) color: RGBColor,
+}
+
 /// One chart.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Panel {
@@ -128,6 +138,8 @@ pub(super) struct Panel {
     pub(super) band_legend: Vec<(String, RGBColor)>,
     /// Filled discs, under the curves.
     pub(super) discs: Vec<Disc>,
+    /// Filled rectangles under the curves (a heat map).
+    pub(super) cells: Vec<Cell>,
     /// Legend entries for the discs: a label and the colour of its swatch.
     pub(super) disc_legend: Vec<(String, RGBColor)>,
     /// Logarithmic y axis (every finite y must be positive).
@@ -152,15 +164,15 @@ impl Panel {
 /// A whole figure: panels stacked vertically under a title.
 #[derive(Debug, Clone)]
 pub(super) struct Figure {
-    pub(super) name: &'static str,
+    pub(super) name: String,
     pub(super) title: String,
     pub(super) panels: Vec<Panel>,
 }
 
 impl Figure {
-    pub(super) fn new(name: &'static str, title: String, panels: Vec<Panel>) -> Self {
+    pub(super) fn new(name: impl Into<String>, title: String, panels: Vec<Panel>) -> Self {
         Self {
-            name,
+            name: name.into(),
             title,
             panels,
         }

@@ -134,7 +134,7 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> FigureError + '_ {
 }
 
 fn svg_text(figure: &Figure) -> Result<String, FigureError> {
-    font_ready(figure.name)?;
+    font_ready(&figure.name)?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, figure.size()).into_drawing_area();
@@ -158,7 +158,7 @@ pub(super) fn svg_figures(figures: &[Figure]) -> Result<Vec<SvgFigure>, FigureEr
 /// Draws the PNG into `partial` (its name must end in `.png`: the encoder goes
 /// by the extension).
 fn draw_png(figure: &Figure, partial: &Path) -> Result<(), FigureError> {
-    font_ready(figure.name)?;
+    font_ready(&figure.name)?;
     let root = BitMapBackend::new(partial, figure.size()).into_drawing_area();
     render(figure, &root, true).map_err(|e| draw_error(figure, e))?;
     root.present().map_err(|e| FigureError::Io {

@@ -240,6 +240,17 @@ where
         }
     }
 
+    // The cells of a heat map, edged in white.
+    for cell in &panel.cells {
+        let corners = [(cell.x.0, cell.y.1), (cell.x.1, cell.y.0)];
+        if corners.iter().all(|(x, y)| x.is_finite() && y.is_finite()) {
+            chart.draw_series([
+                Rectangle::new(corners, cell.color.filled()),
+                Rectangle::new(corners, WHITE.stroke_width(1)),
+            ])?;
+        }
+    }
+
     // The discs, filled then edged, their radius in pixels of the x axis
     // (a plane's axes have equal scales).
     for disc in &panel.discs {

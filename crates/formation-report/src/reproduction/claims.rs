@@ -205,6 +205,7 @@ fn time_panel(y_desc: &str, log_y: bool, series: Vec<Series>) -> ChartPanel {
         y_desc: y_desc.to_owned(),
         log_y,
         series,
+        cells: Vec::new(),
     }
 }
 
@@ -239,7 +240,7 @@ pub fn leader_tracking(all: &Outcomes) -> Result<Claim, ReproductionError> {
         },
     );
     let chart = Chart {
-        name: "reproduction_leader",
+        name: "reproduction_leader".to_owned(),
         title: "paper-leader-tracking: the leader's distance to the reference robot".to_owned(),
         panels: vec![time_panel(
             "‖p₀ − p_r‖ (m)",
@@ -307,7 +308,7 @@ pub fn smooth_commands(all: &Outcomes) -> Result<Claim, ReproductionError> {
     let (t_bio, t_back) = (&bio.trace, &back.trace);
     let follower = 1; // follower 2, whose jumps are the largest
     let chart = Chart {
-        name: "reproduction_commands",
+        name: "reproduction_commands".to_owned(),
         title: "Follower 2's commands in paper-formation: bioinspired vs backstepping".to_owned(),
         panels: vec![
             time_panel(
@@ -493,7 +494,7 @@ pub fn bounded_commands(all: &Outcomes) -> Result<Claim, ReproductionError> {
             .map_or("never".to_owned(), |t| format!("from {} s", num(t))),
     );
     let chart = Chart {
-        name: "reproduction_shunting",
+        name: "reproduction_shunting".to_owned(),
         title: "E(t) in paper-formation for four shunting filters".to_owned(),
         panels: vec![time_panel("E", true, chart_series)],
     };
@@ -583,7 +584,7 @@ pub fn estimator_convergence(all: &Outcomes) -> Result<Claim, ReproductionError>
         )
     });
     let chart = Chart {
-        name: "reproduction_estimator_convergence",
+        name: "reproduction_estimator_convergence".to_owned(),
         title: "paper-formation: each follower's position estimation error".to_owned(),
         panels: vec![time_panel("‖(x̂_i, ŷ_i) − p₀‖ (m)", true, curves)],
     };
@@ -658,7 +659,7 @@ pub fn formation_convergence(all: &Outcomes) -> Result<Claim, ReproductionError>
         series(label, points(tr, &values, 300.0))
     };
     let chart = Chart {
-        name: "reproduction_formation",
+        name: "reproduction_formation".to_owned(),
         title: "paper-formation: the followers' RMS distance to their points".to_owned(),
         panels: vec![time_panel(
             "RMS of ρ_i (m)",
@@ -810,7 +811,7 @@ pub fn comparison(all: &Outcomes) -> Result<Claim, ReproductionError> {
         num(baseline.2),
     );
     let chart = Chart {
-        name: "reproduction_comparison",
+        name: "reproduction_comparison".to_owned(),
         title: "The comparison's E(t) over 10 s: information × controller".to_owned(),
         panels: vec![
             ChartPanel {
@@ -967,7 +968,7 @@ pub fn estimated_state(all: &Outcomes) -> Result<Claim, ReproductionError> {
     let est =
         |o: &Outcome, label: &str| series(label, points(&o.trace, &o.trace.estimate[last], until));
     let chart = Chart {
-        name: "reproduction_estimator",
+        name: "reproduction_estimator".to_owned(),
         title: "Follower 3's estimation error: uniform and mixed Ξ, path and path + link 1–3"
             .to_owned(),
         panels: vec![time_panel(
@@ -1156,7 +1157,7 @@ pub fn scalability(all: &Outcomes) -> Result<Claim, ReproductionError> {
         )
     };
     let chart = Chart {
-        name: "reproduction_hops",
+        name: "reproduction_hops".to_owned(),
         title: format!("Settling time of each estimate along a path of {longest_path} followers"),
         panels: vec![ChartPanel {
             caption: None,
@@ -1168,6 +1169,7 @@ pub fn scalability(all: &Outcomes) -> Result<Claim, ReproductionError> {
                 hops(&lossy, "agents at 1 kHz, 20 % loss", false),
                 hops(&continuous, "continuous time", true),
             ],
+            cells: Vec::new(),
         }],
     };
     let first = |r: &PathResult| r.settle.first().copied().flatten().unwrap_or(f64::NAN);
@@ -1270,7 +1272,7 @@ pub fn fault_tolerance(all: &Outcomes) -> Result<Claim, ReproductionError> {
     let rho =
         |o: &Outcome, label: &str| series(label, points(&o.trace, &o.trace.position[2], 120.0));
     let chart = Chart {
-        name: "reproduction_failure",
+        name: "reproduction_failure".to_owned(),
         title: format!("Follower 3's distance to its point, follower 2 failing at {FAILURE_AT} s"),
         panels: vec![time_panel(
             "ρ₃ (m)",

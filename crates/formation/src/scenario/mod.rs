@@ -290,26 +290,36 @@ pub struct ScenarioError {
 
 impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let count = self.problems.len();
-        write!(
-            f,
-            "invalid scenario {}: {count} problem{}",
-            self.source,
-            if count == 1 { "" } else { "s" }
-        )?;
-        for p in &self.problems {
-            write!(f, "\n  {}", self.source)?;
-            if let Some((line, column)) = p.location {
-                write!(f, ":{line}:{column}")?;
-            }
-            if p.key.is_empty() {
-                write!(f, ": {}", p.reason)?;
-            } else {
-                write!(f, ": `{}`: {}", p.key, p.reason)?;
-            }
-        }
-        Ok(())
+        write_problems(f, "scenario", &self.source, &self.problems)
     }
 }
 
 impl std::error::Error for ScenarioError {}
+
+/// `invalid WHAT SOURCE: N problems`, then each problem on its own line:
+/// `SOURCE[:line:column]: `key`: reason`.
+pub(crate) fn write_problems(
+    f: &mut fmt::Formatter<'_>,
+    what: &str,
+    source: &str,
+    problems: &[Problem],
+) -> fmt::Result {
+    let count = problems.len();
+    write!(
+        f,
+        "invalid {what} {source}: {count} problem{}",
+        if count == 1 { "" } else { "s" }
+    )?;
+    for p in problems {
+        write!(f, "\n  {source}")?;
+        if let Some((line, column)) = p.location {
+            write!(f, ":{line}:{column}")?;
+        }
+        if p.key.is_empty() {
+            write!(f, ": {}", p.reason)?;
+        } else {
+            write!(f, ": `{}`: {}", p.key, p.reason)?;
+        }
+    }
+    Ok(())
+}

@@ -3,8 +3,11 @@
 //! counted from 1 as followers are. The overridden text is validated like any
 //! file, so a key the format does not know is an error naming it.
 
+use crate::scenario::{Problem, Scenario, ScenarioError};
 use std::fmt;
+use std::path::Path;
 use toml::{Table, Value};
+use toml_edit::{DocumentMut, Item};
 
 /// One key set to one value.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,6 +24,64 @@ impl Override {
         Self {
             key: key.to_owned(),
             value: value.into(),
+        }
+    }
+}
+
+impl Override {
+    /// `key=value` as given on a command line: the value as a TOML value
+    /// (`20`, `0.5`, `true`, `[1, 2, 3]`, `"text"`, `{ robot = 2, at = 3.0 }`),
+    /// or else, when it is not one, as the text itself (`reference.v=1+t`
+    /// gives the string `"1+t"`).
+    pub fn parse(arg: &str) -> Result<Self, OverrideError> {
+        let (key, value) = arg
+            .split_once('=')
+            .ok_or_else(|| OverrideError::NoValue(arg.to_owned()))?;
+        let key = key.trim();
+        if key.is_empty() || key.split('.').any(|p| p.trim().is_empty()) {
+            return Err(OverrideError::Malformed(arg.to_owned()));
+        }
+        let value = value.trim();
+        let parsed = format!("v = {value}")
+            .parse::<Table>()
+            .ok()
+            .and_then(|mut t| t.remove("v"));
+        Ok(Self::new(
+            key,
+            parsed.unwrap_or_else(|| Value::String(value.to_owned())),
+        ))
+    }
+}
+
+/// The scenario of `text` (from `source`, its files relative to `base`) with
+/// `overrides` applied, validated like a file, and the text it was validated
+/// from. A problem is named by its key; its line and column are left out,
+/// since they would point into the rewritten text, and the source says which
+/// overrides were applied.
+pub fn load(
+    text: &str,
+    overrides: &[Override],
+    source: &str,
+    default_name: &str,
+    base: &Path,
+) -> Result<(Scenario, String), ScenarioError> {
+    let applied: Vec<String> = overrides.iter().map(Override::to_string).collect();
+    let source = format!("{source} with {}", applied.join(", "));
+    let text = apply(text, overrides).map_err(|e| ScenarioError {
+        source: source.clone(),
+        problems: vec![Problem {
+            key: String::new(),
+            location: None,
+            reason: e.to_string(),
+        }],
+    })?;
+    match Scenario::from_toml_in(&text, &source, default_name, base) {
+        Ok(scenario) => Ok((scenario, text)),
+        Err(mut e) => {
+            for p in &mut e.problems {
+                p.location = None;
+            }
+            Err(e)
         }
     }
 }
@@ -56,6 +117,9 @@ pub enum OverrideError {
     /// The scenario text is not TOML.
     #[error("the scenario is not TOML: {0}")]
     Syntax(String),
+    /// A command-line override without `=`.
+    #[error("`{0}`: expected KEY=VALUE")]
+    NoValue(String),
     /// The key is empty or has an empty part.
     #[error("`{0}`: not a key (parts separated by dots, none empty)")]
     Malformed(String),
@@ -81,79 +145,120 @@ pub enum OverrideError {
     },
 }
 
-/// `text` with every override applied in order, as TOML text. Tables on the
-/// way are created when missing (`network.loss` adds a `[network]` table);
-/// an element of an array must exist.
+/// `text` with every override applied in order, as TOML text: the rest of the
+/// file as it was, comments and layout included. Tables on the way are
+/// created when missing (`network.loss` adds a `[network]` table); an element
+/// of an array must exist.
 pub fn apply(text: &str, overrides: &[Override]) -> Result<String, OverrideError> {
-    let mut root: Table = text
+    let mut doc: DocumentMut = text
         .parse()
-        .map_err(|e: toml::de::Error| OverrideError::Syntax(e.message().to_owned()))?;
+        .map_err(|e: toml_edit::TomlError| OverrideError::Syntax(e.message().to_owned()))?;
     for o in overrides {
-        set(&mut root, o)?;
+        set(doc.as_item_mut(), o)?;
     }
-    Ok(root.to_string())
+    Ok(doc.to_string())
 }
 
-/// Sets one override in `root`.
-fn set(root: &mut Table, o: &Override) -> Result<(), OverrideError> {
+/// Sets one override under `root`.
+fn set(root: &mut Item, o: &Override) -> Result<(), OverrideError> {
     let parts: Vec<&str> = o.key.split('.').collect();
     if parts.iter().any(|p| p.trim().is_empty()) {
         return Err(OverrideError::Malformed(o.key.clone()));
     }
-    let (last, path) = parts
-        .split_last()
-        .ok_or(OverrideError::Malformed(o.key.clone()))?;
-    let mut table = root;
+    let not_a_table = |k: usize| OverrideError::NotATable {
+        key: o.key.clone(),
+        within: parts[..=k].join("."),
+    };
+    let mut item = root;
     let mut k = 0;
-    while k < path.len() {
-        let within = parts[..=k].join(".");
-        let entry = table
-            .entry(path[k].to_owned())
-            .or_insert_with(|| Value::Table(Table::new()));
-        table = match entry {
-            Value::Table(t) => t,
-            Value::Array(items) if k + 1 < parts.len() => {
-                let number = parts[k + 1];
-                let index: usize = number.parse().map_err(|_| OverrideError::NotATable {
-                    key: o.key.clone(),
-                    within: within.clone(),
-                })?;
-                let len = items.len();
-                let element = index
+    while k < parts.len() {
+        let last = k + 1 == parts.len();
+        if item.is_table_like() {
+            let table = item.as_table_like_mut().ok_or_else(|| not_a_table(k))?;
+            if last {
+                table.insert(parts[k], edit_item(&o.value));
+                return Ok(());
+            }
+            if table.get(parts[k]).is_none() {
+                table.insert(parts[k], Item::Table(toml_edit::Table::new()));
+            }
+            item = table.get_mut(parts[k]).ok_or_else(|| not_a_table(k))?;
+            k += 1;
+            continue;
+        }
+        // An array's element, by its number from 1.
+        let within = parts[..k].join(".");
+        let index: usize = parts[k]
+            .parse()
+            .map_err(|_| not_a_table(k.saturating_sub(1)))?;
+        let no_element = |len: usize| OverrideError::NoElement {
+            key: o.key.clone(),
+            array: within.clone(),
+            len,
+            index,
+        };
+        item = match item {
+            Item::ArrayOfTables(tables) => {
+                let len = tables.len();
+                let table = index
                     .checked_sub(1)
-                    .and_then(|i| items.get_mut(i))
-                    .ok_or_else(|| OverrideError::NoElement {
-                        key: o.key.clone(),
-                        array: within.clone(),
-                        len,
-                        index,
-                    })?;
-                if k + 1 == path.len() {
-                    *element = o.value.clone();
-                    return Ok(());
+                    .and_then(|i| tables.get_mut(i))
+                    .ok_or_else(|| no_element(len))?;
+                if last {
+                    return Err(not_a_table(k));
                 }
                 k += 1;
-                match element {
-                    Value::Table(t) => t,
-                    _ => {
-                        return Err(OverrideError::NotATable {
-                            key: o.key.clone(),
-                            within: parts[..=k].join("."),
-                        });
-                    }
+                // Re-enter the loop on the element's table.
+                let key = parts[k];
+                if k + 1 == parts.len() {
+                    table.insert(key, edit_item(&o.value));
+                    return Ok(());
                 }
+                if table.get(key).is_none() {
+                    table.insert(key, Item::Table(toml_edit::Table::new()));
+                }
+                table.get_mut(key).ok_or_else(|| not_a_table(k))?
             }
-            _ => {
-                return Err(OverrideError::NotATable {
-                    key: o.key.clone(),
-                    within,
-                });
+            Item::Value(toml_edit::Value::Array(array)) => {
+                let len = array.len();
+                let i = index
+                    .checked_sub(1)
+                    .filter(|&i| i < len)
+                    .ok_or_else(|| no_element(len))?;
+                if last {
+                    array.replace(i, edit_value(&o.value));
+                    return Ok(());
+                }
+                return Err(not_a_table(k));
             }
+            _ => return Err(not_a_table(k.saturating_sub(1))),
         };
         k += 1;
     }
-    table.insert((*last).to_owned(), o.value.clone());
-    Ok(())
+    Err(OverrideError::Malformed(o.key.clone()))
+}
+
+/// `value` as an editable item: a table as an inline table.
+fn edit_item(value: &Value) -> Item {
+    Item::Value(edit_value(value))
+}
+
+fn edit_value(value: &Value) -> toml_edit::Value {
+    match value {
+        Value::String(s) => s.as_str().into(),
+        Value::Integer(i) => (*i).into(),
+        Value::Float(x) => (*x).into(),
+        Value::Boolean(b) => (*b).into(),
+        Value::Datetime(d) => d.to_string().into(),
+        Value::Array(items) => toml_edit::Value::Array(items.iter().map(edit_value).collect()),
+        Value::Table(t) => {
+            let mut inline = toml_edit::InlineTable::new();
+            for (k, v) in t {
+                inline.insert(k, edit_value(v));
+            }
+            toml_edit::Value::InlineTable(inline)
+        }
+    }
 }
 
 #[cfg(test)]
@@ -209,6 +314,35 @@ mod tests {
     }
 
     #[test]
+    fn the_rest_of_the_file_stays_as_written() {
+        let text = apply(
+            formation(),
+            &[
+                Override::new("duration", 20.0),
+                Override::new("leader.pose.3", 0.5),
+            ],
+        )
+        .unwrap();
+        let (before, after): (Vec<&str>, Vec<&str>) =
+            (formation().lines().collect(), text.lines().collect());
+        assert_eq!(before.len(), after.len());
+        let changed: Vec<(&str, &str)> = before
+            .iter()
+            .zip(&after)
+            .filter(|(a, b)| a != b)
+            .map(|(a, b)| (*a, *b))
+            .collect();
+        assert_eq!(changed.len(), 2, "{changed:?}");
+        assert_eq!(changed[0].1, "duration = 20.0");
+        assert!(
+            changed[1].1.starts_with("pose = [2.0, 2.5, 0.5]"),
+            "{changed:?}"
+        );
+        let s = Scenario::from_toml(&text, "overridden", "x").unwrap();
+        assert_eq!(s.leader.pose.theta, 0.5);
+    }
+
+    #[test]
     fn a_missing_follower_and_a_path_through_a_value_are_named() {
         let four = apply(formation(), &[Override::new("follower.4.gains", 1.0)]);
         assert_eq!(
@@ -244,6 +378,67 @@ mod tests {
         let text = apply(formation(), &[Override::new("estimator.alpah", 1.0)]).unwrap();
         let e = Scenario::from_toml(&text, "overridden", "x").unwrap_err();
         assert!(e.to_string().contains("alpah"), "{e}");
+    }
+
+    #[test]
+    fn command_line_overrides_parse_as_toml_or_else_as_text() {
+        let cases = [
+            ("duration=20", Value::Integer(20)),
+            ("estimator.alpha = 0.5", Value::Float(0.5)),
+            (
+                "follower.2.gains=[1, 2, 3]",
+                Value::Array(vec![1.into(), 2.into(), 3.into()]),
+            ),
+            ("estimator.mode=\"global\"", Value::String("global".into())),
+            ("estimator.mode=global", Value::String("global".into())),
+            (
+                "reference.v=2.2 - 0.3*cos(t)",
+                Value::String("2.2 - 0.3*cos(t)".into()),
+            ),
+        ];
+        for (arg, value) in cases {
+            let o = Override::parse(arg).unwrap();
+            assert_eq!(o.value, value, "{arg}");
+        }
+        assert_eq!(Override::parse("duration=20").unwrap().key, "duration");
+        assert_eq!(
+            Override::parse("duration"),
+            Err(OverrideError::NoValue("duration".into()))
+        );
+        for bad in ["=3", "a..b=1", ".a=1"] {
+            assert!(
+                matches!(Override::parse(bad), Err(OverrideError::Malformed(_))),
+                "{bad}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_loaded_override_names_its_key_and_the_overrides_not_a_line() {
+        let (s, text) = super::load(
+            formation(),
+            &[Override::new("duration", 2.0)],
+            "preset paper-formation",
+            "paper-formation",
+            std::path::Path::new(""),
+        )
+        .unwrap();
+        assert_eq!((s.duration, s.name.as_str()), (2.0, "paper-formation"));
+        assert!(text.contains("duration = 2.0"));
+        let e = super::load(
+            formation(),
+            &[Override::new("estimator.alpha", -1.0)],
+            "preset paper-formation",
+            "paper-formation",
+            std::path::Path::new(""),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.source,
+            "preset paper-formation with estimator.alpha = -1.0"
+        );
+        assert!(e.problems.iter().all(|p| p.location.is_none()), "{e}");
+        assert!(e.problems.iter().any(|p| p.key == "estimator.alpha"), "{e}");
     }
 
     #[test]
