@@ -16,9 +16,10 @@
 //! only meant to be loaded by Python.
 
 use formation::io::output::{Columns, Extras, RobotSelection, TimeseriesWriter, write_summary};
-use formation::scenario::overrides::{Override, apply};
+use formation::scenario::overrides::Override;
 use formation::scenario::presets::{PRESETS, find as find_preset};
-use formation::scenario::{Mode, Problem, Scenario, ScenarioError as InvalidScenario};
+use formation::scenario::source::{Source, unknown_preset};
+use formation::scenario::{Mode, Scenario};
 use formation::sim::simulation::{Recorder, Simulation};
 use formation::sim::system::RunError as FailedRun;
 use formation::sweep::Sweep;
@@ -72,17 +73,6 @@ impl Input {
     }
 }
 
-/// A scenario's text and how to validate it.
-struct Source {
-    text: String,
-    /// Names the text in errors: the path, `preset NAME` or `<text>`.
-    label: String,
-    /// The name when the text gives none.
-    default_name: String,
-    /// The folder the files it names are read from.
-    base: PathBuf,
-}
-
 /// Why a call fails, before it becomes a Python exception.
 enum Failure {
     /// Bad input: [`ScenarioError`].
@@ -106,109 +96,17 @@ impl From<Failure> for PyErr {
     }
 }
 
-/// The CLI's message for a preset name that names none.
-fn unknown_preset(name: &str) -> String {
-    let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
-    format!("no preset named {name:?} (presets: {})", names.join(", "))
-}
-
-/// The text of `input`, as `formation run` reads it (crates/formation-cli/src/input.rs).
-fn read(input: Input) -> Result<Source, Failure> {
-    match input {
-        Input::File(path) => {
-            let label = path.display().to_string();
-            // The same error as `Scenario::load_with_text`.
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                Failure::Scenario(
-                    InvalidScenario {
-                        source: label.clone(),
-                        problems: vec![Problem {
-                            key: String::new(),
-                            location: None,
-                            reason: format!("cannot read the file: {e}"),
-                        }],
-                    }
-                    .to_string(),
-                )
-            })?;
-            let default_name = path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            let base = path.parent().unwrap_or(Path::new("")).to_owned();
-            Ok(Source {
-                text,
-                label,
-                default_name,
-                base,
-            })
-        }
-        Input::Text(text) => Ok(Source {
-            text,
-            label: "<text>".to_owned(),
-            default_name: "scenario".to_owned(),
-            base: PathBuf::new(),
-        }),
-        Input::Name(name) => match find_preset(&name) {
-            Some(p) => Ok(Source {
-                text: p.toml.to_owned(),
-                label: format!("preset {}", p.name),
-                default_name: p.name.to_owned(),
-                base: PathBuf::new(),
-            }),
-            None if name.ends_with(".toml") || name.contains(['/', '\\']) => Err(
-                Failure::Scenario(format!("cannot read {name}: no such file")),
-            ),
-            None => Err(Failure::Scenario(format!(
-                "{name:?} is neither a scenario file nor a preset; {}",
-                unknown_preset(&name)
-            ))),
-        },
-    }
-}
-
-/// Loads and validates `input` with `overrides` applied; returns the scenario
-/// and its text as run.
-///
-/// As `formation run --set` (`formation::scenario::overrides::load`): the
-/// text is validated first as it is, so that its own problems keep their
-/// lines; then with the overrides applied, under the source `SOURCE with
-/// KEY = VALUE, …` and without lines and columns, which would point into the
-/// rewritten text (`scenario_toml`).
+/// Loads and validates `input` with `overrides` applied, as `formation run
+/// --set` does (`formation::scenario::source`: the same rules and messages);
+/// returns the scenario and its text as run.
 fn load(input: Input, overrides: &[Override]) -> Result<(Scenario, String), Failure> {
-    let source = read(input)?;
-    let invalid = |e: InvalidScenario| Failure::Scenario(e.to_string());
-    let scenario = Scenario::from_toml_in(
-        &source.text,
-        &source.label,
-        &source.default_name,
-        &source.base,
-    )
-    .map_err(invalid)?;
-    if overrides.is_empty() {
-        return Ok((scenario, source.text));
-    }
-    let applied: Vec<String> = overrides.iter().map(Override::to_string).collect();
-    let label = format!("{} with {}", source.label, applied.join(", "));
-    let text = apply(&source.text, overrides).map_err(|e| {
-        invalid(InvalidScenario {
-            source: label.clone(),
-            problems: vec![Problem {
-                key: String::new(),
-                location: None,
-                reason: e.to_string(),
-            }],
-        })
-    })?;
-    match Scenario::from_toml_in(&text, &label, &scenario.name, &source.base) {
-        Ok(overridden) => Ok((overridden, text)),
-        Err(mut e) => {
-            for p in &mut e.problems {
-                p.location = None;
-            }
-            Err(invalid(e))
-        }
-    }
+    let invalid = |e: &dyn std::fmt::Display| Failure::Scenario(e.to_string());
+    let source = match input {
+        Input::File(path) => Source::file(&path).map_err(|e| invalid(&e))?,
+        Input::Text(text) => Source::text(text),
+        Input::Name(name) => Source::find(&name).map_err(|e| invalid(&e))?,
+    };
+    source.load(overrides).map_err(|e| invalid(&e))
 }
 
 /// A `toml::Value` from a Python value, for the override `key`.

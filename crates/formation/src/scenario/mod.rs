@@ -15,6 +15,7 @@ pub mod overrides;
 pub mod presets;
 mod raw;
 mod safety;
+pub mod source;
 pub mod swarm;
 mod validate;
 
@@ -249,21 +250,7 @@ impl Scenario {
 
     /// [`load`](Self::load), also returning the file's text.
     pub fn load_with_text(path: &Path) -> Result<(Self, String), ScenarioError> {
-        let source = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-            source: source.clone(),
-            problems: vec![Problem {
-                key: String::new(),
-                location: None,
-                reason: format!("cannot read the file: {e}"),
-            }],
-        })?;
-        let stem = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let base = path.parent().unwrap_or(Path::new(""));
-        Self::from_toml_in(&text, &source, &stem, base).map(|scenario| (scenario, text))
+        source::Source::file(path)?.load(&[])
     }
 }
 
