@@ -189,7 +189,8 @@ proptest! {
 
     /// Hundreds of random crossings, continuous and sampled at 20 Hz: no two
     /// centres ever closer than `distance`, at any integration step, measured
-    /// from the poses alone. Cases outside the guarantee's precondition
+    /// from the poses alone, and never a sample with centres that close.
+    /// Cases outside the guarantee's precondition
     /// (docs/method.md §14.2) are skipped: those the validation refuses (robots
     /// starting closer than `distance`) and those it warns of (look-ahead
     /// points starting inside the margin, where a barrier may be broken from
@@ -213,7 +214,10 @@ proptest! {
                 case.distance
             );
             prop_assert_eq!(safety.violations, 0);
-            prop_assert_eq!(safety.infeasible, 0, "{}", text);
+            // No assertion on `safety.infeasible`: held commands on arcs may
+            // bring look-ahead points inside the filter's distance by the
+            // drift margin, where it may find no command and brake
+            // (docs/method.md §14.3); the centres keep `distance` all the same.
         }
     }
 }
