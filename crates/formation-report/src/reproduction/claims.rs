@@ -1143,7 +1143,9 @@ pub fn scalability(all: &Outcomes) -> Result<Claim, ReproductionError> {
     let longest_path = PATHS[PATHS.len() - 1];
     let fast = path_result(all, &path_name(longest_path, Some(PERIODS[1]), 0.0))?;
     let lossy = path_result(all, &path_name(longest_path, Some(PERIODS[1]), LOSSES[1]))?;
-    let continuous = path_result(all, &path_name(longest_path, None, 0.0))?;
+    let continuous_name = path_name(longest_path, None, 0.0);
+    let continuous = path_result(all, &continuous_name)?;
+    names.push(continuous_name);
     let hops = |r: &PathResult, label: &str, dashed: bool| Series {
         dashed,
         markers: true,
