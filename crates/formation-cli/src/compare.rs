@@ -28,6 +28,7 @@ fn obtain(arg: &str, dir: &Path, quiet: bool) -> Result<RunData, Failure> {
         quiet,
         continuous: false,
         robots: None,
+        mcap: false,
     };
     run::run(&scenario, &text, Some(folder.clone()), &options)?;
     RunData::load(&folder)

@@ -13,6 +13,8 @@ mod deploy;
 mod failure;
 mod input;
 mod reproduce;
+#[cfg(all(feature = "zenoh", feature = "mcap"))]
+mod ros2_mcap;
 mod run;
 mod sweep;
 
@@ -160,6 +162,11 @@ enum Command {
         /// the value is TOML, or else text. Repeatable; validated like the file.
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = set)]
         sets: Vec<Override>,
+        /// Also write run.mcap, a log of the run to open in Foxglove: the
+        /// robots' poses, formation points, estimates, commands and E (needs a
+        /// build with `--features mcap`).
+        #[arg(long)]
+        mcap: bool,
     },
     /// Compare runs side by side: overlaid figures, a metrics table (Markdown and
     /// CSV) and report.html. Each RUN is a run folder, a scenario file or a preset
@@ -229,22 +236,47 @@ enum Command {
         #[arg(long)]
         safety: bool,
     },
-    /// Run one robot's agent in real time over Zenoh: it reads its pose on
-    /// formation/TEAM/pose/ID and its neighbours' messages, and publishes its
-    /// estimate and its command (feature `zenoh`).
+    /// Run robots' agents in real time over Zenoh: each reads its pose on
+    /// formation/TEAM/pose/ID (or, with --pose-topic, from ROS 2, ticking on
+    /// its own clock) and its neighbours' messages, and publishes its estimate
+    /// and its command (feature `zenoh`).
     #[cfg(feature = "zenoh")]
     Agent {
         /// A scenario file (.toml) or a preset name.
         scenario: String,
-        /// The robot: 0 the leader, 1… the followers.
-        #[arg(long)]
-        robot: usize,
+        #[command(flatten)]
+        hosted: deploy::HostedArgs,
         #[command(flatten)]
         team: deploy::TeamArgs,
         #[command(flatten)]
         net: deploy::NetArgs,
         #[command(flatten)]
         ros2: deploy::Ros2Args,
+        #[command(flatten)]
+        poses: deploy::PoseArgs,
+    },
+    /// Simulate ROS 2 robot drivers: each subscribes to cmd_vel, moves its
+    /// body, and publishes nav_msgs/msg/Odometry on odom, on rmw_zenoh's keys
+    /// (feature `zenoh`).
+    #[cfg(feature = "zenoh")]
+    Robot {
+        /// A scenario file (.toml) or a preset name: the robots' start poses
+        /// and bodies.
+        scenario: String,
+        #[command(flatten)]
+        hosted: deploy::HostedArgs,
+        #[command(flatten)]
+        net: deploy::NetArgs,
+        #[command(flatten)]
+        ros2: deploy::Ros2Args,
+        #[command(flatten)]
+        clock: deploy::ClockArgs,
+        /// Odometry messages per second (of run time), per robot.
+        #[arg(long, default_value_t = 50.0)]
+        odom_rate: f64,
+        /// Exit at this run time, s [default: run until Ctrl-C or SIGTERM].
+        #[arg(long, value_name = "S")]
+        until: Option<f64>,
     },
     /// Simulate the robots' bodies for agents running elsewhere: integrates
     /// every robot's kinematics at dt, RATE times faster than real time,
@@ -264,13 +296,18 @@ enum Command {
         /// Output folder [default: out/NAME/].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Also write run.mcap, a log of the run for Foxglove (feature `mcap`).
+        #[arg(long)]
+        mcap: bool,
         #[command(flatten)]
         team: deploy::TeamArgs,
         #[command(flatten)]
         net: deploy::NetArgs,
     },
-    /// Start the world and one agent process per robot on loopback, wait for
-    /// the run to end, and stop everything (feature `zenoh`).
+    /// Start the world and one agent process per robot on loopback — or, with
+    /// --ros2, simulated ROS 2 robot drivers and agents on their own clocks,
+    /// no world —, wait for the run to end, and stop everything (feature
+    /// `zenoh`).
     #[cfg(feature = "zenoh")]
     Launch {
         /// A scenario file (.toml) or a preset name.
@@ -286,12 +323,18 @@ enum Command {
         /// agents/ folder.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Also write run.mcap, a log of the run for Foxglove (feature `mcap`);
+        /// with --ros2, with the Twists the robots were sent.
+        #[arg(long)]
+        mcap: bool,
         #[command(flatten)]
         team: deploy::TeamArgs,
         /// Also publish every robot's commands as ROS 2 Twists in this domain,
         /// robot N under the namespace /robotN.
         #[arg(long, value_name = "N")]
         ros2_domain: Option<u32>,
+        #[command(flatten)]
+        ros2_team: deploy::Ros2LaunchArgs,
         /// Where the world listens and the agents connect, such as
         /// tcp/127.0.0.1:7447 [default: a free loopback port].
         #[arg(long, value_name = "ENDPOINT")]
@@ -337,6 +380,7 @@ fn main() -> ExitCode {
         continuous: false,
         robots: None,
         sets: Vec::new(),
+        mcap: false,
     });
     match execute(command, cli.quiet) {
         Ok(()) => ExitCode::SUCCESS,
@@ -373,6 +417,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             continuous,
             robots,
             sets,
+            mcap,
         } => {
             let (scenario, text) = load_with(&scenario, &sets)?;
             let options = run::Options {
@@ -381,6 +426,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
                 quiet,
                 continuous,
                 robots,
+                mcap,
             };
             run::run(&scenario, &text, out, &options)?
         }
@@ -447,28 +493,42 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
         #[cfg(feature = "zenoh")]
         Command::Agent {
             scenario,
-            robot,
+            hosted,
             team,
             net,
             ros2,
-        } => deploy::agent(&scenario, robot, &team, &net, &ros2)?,
+            poses,
+        } => deploy::agent(&scenario, &hosted, &team, &net, &ros2, &poses)?,
+        #[cfg(feature = "zenoh")]
+        Command::Robot {
+            scenario,
+            hosted,
+            net,
+            ros2,
+            clock,
+            odom_rate,
+            until,
+        } => deploy::robot(&scenario, &hosted, &net, &ros2, &clock, odom_rate, until)?,
         #[cfg(feature = "zenoh")]
         Command::World {
             scenario,
             rate,
             silence,
             out,
+            mcap,
             team,
             net,
-        } => deploy::world(&scenario, rate, silence, out, &team, &net, quiet)?,
+        } => deploy::world(&scenario, rate, silence, out, mcap, &team, &net, quiet)?,
         #[cfg(feature = "zenoh")]
         Command::Launch {
             scenario,
             rate,
             kill,
             out,
+            mcap,
             team,
             ros2_domain,
+            ros2_team,
             endpoint,
             secure,
         } => {
@@ -476,7 +536,9 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
                 rate,
                 kills: kill,
                 out,
+                mcap,
                 ros2_domain,
+                ros2_team,
                 endpoint,
                 secure,
             };

@@ -31,22 +31,44 @@ pub struct Options {
     /// The followers written in full (`--robots`); `None`: all of them in
     /// small teams, none in large ones.
     pub robots: Option<RobotSelection>,
+    /// Also write `run.mcap` (`--mcap`), a log of the run for Foxglove, of the
+    /// robots `timeseries.csv` has columns for. Needs the `mcap` feature:
+    /// without it [`run_simulation`] refuses it as invalid input.
+    pub mcap: bool,
 }
 
 /// Runs below this many robot-steps finish too fast for a progress bar.
 const INSTANT: usize = 1_000_000;
 
-/// Passes rows on to the output while moving a progress bar.
+/// Passes rows on to the output, and to the MCAP log if there is one, while
+/// moving a progress bar.
 struct WithProgress<'a> {
     inner: &'a mut dyn Recorder,
+    also: Option<&'a mut dyn Recorder>,
     bar: ProgressBar,
 }
 
 impl Recorder for WithProgress<'_> {
     fn record(&mut self, s: &Snapshot, formation_error: f64) -> std::io::Result<()> {
         self.bar.set_position(s.step as u64);
-        self.inner.record(s, formation_error)
+        self.inner.record(s, formation_error)?;
+        match &mut self.also {
+            Some(also) => also.record(s, formation_error),
+            None => Ok(()),
+        }
     }
+}
+
+/// Refuses `--mcap` in a build without the `mcap` feature, before anything
+/// runs or is written.
+pub fn check_mcap(mcap: bool) -> Result<(), Failure> {
+    if mcap && !cfg!(feature = "mcap") {
+        return Err(crate::invalid(anyhow::anyhow!(
+            "--mcap needs a formation built with the `mcap` feature: \
+             cargo build --release --features mcap"
+        )));
+    }
+    Ok(())
 }
 
 fn progress_bar(scenario: &Scenario, quiet: bool) -> ProgressBar {
@@ -73,6 +95,7 @@ pub fn run(
     out: Option<PathBuf>,
     options: &Options,
 ) -> Result<String, Failure> {
+    check_mcap(options.mcap)?;
     let dir = out_dir(scenario, out);
     if !options.quiet {
         for w in &scenario.warnings {
@@ -90,8 +113,9 @@ pub fn out_dir(scenario: &Scenario, out: Option<PathBuf>) -> PathBuf {
     out.unwrap_or_else(|| Path::new("out").join(&scenario.name))
 }
 
-/// Runs `simulation` of `scenario` into `dir` with `columns`: the outputs, the
-/// figures and report.html; returns the report for stdout.
+/// Runs `simulation` of `scenario` into `dir` with `columns`: the outputs
+/// (with `run.mcap` if `options.mcap`), the figures and report.html; returns
+/// the report for stdout.
 pub fn run_simulation(
     simulation: Simulation,
     scenario: &Scenario,
@@ -100,16 +124,22 @@ pub fn run_simulation(
     columns: &Columns,
     options: &Options,
 ) -> Result<String, Failure> {
+    check_mcap(options.mcap)?;
     let offsets: Vec<[f64; 2]> = scenario.followers.iter().map(|f| f.offset).collect();
     let existed = dir.exists();
     let bar = progress_bar(scenario, options.quiet);
-    let result = simulate(simulation, dir, scenario, text, &bar, &offsets, columns);
+    let outputs = Outputs {
+        offsets: &offsets,
+        columns,
+        mcap: options.mcap,
+    };
+    let result = simulate(simulation, dir, scenario, text, &bar, &outputs);
     bar.finish_and_clear();
     if result.is_err() && !existed {
         // Only removes the folder if the failed run left it empty.
         let _ = std::fs::remove_dir(dir);
     }
-    let (summary, [csv, json]) = result.map_err(Failure::Run)?;
+    let (summary, [csv, json], mcap) = result.map_err(Failure::Run)?;
     let (figures, html) = illustrate(dir, options).map_err(Failure::Run)?;
     if options.quiet {
         return Ok(String::new());
@@ -117,6 +147,9 @@ pub fn run_simulation(
     let mut report = summary_report(scenario, &summary);
     let _ = writeln!(report, "  wrote {}", csv.display());
     let _ = writeln!(report, "        {}", json.display());
+    if let Some(mcap) = mcap {
+        let _ = writeln!(report, "        {} (open it in Foxglove)", mcap.display());
+    }
     let _ = writeln!(report, "        {} (open it in a browser)", html.display());
     if !figures.is_empty() {
         let _ = writeln!(
@@ -129,20 +162,48 @@ pub fn run_simulation(
     Ok(report)
 }
 
+/// What a run writes: the followers' offsets, the time series' columns and
+/// whether it writes `run.mcap`.
+struct Outputs<'a> {
+    offsets: &'a [[f64; 2]],
+    columns: &'a Columns,
+    mcap: bool,
+}
+
+/// The run's files: the time series, the summary, and `run.mcap` if asked for.
+type Written = (Summary, [PathBuf; 2], Option<PathBuf>);
+
 fn simulate(
     simulation: Simulation,
     dir: &Path,
     scenario: &Scenario,
     text: &str,
     bar: &ProgressBar,
-    offsets: &[[f64; 2]],
-    columns: &Columns,
-) -> Result<(Summary, [PathBuf; 2])> {
+    outputs: &Outputs,
+) -> Result<Written> {
     let cannot_write = || format!("cannot write to {}", dir.display());
+    let (offsets, columns) = (outputs.offsets, outputs.columns);
     let mut output = RunOutput::create(dir, offsets, columns, &Extras::of(scenario))
         .with_context(cannot_write)?;
+    #[cfg(feature = "mcap")]
+    let mut mcap = outputs
+        .mcap
+        .then(|| formation_mcap::McapLog::create(dir, offsets, columns))
+        .transpose()
+        .with_context(cannot_write)?;
+    #[cfg(feature = "mcap")]
+    let also = mcap.as_mut().map(|log| log as &mut dyn Recorder);
+    #[cfg(not(feature = "mcap"))]
+    let also = {
+        debug_assert!(
+            !outputs.mcap,
+            "check_mcap refuses --mcap without the feature"
+        );
+        None
+    };
     let mut recorder = WithProgress {
         inner: output.recorder(),
+        also,
         bar: bar.clone(),
     };
     let summary = simulation.run(&mut recorder).with_context(|| {
@@ -152,9 +213,16 @@ fn simulate(
             dir.display()
         )
     })?;
+    #[cfg(feature = "mcap")]
+    let mcap = mcap
+        .map(formation_mcap::McapLog::finish)
+        .transpose()
+        .with_context(cannot_write)?;
+    #[cfg(not(feature = "mcap"))]
+    let mcap = None;
     let files = output.finish(&summary, text).with_context(cannot_write)?;
     copy_inputs(scenario, dir).with_context(cannot_write)?;
-    Ok((summary, files))
+    Ok((summary, files, mcap))
 }
 
 /// Copies the CSV files a scenario reads (`[swarm]` offsets, edges, poses) next

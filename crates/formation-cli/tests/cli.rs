@@ -1858,3 +1858,83 @@ fn a_bad_sweep_exits_2_naming_the_file_and_the_key() {
     }
     assert!(!scratch.path("o").exists());
 }
+
+// ---------------------------------------------------------------------------
+// MCAP logs (feature `mcap`)
+// ---------------------------------------------------------------------------
+
+/// `--mcap` writes a complete run.mcap beside timeseries.csv and lists it; a
+/// run that fails midway leaves neither run.mcap nor its temporary file,
+/// whether the output folder existed or not. (tests/interop/test_mcap.py
+/// checks the contents with an independent reader.)
+#[cfg(feature = "mcap")]
+#[test]
+fn mcap_writes_run_mcap_and_a_failed_run_leaves_none() {
+    const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+    let scratch = Scratch::new("mcap");
+    let file = scratch.write("base.toml", BASE);
+    let out = scratch.path("out");
+    let run = scratch.formation(&[
+        "run",
+        arg(&file),
+        "--out",
+        arg(&out),
+        "--mcap",
+        "--no-figures",
+    ]);
+    run.assert_status(0).assert_no_panic();
+    let mcap = out.join("run.mcap");
+    run.assert_stdout(arg(&mcap));
+    let bytes = fs::read(&mcap).unwrap();
+    assert!(
+        bytes.starts_with(MAGIC) && bytes.ends_with(MAGIC),
+        "a complete MCAP file"
+    );
+    let files = files_in(&out);
+    assert!(files.contains("timeseries.csv"), "{files:?}");
+    assert!(!files.iter().any(|f| f.ends_with(".partial")), "{files:?}");
+
+    let text = edit(BASE, "duration = 1.0", "duration = 2.0");
+    let text = edit(
+        &text,
+        "v = \"3.25 - 0.25*cos(0.24*t)\"",
+        "v = \"1/(1 - t)\"",
+    );
+    let fails = scratch.write("fails.toml", text);
+    let fresh = scratch.path("fresh");
+    for dir in [&fresh, &out] {
+        let before = files_in(dir);
+        let _ = fs::remove_file(dir.join("run.mcap"));
+        let run = scratch.formation(&["run", arg(&fails), "--out", arg(dir), "--mcap"]);
+        run.assert_status(1)
+            .assert_no_panic()
+            .assert_stderr("the run diverged: ");
+        let after = files_in(dir);
+        assert!(
+            !after.contains("run.mcap") && !after.contains(".run.mcap.partial"),
+            "{after:?}"
+        );
+        let mut expected = before.clone();
+        expected.remove("run.mcap");
+        assert_eq!(after, expected, "the failed run added nothing");
+    }
+    assert!(
+        !fresh.exists(),
+        "the folder the failed run created is removed"
+    );
+}
+
+/// Without the feature `--mcap` is refused (exit 2, naming the feature) before
+/// anything is written, never ignored.
+#[cfg(not(feature = "mcap"))]
+#[test]
+fn mcap_without_the_feature_exits_2_naming_it() {
+    let scratch = Scratch::new("mcap-without");
+    let out = scratch.path("out");
+    let run = scratch.formation(&["run", "paper-formation", "--out", arg(&out), "--mcap"]);
+    run.assert_status(2)
+        .assert_no_panic()
+        .assert_stderr("the `mcap` feature")
+        .assert_stderr("cargo build --release --features mcap");
+    assert!(!out.exists(), "nothing written");
+}

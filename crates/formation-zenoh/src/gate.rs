@@ -88,6 +88,13 @@ impl Gate {
         Ok(m)
     }
 
+    /// The agent's own clock reads `now` (an agent ticking on its own clock,
+    /// not on the world's poses): peers stamped more than a period after it
+    /// are from the future.
+    pub fn clock(&mut self, now: f64) {
+        self.clock = Some(now);
+    }
+
     /// A reference received with the attachment's world `from`.
     pub fn reference(
         &mut self,

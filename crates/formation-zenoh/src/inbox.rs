@@ -16,6 +16,10 @@ use zenoh::sample::SampleKind;
 pub enum Topic {
     /// The agent's own pose.
     Pose,
+    /// The agent's own pose from a ROS 2 topic (CDR).
+    Ros2Pose,
+    /// Another robot's pose from its ROS 2 topic, for the safety filter.
+    Ros2Neighbour,
     /// The poses the agent senses around it (with a `[safety]` section).
     Surroundings,
     /// The reference robot.
@@ -47,11 +51,34 @@ pub struct Arrival {
     pub world: Option<WorldId>,
 }
 
-/// Subscribes to `key`; its samples arrive on `to` as `topic`.
+/// Subscribes to `key`; its samples arrive on `to` as `topic`, with the robot
+/// number that ends their key.
 pub fn subscribe(
     session: &zenoh::Session,
     key: &str,
     topic: Topic,
+    to: &Sender<Arrival>,
+) -> Result<Subscriber<()>> {
+    subscribe_from(session, key, topic, None, to)
+}
+
+/// Subscribes to `key`, a topic of robot `robot`; its samples arrive on `to`
+/// as `topic` with that robot (a ROS 2 key ends in a type hash, not a robot).
+pub fn subscribe_as(
+    session: &zenoh::Session,
+    key: &str,
+    topic: Topic,
+    robot: usize,
+    to: &Sender<Arrival>,
+) -> Result<Subscriber<()>> {
+    subscribe_from(session, key, topic, Some(robot), to)
+}
+
+fn subscribe_from(
+    session: &zenoh::Session,
+    key: &str,
+    topic: Topic,
+    robot: Option<usize>,
     to: &Sender<Arrival>,
 ) -> Result<Subscriber<()>> {
     let to = to.clone();
@@ -60,7 +87,7 @@ pub fn subscribe(
         .callback(move |sample| {
             let arrival = Arrival {
                 topic,
-                robot: robot_of(sample.key_expr().as_str()),
+                robot: robot.or_else(|| robot_of(sample.key_expr().as_str())),
                 bytes: sample.payload().to_bytes().into_owned(),
                 latency: latency(sample.attachment()),
                 world: WorldId::in_attachment(sample.attachment()),

@@ -28,9 +28,9 @@ use std::net::{Ipv4Addr, TcpListener, UdpSocket};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::str::FromStr;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 use zenoh::Wait;
 
@@ -135,12 +135,12 @@ pub struct ProcessRecord {
 }
 
 /// The processes of a launch; dropping it kills and reaps those still running.
-struct Processes {
-    children: Vec<(Child, ProcessRecord)>,
+pub(crate) struct Processes {
+    pub(crate) children: Vec<(Child, ProcessRecord)>,
 }
 
 impl Processes {
-    fn spawn(&mut self, name: String, command: &mut Command) -> Result<usize> {
+    pub(crate) fn spawn(&mut self, name: String, command: &mut Command) -> Result<usize> {
         let child = command
             .spawn()
             .with_context(|| format!("cannot start {name} ({:?})", command.get_program()))?;
@@ -156,7 +156,7 @@ impl Processes {
     }
 
     /// Whether process `k` is still running (reaping it if not).
-    fn running(&mut self, k: usize) -> bool {
+    pub(crate) fn running(&mut self, k: usize) -> bool {
         let (child, record) = &mut self.children[k];
         match child.try_wait() {
             Ok(Some(status)) => {
@@ -168,14 +168,14 @@ impl Processes {
         }
     }
 
-    fn kill(&mut self, k: usize) -> Option<ExitStatus> {
+    pub(crate) fn kill(&mut self, k: usize) -> Option<ExitStatus> {
         let (child, _) = &mut self.children[k];
         let _ = child.kill();
         child.wait().ok()
     }
 
     /// Kills and reaps every process still running, recording that it had to.
-    fn stop(&mut self) {
+    pub(crate) fn stop(&mut self) {
         for k in 0..self.children.len() {
             if self.running(k) {
                 self.children[k].1.killed_at_end = true;
@@ -191,6 +191,20 @@ impl Drop for Processes {
     }
 }
 
+/// A flag that Ctrl-C (or SIGTERM) sets: the process's one handler,
+/// installed at the first call.
+pub fn interrupted() -> Arc<AtomicBool> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let set = flag.clone();
+        // If another handler is already installed, the flag stays unset.
+        let _ = ctrlc::set_handler(move || set.store(true, Ordering::SeqCst));
+        flag
+    })
+    .clone()
+}
+
 /// A loopback port nobody listens on now.
 fn free_port(scheme: &str) -> Result<u16> {
     let local = (Ipv4Addr::LOCALHOST, 0);
@@ -202,8 +216,8 @@ fn free_port(scheme: &str) -> Result<u16> {
     Ok(bound.context("cannot find a free loopback port")?.port())
 }
 
-fn log_file(dir: &Path, robot: usize) -> Result<(File, File)> {
-    let path = dir.join(format!("robot-{robot}.log"));
+pub(crate) fn log_file(dir: &Path, name: &str) -> Result<(File, File)> {
+    let path = dir.join(format!("{name}.log"));
     let file = File::create(&path).with_context(|| format!("cannot create {}", path.display()))?;
     Ok((file.try_clone()?, file))
 }
@@ -211,11 +225,7 @@ fn log_file(dir: &Path, robot: usize) -> Result<(File, File)> {
 /// Runs `plan`: returns how every process ended (also written to
 /// `<out>/launch.json`). Fails if the world does not finish its run.
 pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = interrupted.clone();
-    // Only one handler per process: a second launch in the same process keeps
-    // the first's, which sets the same kind of flag.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    let interrupted = interrupted();
 
     let endpoint = plan.endpoint.clone();
     let secure: Vec<OsString> = match &plan.secure {
@@ -267,7 +277,7 @@ pub fn launch(plan: &LaunchPlan) -> Result<Vec<ProcessRecord>> {
     }
     let mut agents = Vec::with_capacity(plan.robots);
     for robot in 0..plan.robots {
-        let (out, err) = log_file(&agents_dir, robot)?;
+        let (out, err) = log_file(&agents_dir, &format!("robot-{robot}"))?;
         let mut command = Command::new(&plan.program);
         command
             .arg("agent")

@@ -7,7 +7,7 @@ use formation::agent::message::{
 use formation::estimation::estimator::LeaderEstimate;
 use formation::model::unicycle::{Pose, PoseRate, Twist};
 use formation::scenario::presets;
-use formation_zenoh::agent::{AgentSettings, Ros2Target, run_agent};
+use formation_zenoh::agent::{AgentSettings, PoseSource, Ros2Target, run_agent};
 use formation_zenoh::deployment::Deployment;
 use formation_zenoh::keys::Stage;
 use formation_zenoh::ros2;
@@ -102,6 +102,7 @@ fn spawn_agent(
         let settings = AgentSettings {
             robot: 2,
             ros2,
+            poses: PoseSource::World,
             wait: Duration::from_millis(300),
             quiet_warning: Duration::from_secs(5),
         };

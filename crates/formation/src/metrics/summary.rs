@@ -272,6 +272,33 @@ pub struct AgentReport {
     /// The first such tick, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub first_stale_surroundings_at: Option<f64>,
+    /// On its own clock (ROS 2 poses, docs/method.md §18): what it heard of
+    /// its pose topic and how it kept time; absent when it ticked on the
+    /// world's poses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub own_clock: Option<OwnClockReport>,
+}
+
+/// What an agent on its own clock did (docs/method.md §18).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct OwnClockReport {
+    /// Control periods that passed without a tick: the process could not run
+    /// in time, and the tick was skipped rather than caught up.
+    pub missed_periods: u64,
+    /// The largest delay of a tick after its time, s (wall clock).
+    pub max_tick_lateness: f64,
+    /// Poses taken from its pose topic.
+    pub poses_received: u64,
+    /// Pose messages refused: replayed (not newer than the last), or stamped
+    /// in the future by more than the pose timeout.
+    pub poses_refused: u64,
+    /// Ticks at which its latest pose was older than the timeout: it stopped
+    /// its robot (a zero command) instead of ticking.
+    pub stopped_ticks: u64,
+    /// When it first stopped its robot so, s.
+    pub first_stopped_at: Option<f64>,
+    /// The largest age of the pose it ticked with, s of run time.
+    pub max_pose_age: f64,
 }
 
 /// One robot in a deployed run, as the world saw it.

@@ -5,3 +5,4 @@ pub mod benchmark;
 pub mod sampled;
 pub mod simulation;
 pub mod system;
+pub mod vehicle;

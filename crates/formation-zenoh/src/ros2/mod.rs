@@ -1,6 +1,13 @@
-//! ROS 2 interoperability: a command as a `geometry_msgs/msg/Twist`, on the key
-//! and with the attachment that `rmw_zenoh` uses, so that a ROS 2 robot driver
-//! subscribed to `cmd_vel` receives it.
+//! ROS 2 interoperability over `rmw_zenoh`: commands as
+//! `geometry_msgs/msg/Twist` on the key and with the attachment that
+//! `rmw_zenoh` uses, so that a ROS 2 robot driver subscribed to `cmd_vel`
+//! receives them; poses read from ROS 2 topics; presence in the ROS 2 graph.
+//!
+//! - [`cdr`]: a defensive reader and writer of plain CDR.
+//! - [`messages`]: `nav_msgs/msg/Odometry`, `geometry_msgs/msg/PoseStamped`
+//!   and `geometry_msgs/msg/Twist` as planar poses and unicycle twists; type
+//!   names, hashes and [`messages::topic_key`].
+//! - [`graph`]: the liveliness tokens of nodes, publishers and subscriptions.
 //!
 //! **Key.** `rmw_zenoh` maps a topic to
 //! `<domain>/<fully qualified name>/<DDS type name>/<type hash>`, here
@@ -11,12 +18,17 @@
 //! `00 01 00 00` (`CDR_LE`, no options) followed by the six `float64` of
 //! `linear.{x,y,z}` and `angular.{x,y,z}`; the header does not count for
 //! alignment, so the doubles need no padding: 52 bytes. A unicycle command
-//! `(v, ω)` is `linear.x = v`, `angular.z = ω`, the rest 0.
+//! `(v, ω)` is `linear.x = v`, `angular.z = ω`, the rest 0 (REP-103: `x`
+//! forward, `z` up, so `ω` is counter-clockwise; m/s and rad/s).
 //!
 //! **Attachment.** `rmw_zenoh` subscribers read, with every sample, the
 //! sequence number (`i64`, little endian), the source time (ns since the UNIX
 //! epoch, `i64`), the length of the publisher's GID (one byte, 16) and the GID
 //! (16 bytes): 33 bytes.
+
+pub mod cdr;
+pub mod graph;
+pub mod messages;
 
 use formation::model::unicycle::Twist;
 
@@ -39,13 +51,20 @@ pub const ATTACHMENT_LEN: usize = 8 + 8 + 1 + 16;
 /// assert!(cmd_vel_key(7, "/robot3").starts_with("7/robot3/cmd_vel/"));
 /// ```
 pub fn cmd_vel_key(domain: u32, namespace: &str) -> String {
+    messages::topic_key(domain, namespace, "cmd_vel", TWIST_TYPE, TWIST_HASH)
+}
+
+/// The fully qualified name of `topic` (leading `/`, no trailing one): an
+/// absolute `topic` (starting with `/`) as it is, a relative one under
+/// `namespace` (`""` or `"/"` for the root).
+fn fully_qualified(namespace: &str, topic: &str) -> String {
+    let name = topic.trim_matches('/');
     let namespace = namespace.trim_matches('/');
-    let topic = if namespace.is_empty() {
-        "cmd_vel".to_owned()
+    if topic.starts_with('/') || namespace.is_empty() {
+        format!("/{name}")
     } else {
-        format!("{namespace}/cmd_vel")
-    };
-    format!("{domain}/{topic}/{TWIST_TYPE}/{TWIST_HASH}")
+        format!("/{namespace}/{name}")
+    }
 }
 
 /// Whether `namespace` is a ROS 2 namespace this module can map: empty, or
@@ -62,7 +81,7 @@ pub fn valid_namespace(namespace: &str) -> bool {
 /// `(v, ω)` as a CDR-encoded `geometry_msgs/msg/Twist`.
 pub fn encode_twist(twist: Twist) -> [u8; TWIST_CDR_LEN] {
     let mut out = [0u8; TWIST_CDR_LEN];
-    out[..4].copy_from_slice(&[0x00, 0x01, 0x00, 0x00]);
+    out[..4].copy_from_slice(&cdr::CDR_LE_HEADER);
     let fields = [twist.v, 0.0, 0.0, 0.0, 0.0, twist.omega];
     for (chunk, x) in out[4..].chunks_exact_mut(8).zip(fields) {
         chunk.copy_from_slice(&x.to_le_bytes());
@@ -119,5 +138,14 @@ mod tests {
         assert!(
             !valid_namespace("/3robot") && !valid_namespace("/a b") && !valid_namespace("/a//b")
         );
+    }
+
+    #[test]
+    fn fully_qualified_names() {
+        assert_eq!(fully_qualified("", "cmd_vel"), "/cmd_vel");
+        assert_eq!(fully_qualified("/", "cmd_vel"), "/cmd_vel");
+        assert_eq!(fully_qualified("/robot3", "cmd_vel"), "/robot3/cmd_vel");
+        assert_eq!(fully_qualified("/a/b/", "c/d"), "/a/b/c/d");
+        assert_eq!(fully_qualified("/robot3", "/mocap/pose"), "/mocap/pose");
     }
 }
