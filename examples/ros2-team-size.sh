@@ -39,6 +39,6 @@ missed = sum(o["missed_periods"] for o in own)
 late = max(o["max_tick_lateness"] for o in own)
 print(f"robots {n + 1:5d}  per process {per:4d}  agents reporting {len(own):5d}  "
       f"missed periods {missed:5d}  largest lateness {1e3 * late:7.1f} ms  "
-      f"final E {d['observed']['final_formation_error']:.3f}  wall {float(sys.argv[5]) - float(sys.argv[4]):.1f} s")
+      f"rows {d['observed']['rows']}  wall {float(sys.argv[5]) - float(sys.argv[4]):.1f} s")
 PY
 done

@@ -4,29 +4,18 @@
 
 mod common;
 
-use common::crossing;
+use common::{
+    PRESET, crossing, formation, formation_process_alive, free_endpoint, json, run_ok, temp_dir,
+};
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::{Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 /// The launches run one at a time: each is five processes on a small machine.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
-
-const PRESET: &str = include_str!("../../formation/src/scenario/presets/paper-formation.toml");
-
-fn formation() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_formation"))
-}
-
-fn temp_dir(label: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("formation-deploy-{label}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// `paper-formation` shortened to 30 s, with its agents' period given
 /// explicitly so that `formation run` simulates the same sampled-data agents,
@@ -41,27 +30,6 @@ fn scenario(dir: &Path) -> PathBuf {
         max_turn_accel = 50.0\n";
     fs::write(&path, format!("{text}\n{body}\n[network]\nperiod = 0.02\n")).unwrap();
     path
-}
-
-fn run_ok(command: &mut Command) -> Output {
-    let out = command.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{command:?}\nstdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap()
-}
-
-/// Whether a process of this pid still runs the formation program.
-fn formation_process_alive(pid: u64) -> bool {
-    fs::read(format!("/proc/{pid}/cmdline"))
-        .is_ok_and(|c| String::from_utf8_lossy(&c).contains("formation"))
 }
 
 /// Launches the team of `scenario` at `rate` times real time (the period of
@@ -412,18 +380,6 @@ fn bad_deployment_arguments_are_named() {
     );
 }
 
-/// A loopback endpoint nobody listens on now: `tcp/…`, or `quic/…` (UDP).
-fn free_endpoint(scheme: &str) -> String {
-    let port = if scheme == "quic" {
-        let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
-        s.local_addr().unwrap().port()
-    } else {
-        let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-        l.local_addr().unwrap().port()
-    };
-    format!("{scheme}/127.0.0.1:{port}")
-}
-
 /// Runs `formation launch` of the shortened `paper-formation` at `rate` in
 /// the background, its world listening on `endpoint`.
 fn launch_in_background(
@@ -657,16 +613,37 @@ fn robot_2_impostor(keys: &Path, endpoint: &str) -> formation_zenoh::zenoh::Sess
     formation_zenoh::zenoh::open(config).wait().unwrap()
 }
 
+/// A secured run is real time over QUIC, whose stalls (15 ms and more were
+/// seen under load) can make a period miss its deadline: a run so disturbed
+/// — a report lost, a genuine message refused as a period ahead, a tick
+/// skipped, a message late in the first 2 s — says nothing about the
+/// impostor, and is run again, once. Anything an impostor's message could
+/// cause fails at once.
 #[test]
 fn a_secured_team_ignores_a_robot_that_speaks_for_others() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let mut disturbed = Vec::new();
+    for attempt in 1..=2 {
+        match secured_run_with_an_impostor(attempt) {
+            Ok(()) => return,
+            Err(why) => {
+                println!("attempt {attempt} disturbed by timing: {why}");
+                disturbed.push(why);
+            }
+        }
+    }
+    panic!("every attempt was disturbed by timing: {disturbed:?}");
+}
+
+/// One secured run with robot 2's impostor; `Err` if timing disturbed it.
+fn secured_run_with_an_impostor(attempt: u32) -> Result<(), String> {
     use formation::agent::message::{FollowerMessage, Message, PoseMessage};
     use formation::model::unicycle::Pose;
     use formation_zenoh::keys::Team;
     use formation_zenoh::world_id::WorldId;
     use formation_zenoh::zenoh::Wait;
 
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = temp_dir("secured");
+    let dir = temp_dir(&format!("secured-{attempt}"));
     let keys = dir.join("keys");
     run_ok(
         formation()
@@ -757,14 +734,31 @@ fn a_secured_team_ignores_a_robot_that_speaks_for_others() {
     // period.
     let summary = json(&dir.join("launch/summary.json"));
     for r in summary["deployment"]["robots"].as_array().unwrap() {
-        let refused = &r["agent"]["refused"];
-        for (why, count) in refused.as_object().unwrap() {
-            assert_eq!(count, 0, "robot {}: refused {why}", r["robot"]);
+        let robot = &r["robot"];
+        let Some(refused) = r["agent"]["refused"].as_object() else {
+            return Err(format!("robot {robot}'s report did not reach the world"));
+        };
+        for (why, count) in refused {
+            // A genuine message a period ahead, or a source gone quiet, after
+            // a stall; what a forged message would be refused as fails.
+            if count != 0 && (why == "future" || why == "stale") {
+                return Err(format!("robot {robot} refused {count} as {why}"));
+            }
+            assert_eq!(count, 0, "robot {robot}: refused {why}");
         }
-        assert!(r["agent"]["ticks"].as_u64().unwrap() >= 1500, "{r}");
+        let ticks = r["agent"]["ticks"].as_u64().unwrap();
+        if ticks < 1500 {
+            return Err(format!("robot {robot} ticked {ticks} times"));
+        }
     }
-    like_the_simulation(&dir, &summary);
+    let (_, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario(&dir), &summary);
+    if compared < 100 {
+        return Err(format!(
+            "{compared} of {rows} rows bit for bit: a message missed its period at {cutoff} s"
+        ));
+    }
     let _ = fs::remove_dir_all(&dir);
+    Ok(())
 }
 
 #[test]

@@ -5,33 +5,22 @@
 
 mod common;
 
-use common::crossing;
+use common::{
+    PRESET, crossing, formation, formation_process_alive, free_endpoint, json, run_ok, temp_dir,
+};
 use formation::model::unicycle::{Pose, Twist};
 use formation_zenoh::ros2::messages::{Header, Odometry, PoseType, encode_odometry, topic_key};
 use formation_zenoh::zenoh::Wait;
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// The launches run one at a time: each is eight processes on a small machine.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
-
-const PRESET: &str = include_str!("../../formation/src/scenario/presets/paper-formation.toml");
-
-fn formation() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_formation"))
-}
-
-fn temp_dir(label: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("formation-ros2-{label}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// `paper-formation` shortened to 12 s, its agents at 50 Hz (the paper's
 /// gains are not stable sampled at 10 Hz: docs/reproduction.md).
@@ -41,26 +30,6 @@ fn scenario(dir: &Path) -> PathBuf {
     let path = dir.join("paper-formation-12s.toml");
     fs::write(&path, format!("{text}\n[network]\nperiod = 0.02\n")).unwrap();
     path
-}
-
-fn run_ok(command: &mut Command) -> Output {
-    let out = command.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{command:?}\nstdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn free_endpoint() -> String {
-    let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    format!("tcp/127.0.0.1:{}", l.local_addr().unwrap().port())
 }
 
 /// The `(t, E)` rows of a CSV with those two columns first.
@@ -87,9 +56,10 @@ fn every_process_ended(launch: &Value, killed: &[&str]) {
             assert_eq!(p["killed_at_end"], false, "{p}");
         }
         let pid = p["pid"].as_u64().unwrap();
-        let alive = fs::read(format!("/proc/{pid}/cmdline"))
-            .is_ok_and(|c| String::from_utf8_lossy(&c).contains("formation"));
-        assert!(!alive, "{name} (pid {pid}) still runs");
+        assert!(
+            !formation_process_alive(pid),
+            "{name} (pid {pid}) still runs"
+        );
     }
 }
 
@@ -158,9 +128,9 @@ fn pester(endpoint: &str, stop: Arc<AtomicBool>) -> std::thread::JoinHandle<u64>
 #[test]
 fn a_ros2_team_converges_like_the_simulator_pestered_and_leaves_no_process() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = temp_dir("converges");
+    let dir = temp_dir("ros2-converges");
     let scenario = scenario(&dir);
-    let endpoint = free_endpoint();
+    let endpoint = free_endpoint("tcp");
     let stop = Arc::new(AtomicBool::new(false));
     let pesterer = pester(&endpoint, stop.clone());
     let out = dir.join("launch");
@@ -282,7 +252,7 @@ fn a_ros2_team_converges_like_the_simulator_pestered_and_leaves_no_process() {
 #[test]
 fn an_agent_stops_its_robot_within_the_timeout_when_the_odometry_stops() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = temp_dir("odometry-killed");
+    let dir = temp_dir("ros2-odometry-killed");
     let out = dir.join("launch");
     let started = Instant::now();
     run_ok(
@@ -348,7 +318,7 @@ fn an_agent_stops_its_robot_within_the_timeout_when_the_odometry_stops() {
 #[test]
 fn a_ros2_team_keeps_its_distance_with_the_poses_of_each_others_odometry() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = temp_dir("safety");
+    let dir = temp_dir("ros2-safety");
     let out = dir.join("launch");
     run_ok(
         formation()

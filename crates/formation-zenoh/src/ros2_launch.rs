@@ -223,7 +223,7 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
         std::thread::sleep(Duration::from_millis(10));
     }
     // Late reports.
-    let settle = Instant::now() + Duration::from_millis(500);
+    let settle = Instant::now() + Duration::from_secs(2);
     while reports.len() < robots.len() && Instant::now() < settle {
         if let Ok(a) = rx.recv_timeout(Duration::from_millis(50))
             && let (Some(robot), Ok(report)) =

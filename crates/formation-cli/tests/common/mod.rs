@@ -1,7 +1,61 @@
 //! What the deployment tests share.
 
+use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The `paper-formation` preset's file.
+pub const PRESET: &str =
+    include_str!("../../../formation/src/scenario/presets/paper-formation.toml");
+
+/// The `formation` program under test.
+pub fn formation() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_formation"))
+}
+
+/// A fresh folder of this test process for `label`.
+pub fn temp_dir(label: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("formation-deploy-{label}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `command`, which must succeed; its output.
+pub fn run_ok(command: &mut Command) -> Output {
+    let out = command.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{command:?}\nstdout:\n{}\nstderr:\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The JSON file at `path`.
+pub fn json(path: &Path) -> Value {
+    serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Whether a process of this pid still runs the formation program.
+pub fn formation_process_alive(pid: u64) -> bool {
+    fs::read(format!("/proc/{pid}/cmdline"))
+        .is_ok_and(|c| String::from_utf8_lossy(&c).contains("formation"))
+}
+
+/// A loopback endpoint nobody listens on now: `tcp/…`, or `quic/…` (UDP).
+pub fn free_endpoint(scheme: &str) -> String {
+    let port = if scheme == "quic" {
+        let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+        s.local_addr().unwrap().port()
+    } else {
+        let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        l.local_addr().unwrap().port()
+    };
+    format!("{scheme}/127.0.0.1:{port}")
+}
 
 /// Two followers whose places are mirrored across the leader's path: each
 /// starts on the side of the other's place, so they cross each other's path
