@@ -107,18 +107,50 @@ fn compare_with_simulation(
 /// The deployed shortened `paper-formation` in `dir/launch` is its
 /// simulation, bit for bit, for at least 100 rows (2 s) — up to the first
 /// period a message missed, if one did.
-fn like_the_simulation(dir: &Path, summary: &Value) {
+fn like_the_simulation(dir: &Path, summary: &Value) -> Result<(), String> {
     let (_, compared, rows, cutoff) = compare_with_simulation(dir, &scenario(dir), summary);
-    assert!(
-        compared >= 100,
-        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
-    );
+    on_time_for(compared, 100, rows, cutoff)
+}
+
+/// `Err` (timing, not logic) if fewer than `least` of `rows` rows were
+/// compared bit for bit before the first miss, at `cutoff` s.
+fn on_time_for(compared: usize, least: usize, rows: usize, cutoff: f64) -> Result<(), String> {
+    if compared < least {
+        return Err(format!(
+            "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
+        ));
+    }
+    Ok(())
+}
+
+/// Runs `attempt` — a real-time launch and its checks — and once more if
+/// the machine's timing disturbed it (`Err`, saying how: a message late in
+/// the first seconds, a report lost, a stall): such a run says nothing of
+/// the code. Both disturbed fails; anything that is not timing panics at
+/// once, in the attempt.
+fn on_time(mut attempt: impl FnMut(u32) -> Result<(), String>) {
+    let mut disturbed = Vec::new();
+    for k in 1..=2 {
+        match attempt(k) {
+            Ok(()) => return,
+            Err(why) => {
+                println!("attempt {k} disturbed by timing: {why}");
+                disturbed.push(why);
+            }
+        }
+    }
+    panic!("every attempt was disturbed by timing: {disturbed:?}");
 }
 
 #[test]
 fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = temp_dir("converge");
+    on_time(converging_run);
+}
+
+/// One attempt of [`a_launched_team_converges_like_the_simulator_and_leaves_no_process`].
+fn converging_run(attempt: u32) -> Result<(), String> {
+    let dir = temp_dir(&format!("converge-{attempt}"));
     // At twice real time every period has 10 ms of wall clock for its
     // messages (a round trip takes about 0.2 ms), so that a few hundred
     // periods in a row keep their deadlines even on a busy machine.
@@ -143,14 +175,20 @@ fn a_launched_team_converges_like_the_simulator_and_leaves_no_process() {
         "the bodies' columns"
     );
     assert!(summary.get("safety").is_none(), "no [safety] section");
-    like_the_simulation(&dir, &summary);
+    like_the_simulation(&dir, &summary)?;
     let _ = fs::remove_dir_all(&dir);
+    Ok(())
 }
 
 #[test]
 fn a_launched_team_runs_the_safety_filter_like_the_simulator() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = temp_dir("safety");
+    on_time(safety_run);
+}
+
+/// One attempt of [`a_launched_team_runs_the_safety_filter_like_the_simulator`].
+fn safety_run(attempt: u32) -> Result<(), String> {
+    let dir = temp_dir(&format!("safety-{attempt}"));
     let scenario = crossing(&dir);
     // At real time every period has 20 ms of wall clock for its messages.
     let (summary, processes) = launch_file(&dir, &scenario, "1", &[]);
@@ -158,10 +196,7 @@ fn a_launched_team_runs_the_safety_filter_like_the_simulator() {
         assert_eq!(p["exit_code"], 0, "{p}");
     }
     let (simulated, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario, &summary);
-    assert!(
-        compared >= 50,
-        "only {compared} of {rows} rows compared bit for bit: a message was late at {cutoff} s"
-    );
+    on_time_for(compared, 50, rows, cutoff)?;
 
     // Every agent filtered against fresh surroundings and reported its
     // filter's counts.
@@ -202,6 +237,7 @@ fn a_launched_team_runs_the_safety_filter_like_the_simulator() {
         println!("a message missed its period at {cutoff} s: the safety summaries may differ");
     }
     let _ = fs::remove_dir_all(&dir);
+    Ok(())
 }
 
 #[test]
@@ -446,6 +482,12 @@ fn run_clock(
 
 #[test]
 fn forged_messages_are_refused_and_the_team_runs_as_without_them() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    on_time(forged_run);
+}
+
+/// One attempt of [`forged_messages_are_refused_and_the_team_runs_as_without_them`].
+fn forged_run(attempt: u32) -> Result<(), String> {
     use formation::agent::message::{CommandMessage, FollowerMessage, Message, PoseMessage};
     use formation::model::unicycle::{Pose, Twist};
     use formation_zenoh::keys::Team;
@@ -453,8 +495,7 @@ fn forged_messages_are_refused_and_the_team_runs_as_without_them() {
     use formation_zenoh::world_id::WorldId;
     use formation_zenoh::zenoh::Wait;
 
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = temp_dir("forged");
+    let dir = temp_dir(&format!("forged-{attempt}"));
     let endpoint = free_endpoint("tcp");
     let launch = launch_in_background(&dir, "2", &endpoint, &[]);
     until_listening(&endpoint);
@@ -594,8 +635,9 @@ fn forged_messages_are_refused_and_the_team_runs_as_without_them() {
     // simulation, until a message missed its period.
     let rms = summary["formation"]["final_position_rms"].as_f64().unwrap();
     assert!(rms < 0.2, "final position RMS {rms} m");
-    like_the_simulation(&dir, &summary);
+    like_the_simulation(&dir, &summary)?;
     let _ = fs::remove_dir_all(&dir);
+    Ok(())
 }
 
 /// A peer holding robot 2's certificate, with its own access control off, so
@@ -614,25 +656,11 @@ fn robot_2_impostor(keys: &Path, endpoint: &str) -> formation_zenoh::zenoh::Sess
 }
 
 /// A secured run is real time over QUIC, whose stalls (15 ms and more were
-/// seen under load) can make a period miss its deadline: a run so disturbed
-/// — a report lost, a genuine message refused as a period ahead, a tick
-/// skipped, a message late in the first 2 s — says nothing about the
-/// impostor, and is run again, once. Anything an impostor's message could
-/// cause fails at once.
+/// seen under load) can make a period miss its deadline: see [`on_time`].
 #[test]
 fn a_secured_team_ignores_a_robot_that_speaks_for_others() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let mut disturbed = Vec::new();
-    for attempt in 1..=2 {
-        match secured_run_with_an_impostor(attempt) {
-            Ok(()) => return,
-            Err(why) => {
-                println!("attempt {attempt} disturbed by timing: {why}");
-                disturbed.push(why);
-            }
-        }
-    }
-    panic!("every attempt was disturbed by timing: {disturbed:?}");
+    on_time(secured_run_with_an_impostor);
 }
 
 /// One secured run with robot 2's impostor; `Err` if timing disturbed it.
@@ -751,12 +779,7 @@ fn secured_run_with_an_impostor(attempt: u32) -> Result<(), String> {
             return Err(format!("robot {robot} ticked {ticks} times"));
         }
     }
-    let (_, compared, rows, cutoff) = compare_with_simulation(&dir, &scenario(&dir), &summary);
-    if compared < 100 {
-        return Err(format!(
-            "{compared} of {rows} rows bit for bit: a message missed its period at {cutoff} s"
-        ));
-    }
+    like_the_simulation(&dir, &summary)?;
     let _ = fs::remove_dir_all(&dir);
     Ok(())
 }
