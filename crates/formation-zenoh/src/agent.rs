@@ -100,7 +100,6 @@ use std::time::{Duration, Instant};
 use zenoh::Wait;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
-use zenoh::qos::CongestionControl;
 use zenoh::sample::SampleKind;
 
 /// Where to publish the commands for a ROS 2 robot driver.
@@ -415,15 +414,12 @@ pub fn run_agent(
     }
     let report = wired.finish();
     let json = serde_json::to_vec(&report)?;
-    // Sent at once and never dropped for congestion: the process closes its
-    // session right after, which would lose a report still batched.
     session
         .put(team.report(robot), json)
-        .express(true)
-        .congestion_control(CongestionControl::Block)
         .wait()
         .map_err(|e| anyhow!("cannot send the report: {e}"))?;
-    drop((ready, alive));
+    // Its subscriptions go only now: undeclared first, they raced the report.
+    drop((wired, ready, alive));
     Ok(report)
 }
 
@@ -797,7 +793,7 @@ impl Wired<'_> {
     }
 
     /// Its report, once the run is over.
-    fn finish(mut self) -> AgentReport {
+    fn finish(&mut self) -> AgentReport {
         let mut report = std::mem::take(&mut self.report);
         if let Role::Follower(agent) = &self.role {
             let stats = agent.stats();
