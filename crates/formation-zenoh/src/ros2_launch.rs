@@ -19,11 +19,11 @@
 
 use crate::clock::RunClock;
 use crate::hosting::describe;
-use crate::inbox::{Topic, subscribe};
+use crate::inbox::{Arrival, Topic, subscribe};
 use crate::keys::Team;
 use crate::launch::{Kill, ProcessRecord, Processes, interrupted, log_file};
 use crate::observer::{Observed, Observer, RunLog, Watched};
-use crate::session::Network;
+use crate::session::{Network, unix_ns};
 use anyhow::{Context, Result, bail};
 use formation::io::output::write_file;
 use formation::metrics::AgentReport;
@@ -35,7 +35,7 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::sync::atomic::Ordering;
 use std::sync::mpsc;
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 use zenoh::Wait;
 
 /// The namespace pattern of a launched team's robots.
@@ -96,10 +96,11 @@ pub struct Ros2Outcome {
     pub files: Vec<PathBuf>,
 }
 
-fn unix_ns_now() -> i128 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos() as i128)
+/// Keeps `a` in `reports` if it is an agent's report.
+fn keep_report(reports: &mut BTreeMap<usize, AgentReport>, a: &Arrival) {
+    if let (Some(robot), Ok(report)) = (a.robot, serde_json::from_slice::<AgentReport>(&a.bytes)) {
+        reports.insert(robot, report);
+    }
 }
 
 /// Runs `plan` for `scenario`.
@@ -112,7 +113,7 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
     // Time for every process to start and open its session, generously: on
     // two cores a process takes about 0.1 s.
     let margin = 2.0 + 0.15 * (2 * groups.len()) as f64;
-    let start = unix_ns_now() + (margin * 1e9) as i128;
+    let start = i128::from(unix_ns()) + (margin * 1e9) as i128;
     let clock = RunClock::new(start, plan.rate);
     let session = Network {
         listen: vec![plan.endpoint.clone()],
@@ -195,11 +196,7 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
         }
         observer.pump()?;
         while let Ok(a) = rx.try_recv() {
-            if let (Some(robot), Ok(report)) =
-                (a.robot, serde_json::from_slice::<AgentReport>(&a.bytes))
-            {
-                reports.insert(robot, report);
-            }
+            keep_report(&mut reports, &a);
         }
         let now = clock.now();
         for &(_, k) in kills.iter().filter(|(kill, _)| kill.at <= now) {
@@ -225,11 +222,8 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
     // Late reports.
     let settle = Instant::now() + Duration::from_secs(2);
     while reports.len() < robots.len() && Instant::now() < settle {
-        if let Ok(a) = rx.recv_timeout(Duration::from_millis(50))
-            && let (Some(robot), Ok(report)) =
-                (a.robot, serde_json::from_slice::<AgentReport>(&a.bytes))
-        {
-            reports.insert(robot, report);
+        if let Ok(a) = rx.recv_timeout(Duration::from_millis(50)) {
+            keep_report(&mut reports, &a);
         }
     }
     processes.stop();
