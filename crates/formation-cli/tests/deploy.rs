@@ -125,7 +125,7 @@ fn on_time_for(compared: usize, least: usize, rows: usize, cutoff: f64) -> Resul
 
 /// Runs `attempt` — a real-time launch and its checks — again, up to three
 /// times in all, while the machine's timing disturbs it (`Err`, saying how:
-/// a message late in the first seconds, a report lost, a stall): such a run
+/// a message late in the first seconds, a stall): such a run
 /// says nothing of the code. Three disturbed fail; anything that is not
 /// timing panics at once, in the attempt.
 fn on_time(mut attempt: impl FnMut(u32) -> Result<(), String>) {
@@ -766,13 +766,13 @@ fn secured_run_with_an_impostor(attempt: u32) -> Result<(), String> {
     // refused as. QUIC's stalls under load can still refuse a genuine message
     // a period ahead (`future`), make a source stale, lose a tick's
     // reference, or end the bit-for-bit prefix early: those are printed, not
-    // failed; a report lost to them runs the attempt again.
+    // failed. Every report is in: a filed report is acknowledged.
     let summary = json(&dir.join("launch/summary.json"));
     for r in summary["deployment"]["robots"].as_array().unwrap() {
         let robot = &r["robot"];
-        let Some(refused) = r["agent"]["refused"].as_object() else {
-            return Err(format!("robot {robot}'s report did not reach the world"));
-        };
+        let refused = r["agent"]["refused"]
+            .as_object()
+            .unwrap_or_else(|| panic!("robot {robot}'s report did not reach the world"));
         for (why, count) in refused {
             if why == "future" || why == "stale" {
                 if count != 0 {

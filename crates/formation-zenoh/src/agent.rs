@@ -70,6 +70,7 @@ use crate::keys::{Stage, robot_of};
 use crate::neighbours::Neighbours;
 use crate::pose_topic::PoseTopic;
 use crate::presence::{self, Entity};
+use crate::report::{self, Filing};
 use crate::ros2::{self, messages::PoseType};
 use crate::session::unix_ns;
 use crate::surroundings::Surroundings;
@@ -101,6 +102,9 @@ use zenoh::Wait;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::sample::SampleKind;
+
+/// How long an agent waits for each acknowledgement of its report.
+const REPORT_TIMEOUT: Duration = Duration::from_secs(1);
 
 /// Where to publish the commands for a ROS 2 robot driver.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -253,8 +257,8 @@ struct Wired<'a> {
 }
 
 /// Runs robot `settings.robot`'s agent of `scenario` on `session` until the end
-/// of the run; `log` gets what it has to say. Returns its report (also sent on
-/// `report/<robot>`).
+/// of the run; `log` gets what it has to say. Returns its report (also filed
+/// on `report/<robot>`, [`report::file`]).
 pub fn run_agent(
     scenario: &Scenario,
     deployment: &Deployment,
@@ -414,11 +418,17 @@ pub fn run_agent(
     }
     let report = wired.finish();
     let json = serde_json::to_vec(&report)?;
-    session
-        .put(team.report(robot), json)
-        .wait()
-        .map_err(|e| anyhow!("cannot send the report: {e}"))?;
-    // Its subscriptions go only now: undeclared first, they raced the report.
+    match report::file(session, &team.report(robot), &json, REPORT_TIMEOUT)? {
+        Filing::Acknowledged(_) | Filing::Uncollected => {}
+        Filing::Lost => {
+            let _ = writeln!(
+                log,
+                "robot {robot}: no collector acknowledged its report in {} attempts of {} s",
+                report::ATTEMPTS,
+                REPORT_TIMEOUT.as_secs_f64()
+            );
+        }
+    }
     drop((wired, ready, alive));
     Ok(report)
 }

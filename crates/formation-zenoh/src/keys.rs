@@ -10,7 +10,7 @@
 //! | `est/<robot>` | follower's agent → its neighbours | follower message |
 //! | `cmd/<robot>` | robot's agent → world (or the robot's driver) | command message (a safe command with a `[safety]` section) |
 //! | `end` | world → every agent | end message |
-//! | `report/<robot>` | agent → world, once, at the end | [`formation::metrics::AgentReport`] as JSON |
+//! | `report/<robot>` | agent → world, once, at the end, as a query's payload ([`crate::report`]) | [`formation::metrics::AgentReport`] as JSON |
 //! | `alive/<robot>` | liveliness token: the agent is up and subscribed | – |
 //! | `ready/<robot>` | liveliness token: the agent also hears its sources | – |
 //! | `world/<id>` | liveliness token: the world is up; `<id>` names its session ([`crate::world_id`]) | – |

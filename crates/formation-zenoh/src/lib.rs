@@ -34,6 +34,7 @@ pub mod neighbours;
 pub mod observer;
 pub mod pose_topic;
 pub mod presence;
+pub mod report;
 pub mod robot;
 pub mod ros2;
 pub mod ros2_launch;

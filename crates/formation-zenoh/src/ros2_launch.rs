@@ -19,10 +19,11 @@
 
 use crate::clock::RunClock;
 use crate::hosting::describe;
-use crate::inbox::{Arrival, Topic, subscribe};
+use crate::inbox::Arrival;
 use crate::keys::Team;
 use crate::launch::{Kill, ProcessRecord, Processes, interrupted, log_file};
 use crate::observer::{Observed, Observer, RunLog, Watched};
+use crate::report;
 use crate::session::{Network, unix_ns};
 use anyhow::{Context, Result, bail};
 use formation::io::output::write_file;
@@ -82,6 +83,8 @@ struct Record<'a> {
     rate: f64,
     observed: &'a Observed,
     agents: &'a BTreeMap<usize, AgentReport>,
+    /// Reports filed that were not an agent's report of a robot of the team.
+    malformed_reports: u64,
 }
 
 /// What a ROS 2 launch did.
@@ -96,10 +99,22 @@ pub struct Ros2Outcome {
     pub files: Vec<PathBuf>,
 }
 
-/// Keeps `a` in `reports` if it is an agent's report.
-fn keep_report(reports: &mut BTreeMap<usize, AgentReport>, a: &Arrival) {
-    if let (Some(robot), Ok(report)) = (a.robot, serde_json::from_slice::<AgentReport>(&a.bytes)) {
-        reports.insert(robot, report);
+/// The agents' reports, and a count of what was filed that is not one.
+#[derive(Default)]
+struct Reports {
+    kept: BTreeMap<usize, AgentReport>,
+    malformed: u64,
+}
+
+impl Reports {
+    /// Keeps `a` if it is the report of one of the team's `robots`.
+    fn keep(&mut self, a: &Arrival, robots: usize) {
+        match (a.robot, serde_json::from_slice::<AgentReport>(&a.bytes)) {
+            (Some(robot), Ok(report)) if robot < robots => {
+                self.kept.insert(robot, report);
+            }
+            _ => self.malformed += 1,
+        }
     }
 }
 
@@ -121,7 +136,7 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
     }
     .open()?;
     let (tx, rx) = mpsc::channel();
-    let _reports = subscribe(&session, &plan.team.every_report(), Topic::Report, &tx)?;
+    let _reports = report::collect(&session, &plan.team.every_report(), &tx)?;
     let mut observer = Observer::new(
         scenario,
         &session,
@@ -189,14 +204,14 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
                 .map(|k| (*k, drivers[process_of(k.robot)])),
         )
         .collect();
-    let mut reports = BTreeMap::new();
+    let mut reports = Reports::default();
     loop {
         if interrupted.load(Ordering::SeqCst) {
             bail!("interrupted: every process was stopped");
         }
         observer.pump()?;
         while let Ok(a) = rx.try_recv() {
-            keep_report(&mut reports, &a);
+            reports.keep(&a, robots.len());
         }
         let now = clock.now();
         for &(_, k) in kills.iter().filter(|(kill, _)| kill.at <= now) {
@@ -221,9 +236,9 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
     }
     // Late reports.
     let settle = Instant::now() + Duration::from_secs(2);
-    while reports.len() < robots.len() && Instant::now() < settle {
+    while reports.kept.len() < robots.len() && Instant::now() < settle {
         if let Ok(a) = rx.recv_timeout(Duration::from_millis(50)) {
-            keep_report(&mut reports, &a);
+            reports.keep(&a, robots.len());
         }
     }
     processes.stop();
@@ -237,7 +252,8 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
         start_unix_ns: start,
         rate: plan.rate,
         observed: &observed,
-        agents: &reports,
+        agents: &reports.kept,
+        malformed_reports: reports.malformed,
     };
     files.push(write_file(
         &plan.out,
@@ -261,7 +277,7 @@ pub fn launch_ros2(scenario: &Scenario, mut plan: Ros2Plan) -> Result<Ros2Outcom
     Ok(Ros2Outcome {
         processes: records,
         observed,
-        agents: reports,
+        agents: reports.kept,
         files,
     })
 }

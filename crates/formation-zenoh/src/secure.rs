@@ -19,12 +19,15 @@
 //!   own role's. So `robot-2`, even with a valid certificate, cannot publish
 //!   `pose/1`, `est/1`, `cmd/1` or `end`, nor subscribe to another robot's pose.
 //!
-//! | process | puts | liveliness tokens | subscribes to | liveliness subscriptions |
-//! |---|---|---|---|---|
-//! | `world` | `pose/*`, `surroundings/*`, `reference`, `end` | `world/*` | `cmd/*`, `report/*` | `ready/*` |
-//! | `robot-0` | `leader`, `cmd/0`, `report/0` | `alive/0`, `ready/0` | `pose/0`, `surroundings/0`, `end`, `reference` | `alive/*`, `world/*` |
-//! | `robot-k` | `est/k`, `cmd/k`, `report/k` | `alive/k`, `ready/k` | `pose/k`, `surroundings/k`, `end`, `leader`, `est/*` | `alive/*`, `world/*` |
-//! | `launcher` | – | – | `reference` | `alive/*`, `ready/*`, `world/*` |
+//! | process | puts | liveliness tokens | subscribes to | liveliness subscriptions | queries | answers |
+//! |---|---|---|---|---|---|---|
+//! | `world` | `pose/*`, `surroundings/*`, `reference`, `end` | `world/*` | `cmd/*` | `ready/*` | – | `report/*` |
+//! | `robot-0` | `leader`, `cmd/0` | `alive/0`, `ready/0` | `pose/0`, `surroundings/0`, `end`, `reference` | `alive/*`, `world/*` | `report/0` | – |
+//! | `robot-k` | `est/k`, `cmd/k` | `alive/k`, `ready/k` | `pose/k`, `surroundings/k`, `end`, `leader`, `est/*` | `alive/*`, `world/*` | `report/k` | – |
+//! | `launcher` | – | – | `reference` | `alive/*`, `ready/*`, `world/*` | – | – |
+//!
+//! ("Answers" is a queryable and its replies: an agent files its report as a
+//! query, [`crate::report`].)
 //!
 //! (All keys under `formation/<team>/`, see [`crate::keys`].) Estimates are not
 //! secret, so a follower may hear every `est/*`, not only its neighbours'.
@@ -128,12 +131,16 @@ impl Process {
 }
 
 /// What one process says and hears: the keys of its puts, of its liveliness
-/// tokens, of its subscriptions and of its liveliness subscriptions.
+/// tokens, of its subscriptions, of its liveliness subscriptions, and of the
+/// queries it sends and answers (an agent files its report as a query that the
+/// world answers, [`crate::report`]).
 struct Role {
     puts: Vec<String>,
     tokens: Vec<String>,
     reads: Vec<String>,
     liveliness_reads: Vec<String>,
+    queries: Vec<String>,
+    answers: Vec<String>,
 }
 
 fn role(team: &Team, process: Process) -> Role {
@@ -147,8 +154,10 @@ fn role(team: &Team, process: Process) -> Role {
                 team.end(),
             ],
             tokens: vec![every("world")],
-            reads: vec![team.every_command(), team.every_report()],
+            reads: vec![team.every_command()],
             liveliness_reads: vec![team.every_token(Stage::Ready)],
+            queries: vec![],
+            answers: vec![team.every_report()],
         },
         Process::Launcher => Role {
             puts: vec![],
@@ -159,6 +168,8 @@ fn role(team: &Team, process: Process) -> Role {
                 team.every_token(Stage::Ready),
                 every("world"),
             ],
+            queries: vec![],
+            answers: vec![],
         },
         Process::Robot(k) => {
             let own = if k == 0 {
@@ -173,10 +184,12 @@ fn role(team: &Team, process: Process) -> Role {
                 reads.extend([team.leader(), every("est")]);
             }
             Role {
-                puts: vec![own, team.command(k), team.report(k)],
+                puts: vec![own, team.command(k)],
                 tokens: vec![team.token(Stage::Alive, k), team.token(Stage::Ready, k)],
                 reads,
                 liveliness_reads: vec![team.every_token(Stage::Alive), every("world")],
+                queries: vec![team.report(k)],
+                answers: vec![],
             }
         }
     }
@@ -314,7 +327,7 @@ fn list(items: &[String]) -> String {
 /// The access-control rules of one role: one rule per kind of message it has
 /// keys for, named `<prefix>-<kind>`. Returns the rules' ids.
 fn rules(out: &mut String, prefix: &str, flow: &str, role: &Role) -> Vec<String> {
-    let kinds: [(&str, &str, &[String]); 4] = [
+    let kinds: [(&str, &str, &[String]); 7] = [
         ("put", "put", &role.puts),
         ("token", "liveliness_token", &role.tokens),
         ("sub", "declare_subscriber", &role.reads),
@@ -323,6 +336,9 @@ fn rules(out: &mut String, prefix: &str, flow: &str, role: &Role) -> Vec<String>
             "declare_liveliness_subscriber",
             &role.liveliness_reads,
         ),
+        ("query", "query", &role.queries),
+        ("queryable", "declare_queryable", &role.answers),
+        ("reply", "reply", &role.answers),
     ];
     let mut ids = Vec::new();
     for (suffix, message, keys) in kinds {
@@ -405,8 +421,8 @@ fn zenoh_json5(team: &Team, robots: usize, process: Process) -> String {
     s.push_str(
         "  // Access control: nothing is allowed unless a policy below says so. Subjects are the\n  \
          // remote's certificate common name. Ingress is what this process accepts from a\n  \
-         // remote: each subject may publish, declare liveliness tokens and subscribe only on\n  \
-         // its role's keys. Egress is what this process sends: only its own role's.\n  \
+         // remote: each subject may publish, declare liveliness tokens, subscribe, query and\n  \
+         // answer only on its role's keys. Egress is what this process sends: only its own role's.\n  \
          access_control: {\n    enabled: true,\n    default_permission: \"deny\",\n    rules: [\n",
     );
     let mut policies = Vec::new();
@@ -697,11 +713,21 @@ mod tests {
         assert_eq!(puts["flows"], serde_json::json!(["ingress"]));
         assert_eq!(
             puts["key_exprs"],
-            serde_json::json!([
-                "formation/t/est/2",
-                "formation/t/cmd/2",
-                "formation/t/report/2"
-            ])
+            serde_json::json!(["formation/t/est/2", "formation/t/cmd/2"])
+        );
+        // Its report is a query on its own key, which only the world answers.
+        let query = rule("from-robot-2-query");
+        assert_eq!(query["messages"], serde_json::json!(["query"]));
+        assert_eq!(
+            query["key_exprs"],
+            serde_json::json!(["formation/t/report/2"])
+        );
+        assert!(
+            acl["rules"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|r| r["id"] != "from-robot-2-queryable" && r["id"] != "from-robot-2-reply")
         );
         let reads = rule("from-robot-2-sub");
         assert!(!reads["key_exprs"].to_string().contains("pose/1"));

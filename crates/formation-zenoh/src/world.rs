@@ -49,6 +49,7 @@
 use crate::deployment::Deployment;
 use crate::inbox::{Arrival, Topic, subscribe};
 use crate::keys::{Stage, robot_of};
+use crate::report;
 use crate::transport::{publisher, put_with};
 use crate::world_id::WorldId;
 use anyhow::{Result, anyhow, bail};
@@ -75,6 +76,7 @@ use std::time::{Duration, Instant};
 use zenoh::Wait;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::query::Queryable;
 use zenoh::sample::SampleKind;
 
 /// The world's own settings.
@@ -110,7 +112,9 @@ pub struct World {
     surroundings: Vec<Publisher<'static>>,
     reference: Publisher<'static>,
     rx: Receiver<Arrival>,
-    _subscriptions: Vec<Subscriber<()>>,
+    _commands: Subscriber<()>,
+    /// The agents' final reports, acknowledged as they arrive.
+    _reports: Queryable<()>,
     robots: Vec<RobotView>,
     start: Option<Instant>,
     seq: u32,
@@ -154,10 +158,8 @@ impl World {
         }
         let team = &deployment.team;
         let (tx, rx) = mpsc::channel();
-        let subscriptions = vec![
-            subscribe(&session, &team.every_command(), Topic::Command, &tx)?,
-            subscribe(&session, &team.every_report(), Topic::Report, &tx)?,
-        ];
+        let commands = subscribe(&session, &team.every_command(), Topic::Command, &tx)?;
+        let reports = report::collect(&session, &team.every_report(), &tx)?;
         let poses = (0..=n)
             .map(|r| publisher(&session, &team.pose(r)))
             .collect::<Result<_>>()?;
@@ -218,7 +220,8 @@ impl World {
             surroundings,
             session,
             rx,
-            _subscriptions: subscriptions,
+            _commands: commands,
+            _reports: reports,
             robots,
             start: None,
             seq: 0,

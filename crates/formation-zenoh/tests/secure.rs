@@ -8,6 +8,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use formation_zenoh::keys::{Stage, Team};
+use formation_zenoh::report::{self, Filing};
 use formation_zenoh::secure;
 use formation_zenoh::zenoh::handlers::FifoChannelHandler;
 use formation_zenoh::zenoh::pubsub::Subscriber;
@@ -126,6 +127,20 @@ fn received_within_window(subs: &[&Sub]) -> Vec<(String, Vec<u8>, SampleKind)> {
     got
 }
 
+/// Files `payload` on `key` from `from` until a collector's verdict is not
+/// [`Filing::Uncollected`] (the world's queryable takes a moment to be known)
+/// or [`DEADLINE`] passes.
+fn file_until_known(from: &Session, key: &str, payload: &[u8]) -> Filing {
+    let deadline = Instant::now() + DEADLINE;
+    loop {
+        let f = report::file(from, key, payload, Duration::from_secs(1)).unwrap();
+        if f != Filing::Uncollected || Instant::now() > deadline {
+            return f;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 fn drain(subs: &[&Sub]) {
     for sub in subs {
         while let Ok(Some(_)) = sub.try_recv() {}
@@ -141,6 +156,8 @@ fn the_team_talks_and_a_robot_is_held_to_its_own_keys() {
 
     let world = open(secured(&dir, "world", port));
     let world_cmd = subscribe(&world, &t.every_command());
+    let (reports_tx, world_reports) = mpsc::channel();
+    let _collect = report::collect(&world, &t.every_report(), &reports_tx).unwrap();
     let world_ready = liveliness(&world, &t.every_token(Stage::Ready));
     let world_key = format!("formation/{t}/world/{}", world.zid());
     let _world_token = world.liveliness().declare_token(&world_key).wait().unwrap();
@@ -161,6 +178,13 @@ fn the_team_talks_and_a_robot_is_held_to_its_own_keys() {
     put_until_heard(&robot1, &t.command(1), b"cmd", &world_cmd);
     assert!(token_seen(&world_ready, &t.token(Stage::Ready, 1)));
     assert!(token_seen(&r1_world, &world_key));
+    // A report is filed and acknowledged through the access control.
+    assert_eq!(
+        file_until_known(&robot1, &t.report(1), b"report 1"),
+        Filing::Acknowledged(1)
+    );
+    let filed = world_reports.try_recv().unwrap();
+    assert_eq!((filed.robot, filed.bytes), (Some(1), b"report 1".to_vec()));
 
     // robot-2's certificate, without its own egress policy: a robot that
     // tries everything its certificate lets it connect with.
@@ -174,6 +198,11 @@ fn the_team_talks_and_a_robot_is_held_to_its_own_keys() {
     put_until_heard(&rogue, &t.estimate(2), b"est", &r1_est);
     put_until_heard(&rogue, &t.command(2), b"cmd", &world_cmd);
     put_until_heard(&world, &t.pose(2), b"pose", &rogue_pose2);
+    assert_eq!(
+        file_until_known(&rogue, &t.report(2), b"report 2"),
+        Filing::Acknowledged(1)
+    );
+    assert_eq!(world_reports.try_recv().unwrap().robot, Some(2));
     let _ready2 = rogue
         .liveliness()
         .declare_token(t.token(Stage::Ready, 2))
@@ -200,14 +229,21 @@ fn the_team_talks_and_a_robot_is_held_to_its_own_keys() {
         .declare_token(format!("formation/{t}/world/forged"))
         .wait()
         .unwrap();
-    for key in [t.estimate(1), t.pose(1), t.end(), t.command(1), t.report(1)] {
+    for key in [t.estimate(1), t.pose(1), t.end(), t.command(1)] {
         rogue.put(&key, FORGED.to_vec()).wait().unwrap();
     }
     world
         .put(t.pose(1), b"for robot 1 only".to_vec())
         .wait()
         .unwrap();
+    // Robot 1's report, filed by robot-2: never kept, never acknowledged.
+    let forged_report = report::file(&rogue, &t.report(1), FORGED, Duration::from_millis(300));
+    assert_ne!(forged_report.unwrap(), Filing::Acknowledged(1));
     let got = received_within_window(&[&r1_pose, &r1_end, &r1_est, &world_cmd]);
+    assert!(
+        world_reports.try_recv().is_err(),
+        "a forged report was kept"
+    );
     assert!(
         got.iter().all(|(_, payload, _)| payload != FORGED),
         "a forged put arrived: {got:?}"
