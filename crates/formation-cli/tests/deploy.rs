@@ -5,7 +5,8 @@
 mod common;
 
 use common::{
-    PRESET, crossing, formation, formation_process_alive, free_endpoint, json, run_ok, temp_dir,
+    PRESET, crossing, formation, formation_process_alive, free_endpoint, json, run_ok, succeeded,
+    temp_dir,
 };
 use serde_json::Value;
 use std::fs;
@@ -436,17 +437,6 @@ fn launch_in_background(
         .unwrap()
 }
 
-/// Waits for `child` to succeed.
-fn succeeded(child: std::process::Child) {
-    let out = child.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "stdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
 /// Waits until something listens on `endpoint` (a `tcp/…` one).
 fn until_listening(endpoint: &str) {
     let address = endpoint.strip_prefix("tcp/").unwrap();
@@ -609,7 +599,7 @@ fn forged_run(attempt: u32) -> Result<(), String> {
         }
         old = heard.last().cloned();
     }
-    succeeded(launch);
+    succeeded(launch.wait_with_output().unwrap(), &"the launch");
 
     let summary = json(&dir.join("launch/summary.json"));
     let d = &summary["deployment"];
@@ -757,7 +747,7 @@ fn secured_run_with_an_impostor(attempt: u32) -> Result<(), String> {
     // processes that are gone).
     drop((_pose, _estimates));
     impostor.close().wait().unwrap();
-    succeeded(launch);
+    succeeded(launch.wait_with_output().unwrap(), &"the launch");
 
     // None of it reached anyone. Had the forged end been taken, every agent
     // would have stopped at about 2 s (some 100 ticks of 1501); had the

@@ -1,6 +1,7 @@
 //! What the deployment tests share.
 
 use serde_json::Value;
+use std::fmt::Debug;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -24,10 +25,14 @@ pub fn temp_dir(label: &str) -> PathBuf {
 
 /// Runs `command`, which must succeed; its output.
 pub fn run_ok(command: &mut Command) -> Output {
-    let out = command.output().unwrap();
+    succeeded(command.output().unwrap(), &command)
+}
+
+/// `out`, the output of `what`, which must have succeeded.
+pub fn succeeded(out: Output, what: &dyn Debug) -> Output {
     assert!(
         out.status.success(),
-        "{command:?}\nstdout:\n{}\nstderr:\n{}",
+        "{what:?}\nstdout:\n{}\nstderr:\n{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );

@@ -1085,21 +1085,27 @@ fn path_outcome(r: &PathResult) -> String {
     }
 }
 
-/// The spectral radius of the pose estimators' team iteration of a path of
-/// `n` at `period` (docs/method.md §9).
-fn path_radius(n: usize, period: f64) -> Result<f64, ReproductionError> {
+/// The spectral radii of the pose estimators' team iteration of a path of
+/// `n` at each of `periods` (docs/method.md §9), from one reading of its
+/// scenario (its graph and gains do not depend on the period).
+fn path_radii<const K: usize>(n: usize, periods: [f64; K]) -> Result<[f64; K], ReproductionError> {
     let fail = |reason: String| ReproductionError {
         experiment: format!("path of {n}"),
         reason,
     };
-    let scenario = Scenario::from_toml(&path_scenario(n, period, 0.0), "path", "path")
+    let scenario = Scenario::from_toml(&path_scenario(n, periods[0], 0.0), "path", "path")
         .map_err(|e| fail(e.to_string()))?;
     let graph = scenario
         .graph
         .as_ref()
         .ok_or_else(|| fail("no graph".to_owned()))?;
-    pose_radii(graph, &scenario.xi(), period)[0]
-        .ok_or_else(|| fail("too large to analyse".to_owned()))
+    let xi = scenario.xi();
+    let mut radii = [0.0; K];
+    for (radius, period) in radii.iter_mut().zip(periods) {
+        *radius = pose_radii(graph, &xi, period)[0]
+            .ok_or_else(|| fail("too large to analyse".to_owned()))?;
+    }
+    Ok(radii)
 }
 
 /// Scalability: what a path of followers costs the estimate, sampled.
@@ -1119,9 +1125,7 @@ pub fn scalability(all: &Outcomes) -> Result<Claim, ReproductionError> {
         let messages = network.messages_sent as f64 / ((n + 1) as f64 * ticks);
         most_messages = most_messages.max(messages);
         row.push(num(messages));
-        for period in PERIODS {
-            row.push(num(path_radius(n, period)?));
-        }
+        row.extend(path_radii(n, PERIODS)?.map(num));
         for period in PERIODS {
             for loss in LOSSES {
                 let name = path_name(n, Some(period), loss);
@@ -1134,7 +1138,7 @@ pub fn scalability(all: &Outcomes) -> Result<Claim, ReproductionError> {
     // The longest path the paper's gains keep stable at 10 Hz.
     let mut longest = 0;
     for n in 1..=PATHS[PATHS.len() - 1] {
-        if path_radius(n, PERIODS[0])? < 1.0 {
+        if path_radii(n, [PERIODS[0]])?[0] < 1.0 {
             longest = n;
         } else {
             break;
