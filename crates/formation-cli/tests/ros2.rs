@@ -221,6 +221,8 @@ fn a_ros2_team_converges_like_the_simulator_pestered_and_leaves_no_process() {
         record["observed"]["malformed"].as_u64().unwrap() >= rounds,
         "{record}"
     );
+    // Nothing but the agents' reports was filed.
+    assert_eq!(record["malformed_reports"], 0, "{record}");
     // Two robots per process: robots 2 and 3 in one driver, one agent.
     let launch = json(&out.join("launch.json"));
     let names: Vec<&str> = launch
