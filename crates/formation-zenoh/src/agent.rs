@@ -65,8 +65,8 @@
 use crate::clock::{RunClock, Schedule};
 use crate::deployment::Deployment;
 use crate::gate::Gate;
-use crate::inbox::{Arrival, Topic, subscribe, subscribe_as, watch_worlds};
-use crate::keys::{Stage, robot_of};
+use crate::inbox::{Arrival, Topic, subscribe, subscribe_as, watch_robots, watch_worlds};
+use crate::keys::Stage;
 use crate::neighbours::Neighbours;
 use crate::pose_topic::PoseTopic;
 use crate::presence::{self, Entity};
@@ -101,7 +101,6 @@ use std::time::{Duration, Instant};
 use zenoh::Wait;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
-use zenoh::sample::SampleKind;
 
 /// How long an agent waits for each acknowledgement of its report.
 const REPORT_TIMEOUT: Duration = Duration::from_secs(1);
@@ -907,41 +906,24 @@ fn wait_for_peers(
     log: &mut dyn Write,
 ) -> Result<Option<WorldId>> {
     let (tx, rx) = mpsc::channel();
-    let watch = |key: String, of_world: bool| {
-        let tx = tx.clone();
-        session
-            .liveliness()
-            .declare_subscriber(key)
-            .history(true)
-            .callback(move |sample| {
-                if sample.kind() == SampleKind::Put {
-                    let key = sample.key_expr().as_str();
-                    let _ = tx.send(if of_world {
-                        Err(WorldId::from_key(key))
-                    } else {
-                        Ok(robot_of(key))
-                    });
-                }
-            })
-            .wait()
-            .map_err(|e| anyhow!("cannot watch the team's tokens: {e}"))
-            .context("waiting for the world and the robots it talks to")
-    };
-    let _robots = watch(deployment.team.every_token(Stage::Alive), false)?;
-    let _worlds = watch(deployment.team.every_world(), true)?;
+    let waiting = "waiting for the world and the robots it talks to";
+    let team = &deployment.team;
+    let _robots = watch_robots(session, &team.every_token(Stage::Alive), &tx).context(waiting)?;
+    let _worlds = watch_worlds(session, team, &tx).context(waiting)?;
     let mut missing = peers.clone();
     let mut world = None;
     let deadline = Instant::now() + wait;
     while !missing.is_empty() || (world_wanted && world.is_none()) {
         let left = deadline.saturating_duration_since(Instant::now());
         match rx.recv_timeout(left) {
-            Ok(Ok(Some(r))) => {
-                missing.remove(&r);
+            Ok(a) => {
+                if let Some(r) = a.robot {
+                    missing.remove(&r);
+                }
+                if let Some(w) = a.world {
+                    world.get_or_insert(w);
+                }
             }
-            Ok(Err(Some(w))) => {
-                world.get_or_insert(w);
-            }
-            Ok(_) => {}
             Err(_) => break,
         }
     }

@@ -34,6 +34,9 @@ pub enum Topic {
     Report,
     /// A world's liveliness token ([`Arrival::world`] names it).
     World,
+    /// A robot's liveliness token, `alive` or `ready` ([`Arrival::robot`]
+    /// names the robot).
+    Token,
 }
 
 /// One received sample.
@@ -106,24 +109,53 @@ pub fn watch_worlds(
     team: &Team,
     to: &Sender<Arrival>,
 ) -> Result<Subscriber<()>> {
+    watch_tokens(session, &team.every_world(), Topic::World, to)
+        .map_err(|e| e.context("cannot watch the team's world tokens"))
+}
+
+/// Watches the robots' liveliness tokens on `key` (`alive/*` or `ready/*`):
+/// each robot's that comes up arrives on `to` as [`Topic::Token`], those
+/// already up first.
+pub fn watch_robots(
+    session: &zenoh::Session,
+    key: &str,
+    to: &Sender<Arrival>,
+) -> Result<Subscriber<()>> {
+    watch_tokens(session, key, Topic::Token, to)
+        .map_err(|e| e.context(format!("cannot watch the robots' tokens {key}")))
+}
+
+/// Each token on `key` that comes up, on `to` as `topic`: a world's names the
+/// world, any other the robot that ends its key.
+fn watch_tokens(
+    session: &zenoh::Session,
+    key: &str,
+    topic: Topic,
+    to: &Sender<Arrival>,
+) -> Result<Subscriber<()>> {
     let to = to.clone();
     session
         .liveliness()
-        .declare_subscriber(team.every_world())
+        .declare_subscriber(key.to_owned())
         .history(true)
         .callback(move |sample| {
             if sample.kind() != SampleKind::Put {
                 return;
             }
+            let key = sample.key_expr().as_str();
+            let (robot, world) = match topic {
+                Topic::World => (None, WorldId::from_key(key)),
+                _ => (robot_of(key), None),
+            };
             let arrival = Arrival {
-                topic: Topic::World,
-                robot: None,
+                topic,
+                robot,
                 bytes: Vec::new(),
                 latency: None,
-                world: WorldId::from_key(sample.key_expr().as_str()),
+                world,
             };
             let _ = to.send(arrival);
         })
         .wait()
-        .map_err(|e| anyhow!("cannot watch the team's world tokens: {e}"))
+        .map_err(|e| anyhow!("{e}"))
 }

@@ -47,8 +47,8 @@
 //! agents' reports for the summary.
 
 use crate::deployment::Deployment;
-use crate::inbox::{Arrival, Topic, subscribe};
-use crate::keys::{Stage, robot_of};
+use crate::inbox::{Arrival, Topic, subscribe, watch_robots};
+use crate::keys::Stage;
 use crate::report;
 use crate::transport::{publisher, put_with};
 use crate::world_id::WorldId;
@@ -77,7 +77,6 @@ use zenoh::Wait;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::query::Queryable;
-use zenoh::sample::SampleKind;
 
 /// The world's own settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -248,26 +247,17 @@ impl World {
     /// Waits until every robot's agent is ready (at most `wait`).
     fn wait_for_agents(&mut self) -> Result<()> {
         let (tx, rx) = mpsc::channel();
-        let _watch = self
-            .session
-            .liveliness()
-            .declare_subscriber(self.deployment.team.every_token(Stage::Ready))
-            .history(true)
-            .callback(move |sample| {
-                if sample.kind() == SampleKind::Put {
-                    let _ = tx.send(robot_of(sample.key_expr().as_str()));
-                }
-            })
-            .wait()
-            .map_err(|e| anyhow!("cannot watch the agents' tokens: {e}"))?;
+        let ready = self.deployment.team.every_token(Stage::Ready);
+        let _watch = watch_robots(&self.session, &ready, &tx)?;
         let mut missing: BTreeSet<usize> = (0..self.robots.len()).collect();
         let deadline = Instant::now() + self.settings.wait;
         while !missing.is_empty() {
             match rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
-                Ok(Some(r)) => {
-                    missing.remove(&r);
+                Ok(a) => {
+                    if let Some(r) = a.robot {
+                        missing.remove(&r);
+                    }
                 }
-                Ok(None) => {}
                 Err(_) => break,
             }
         }
