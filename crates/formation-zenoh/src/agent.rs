@@ -418,7 +418,13 @@ pub fn run_agent(
     let report = wired.finish();
     let json = serde_json::to_vec(&report)?;
     match report::file(session, &team.report(robot), &json, REPORT_TIMEOUT)? {
-        Filing::Acknowledged(_) | Filing::Uncollected => {}
+        Filing::Acknowledged(1) | Filing::Uncollected => {}
+        Filing::Acknowledged(attempt) => {
+            let _ = writeln!(
+                log,
+                "robot {robot}: its report was acknowledged at attempt {attempt}"
+            );
+        }
         Filing::Lost => {
             let _ = writeln!(
                 log,

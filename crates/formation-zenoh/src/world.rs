@@ -44,7 +44,7 @@
 //! stops while the leader is so held, and runs on from where it stopped once
 //! the leader commands again (docs/method.md §15.4), exactly as in a
 //! simulated run. At the end the world announces `end` and collects the
-//! agents' reports for the summary.
+//! agents' reports for the summary, acknowledging each ([`crate::report`]).
 
 use crate::deployment::Deployment;
 use crate::inbox::{Arrival, Topic, subscribe, watch_robots};
