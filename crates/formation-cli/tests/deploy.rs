@@ -3,11 +3,14 @@
 #![cfg(feature = "zenoh")]
 
 mod common;
+#[path = "common/on_time.rs"]
+mod on_time;
 
 use common::{
     PRESET, crossing, formation, formation_process_alive, free_endpoint, json, run_ok, succeeded,
     temp_dir,
 };
+use on_time::on_time;
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -122,25 +125,6 @@ fn on_time_for(compared: usize, least: usize, rows: usize, cutoff: f64) -> Resul
         ));
     }
     Ok(())
-}
-
-/// Runs `attempt` — a real-time launch and its checks — again, up to three
-/// times in all, while the machine's timing disturbs it (`Err`, saying how:
-/// a message late in the first seconds, a stall): such a run
-/// says nothing of the code. Three disturbed fail; anything that is not
-/// timing panics at once, in the attempt.
-fn on_time(mut attempt: impl FnMut(u32) -> Result<(), String>) {
-    let mut disturbed = Vec::new();
-    for k in 1..=3 {
-        match attempt(k) {
-            Ok(()) => return,
-            Err(why) => {
-                println!("attempt {k} disturbed by timing: {why}");
-                disturbed.push(why);
-            }
-        }
-    }
-    panic!("every attempt was disturbed by timing: {disturbed:?}");
 }
 
 #[test]

@@ -9,9 +9,14 @@
 //! Namespaces need root (or `CAP_NET_ADMIN`) and iproute2. Where they cannot
 //! be created the test says so and passes — except under CI (`CI` set), where
 //! that is a failure. Whatever happens, it kills what it started and deletes
-//! its namespaces.
+//! its namespaces. A run that the machine's timing threw out of formation
+//! before the cut (periods missed) is run again, up to three times in all.
 #![cfg(feature = "zenoh")]
 
+#[path = "common/on_time.rs"]
+mod on_time;
+
+use on_time::on_time;
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -213,20 +218,29 @@ fn json(path: &Path) -> Value {
 
 #[test]
 fn a_team_across_three_hosts_recovers_from_a_cut_as_the_simulation_does() {
-    let hosts = match Hosts::new() {
-        Ok(h) => h,
-        Err(why) => {
-            assert!(
-                std::env::var_os("CI").is_none(),
-                "CI must be able to create network namespaces: {why}"
-            );
-            eprintln!("skipped: cannot create network namespaces here ({why})");
-            return;
-        }
-    };
-    let mut hosts = hosts;
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("formation-partition-{}", std::process::id()));
+    on_time(|attempt| {
+        let hosts = match Hosts::new() {
+            Ok(h) => h,
+            Err(why) => {
+                assert!(
+                    std::env::var_os("CI").is_none(),
+                    "CI must be able to create network namespaces: {why}"
+                );
+                eprintln!("skipped: cannot create network namespaces here ({why})");
+                return Ok(());
+            }
+        };
+        cut_and_recover(hosts, attempt)
+    });
+}
+
+/// One run of the cut on `hosts`; `Err` if the machine's timing disturbed
+/// it before the cut.
+fn cut_and_recover(mut hosts: Hosts, attempt: u32) -> Result<(), String> {
+    let dir: PathBuf = std::env::temp_dir().join(format!(
+        "formation-partition-{attempt}-{}",
+        std::process::id()
+    ));
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).unwrap();
     let text = PRESET.replace("duration = 300.0", "duration = 40.0");
@@ -351,7 +365,18 @@ fn a_team_across_three_hosts_recovers_from_a_cut_as_the_simulation_does() {
         .filter(|&&(t, _)| (CUT - 4.0..CUT).contains(&t))
         .map(|r| r.1)
         .fold(0.0, f64::max);
-    assert!(before <= 0.1, "in formation before the cut: {before} m");
+    if before > 0.1 {
+        // A stall of the machine before the cut (periods missed, sources
+        // stale) can throw the team out of formation: seen once, 59 periods
+        // missed from 13.2 s.
+        let missed = summary["deployment"]["first_missed_at"].as_f64();
+        if let Some(at) = missed.filter(|&at| at < CUT) {
+            return Err(format!(
+                "{before} m out of formation before the cut, periods missed from {at} s"
+            ));
+        }
+        panic!("in formation before the cut: {before} m");
+    }
     let apart = rows
         .iter()
         .filter(|&&(t, _)| t >= CUT)
@@ -427,4 +452,5 @@ fn a_team_across_three_hosts_recovers_from_a_cut_as_the_simulation_does() {
         "deployed: back after {deployed} s, simulated as it happened: {replayed} s"
     );
     let _ = fs::remove_dir_all(&dir);
+    Ok(())
 }
