@@ -1,5 +1,5 @@
 //! An agent's final report, filed with whoever collects the team's reports
-//! (the world, or `launch --ros2`'s observer) and acknowledged.
+//! (the world, or the launcher of `launch --ros2`) and acknowledged.
 //!
 //! A plain put at the end of a run can be lost: the process closes its session
 //! right after, and a link torn down with bytes still queued (QUIC drops a
