@@ -709,6 +709,14 @@ mod tests {
                 .unwrap_or_else(|| panic!("no rule {id}"))
                 .clone()
         };
+        // Whether none of the rules is one of `ids`.
+        let none = |ids: &[&str]| {
+            acl["rules"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|r| ids.iter().all(|id| r["id"] != *id))
+        };
         let puts = rule("from-robot-2-put");
         assert_eq!(puts["flows"], serde_json::json!(["ingress"]));
         assert_eq!(
@@ -722,13 +730,7 @@ mod tests {
             query["key_exprs"],
             serde_json::json!(["formation/t/report/2"])
         );
-        assert!(
-            acl["rules"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .all(|r| r["id"] != "from-robot-2-queryable" && r["id"] != "from-robot-2-reply")
-        );
+        assert!(none(&["from-robot-2-queryable", "from-robot-2-reply"]));
         let reads = rule("from-robot-2-sub");
         assert!(!reads["key_exprs"].to_string().contains("pose/1"));
         assert!(!reads["key_exprs"].to_string().contains("cmd"));
@@ -737,13 +739,7 @@ mod tests {
             "formation/t/leader"
         );
         // The launcher says nothing, so nothing is allowed from it but reads.
-        assert!(
-            acl["rules"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .all(|r| r["id"] != "from-launcher-put" && r["id"] != "from-launcher-token")
-        );
+        assert!(none(&["from-launcher-put", "from-launcher-token"]));
         assert_eq!(rule("to-team-put")["flows"], serde_json::json!(["egress"]));
     }
 }
