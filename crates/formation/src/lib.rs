@@ -14,7 +14,7 @@
 //!
 //! | layer | modules | what | method.md |
 //! |---|---|---|---|
-//! | [`model`] | `angle`, `unicycle`, `arc`, `robot` | angles, the unicycle, arc kinematics, which robot | §1, §2 |
+//! | [`model`] | `angle`, `trig`, `unicycle`, `arc`, `robot` | angles, vectorized heading vectors, the unicycle, arc kinematics, which robot | §1, §2 |
 //! | [`team`] | `parallel`, `per_follower` | deterministic chunks over followers; parameters stored once | §13 |
 //! | [`control`] | `tracking`, `shunting`, `formation_reference`, `law` | errors and controllers, the shunting filter, the formation point, **the per-robot law** | §3, §4, §7 |
 //! | [`estimation`] | `graph`, `cholesky`, `estimator` | the communication graph and `H`, its sparse factor, the distributed estimator | §5, §6, §13 |

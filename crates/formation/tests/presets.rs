@@ -117,12 +117,12 @@ fn formation_estimates_converge_and_the_team_settles() {
     assert_near(
         "leader tracking error, m",
         s.leader.final_position_error,
-        2.163e-12,
+        6.122e-13,
     );
     assert_near(
         "leader heading error, rad",
         s.leader.final_heading_error,
-        1.592e-12,
+        1.156e-12,
     );
 }
 

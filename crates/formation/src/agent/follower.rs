@@ -7,7 +7,7 @@ use super::plausibility::{Refusal, Refusals, window};
 use super::recovery::{Caps, Recovery};
 use super::safety::SafetyStage;
 use super::source::{Neighbour, Source};
-use crate::control::formation_reference::HeadingRule;
+use crate::control::formation_reference::{EstimatedLeader, HeadingRule};
 use crate::control::law::Tracking;
 use crate::control::rejoin::rejoin;
 use crate::control::safety::filter::SafetyFilter;
@@ -341,9 +341,7 @@ impl FollowerAgent {
         let tracking = Tracking::follower(
             &pose_mid,
             Heading::of(pose_mid.theta),
-            &estimate_mid.pose,
-            estimate_mid.speed,
-            rate.pose.theta,
+            &EstimatedLeader::new(estimate_mid.pose, estimate_mid.speed, rate.pose.theta),
             c.offset,
             c.heading,
         );
@@ -1288,7 +1286,11 @@ mod tests {
                 let speed_mid =
                     m.estimate.speed + (z.signum() * z.abs() * (-layer_rate * half).exp() - z);
                 let pose_mid = arc_step(pose, kinematics(&pose, last), half);
-                let r = follower_reference(&estimate_mid, speed_mid, m.rate.theta, offset, heading);
+                let r = follower_reference(
+                    &EstimatedLeader::new(estimate_mid, speed_mid, m.rate.theta),
+                    offset,
+                    heading,
+                );
                 let error = TrackingError::between(&pose_mid, &r.pose);
                 let direct = held_by_hand(
                     controller

@@ -34,26 +34,58 @@ pub struct Reference {
     pub twist: Twist,
 }
 
-/// Follower `i`'s reference from its estimate of the leader: pose `ξ̂_i`, speed
-/// `v̂_i` and turn rate `ω̂_i` (the heading part of `ξ̇_i`), and its offset.
+/// A follower's estimate of the leader, as its formation point needs it: pose
+/// `ξ̂_i` with its heading vector `h(θ̂_i)`, speed `v̂_i` (m/s) and turn rate
+/// `ω̂_i` (rad/s, the heading part of `ξ̇_i`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatedLeader {
+    /// `ξ̂_i`
+    pub pose: Pose,
+    /// `h(θ̂_i)`
+    pub heading: Heading,
+    /// `v̂_i`, m/s
+    pub speed: f64,
+    /// `ω̂_i`, rad/s
+    pub turn_rate: f64,
+}
+
+impl EstimatedLeader {
+    /// The estimate at `pose` moving at `speed` and turning at `turn_rate`, its
+    /// heading vector computed.
+    #[inline]
+    pub fn new(pose: Pose, speed: f64, turn_rate: f64) -> Self {
+        Self {
+            pose,
+            heading: Heading::of(pose.theta),
+            speed,
+            turn_rate,
+        }
+    }
+}
+
+/// Follower `i`'s reference from its estimate of the leader and its offset.
 ///
 /// ```
-/// use formation::control::formation_reference::{follower_reference, HeadingRule};
+/// use formation::control::formation_reference::{follower_reference, EstimatedLeader, HeadingRule};
 /// use formation::model::unicycle::Pose;
 /// // Leader estimate at the origin facing +x, driving straight at 2 m/s.
-/// let r = follower_reference(&Pose::new(0.0, 0.0, 0.0), 2.0, 0.0, [-2.0, 2.0], HeadingRule::Leader);
+/// let leader = EstimatedLeader::new(Pose::new(0.0, 0.0, 0.0), 2.0, 0.0);
+/// let r = follower_reference(&leader, [-2.0, 2.0], HeadingRule::Leader);
 /// assert_eq!((r.pose.x, r.pose.y, r.pose.theta), (-2.0, 2.0, 0.0));
 /// assert_eq!((r.twist.v, r.twist.omega), (2.0, 0.0));
 /// ```
 #[inline]
 pub fn follower_reference(
-    estimate: &Pose,
-    speed: f64,
-    turn_rate: f64,
+    leader: &EstimatedLeader,
     offset: [f64; 2],
     rule: HeadingRule,
 ) -> Reference {
-    let leader_heading = Heading::of(estimate.theta);
+    let EstimatedLeader {
+        pose: estimate,
+        heading: leader_heading,
+        speed,
+        turn_rate,
+    } = *leader;
     let [x, y] = estimate.body_to_world_with(leader_heading, offset);
     let forward = speed - turn_rate * offset[1];
     let left = turn_rate * offset[0];
@@ -97,13 +129,21 @@ mod tests {
         // Leader estimate at (1, 1) facing north, 3 m/s, turning left at 0.5 rad/s;
         // offset 2 m behind and 1 m to the left: u_f = 3 − 0.5·1 = 2.5, u_l = −1.
         let est = Pose::new(1.0, 1.0, FRAC_PI_2);
-        let l = follower_reference(&est, 3.0, 0.5, [-2.0, 1.0], HeadingRule::Leader);
+        let l = follower_reference(
+            &EstimatedLeader::new(est, 3.0, 0.5),
+            [-2.0, 1.0],
+            HeadingRule::Leader,
+        );
         assert!((l.pose.x - 0.0).abs() < 1e-15 && (l.pose.y - (-1.0)).abs() < 1e-15);
         assert_eq!(
             (l.pose.theta, l.twist.v, l.twist.omega),
             (FRAC_PI_2, 2.5, 0.5)
         );
-        let p = follower_reference(&est, 3.0, 0.5, [-2.0, 1.0], HeadingRule::Path);
+        let p = follower_reference(
+            &EstimatedLeader::new(est, 3.0, 0.5),
+            [-2.0, 1.0],
+            HeadingRule::Path,
+        );
         assert_eq!((p.pose.x, p.pose.y), (l.pose.x, l.pose.y));
         assert!((p.pose.theta - (FRAC_PI_2 + (-1f64).atan2(2.5))).abs() < 1e-15);
         assert!((p.twist.v - 7.25f64.sqrt()).abs() < 1e-15);
@@ -130,7 +170,7 @@ mod tests {
         let h = 1e-6;
         let (a, b) = (at(1.0 - h).body_to_world(o), at(1.0 + h).body_to_world(o));
         let (dx, dy) = ((b[0] - a[0]) / (2.0 * h), (b[1] - a[1]) / (2.0 * h));
-        let r = follower_reference(&at(1.0), v, w, o, HeadingRule::Path);
+        let r = follower_reference(&EstimatedLeader::new(at(1.0), v, w), o, HeadingRule::Path);
         assert!((r.twist.v - dx.hypot(dy)).abs() < 1e-6);
         assert!((r.pose.theta - dy.atan2(dx)).abs() < 1e-6);
     }

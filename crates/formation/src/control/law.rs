@@ -14,7 +14,7 @@
 //!   (docs/method.md §7), with the errors of eqs. 21–22.
 //! - Both then apply their controller (eqs. 13, 24, 27–31).
 
-use crate::control::formation_reference::{HeadingRule, follower_reference};
+use crate::control::formation_reference::{EstimatedLeader, HeadingRule, follower_reference};
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{ControlOutput, Controller, FilterState, TrackingError};
 use crate::model::unicycle::{Heading, Pose, Twist};
@@ -49,17 +49,17 @@ impl Tracking {
 
     /// A follower at `pose` (heading vector `heading`) tracking its formation
     /// point: offset `offset` (m, leader's body frame) from its estimate of the
-    /// leader at `estimate`, moving at `speed` (m/s) and turning at `turn_rate`
-    /// (rad/s), with the reference heading chosen by `rule`.
+    /// leader `leader`, with the reference heading chosen by `rule`.
     ///
     /// ```
-    /// use formation::control::formation_reference::HeadingRule;
+    /// use formation::control::formation_reference::{EstimatedLeader, HeadingRule};
     /// use formation::control::law::Tracking;
     /// use formation::model::unicycle::{Heading, Pose};
     /// // The estimated leader at the origin facing +x at 2 m/s; the follower's
     /// // point is 2 m behind it, and the follower stands 0.5 m short of it.
+    /// let leader = EstimatedLeader::new(Pose::new(0.0, 0.0, 0.0), 2.0, 0.0);
     /// let t = Tracking::follower(&Pose::new(-2.5, 0.0, 0.0), Heading::of(0.0),
-    ///     &Pose::new(0.0, 0.0, 0.0), 2.0, 0.0, [-2.0, 0.0], HeadingRule::Leader);
+    ///     &leader, [-2.0, 0.0], HeadingRule::Leader);
     /// assert_eq!((t.error.x, t.error.y, t.error.theta), (-0.5, 0.0, 0.0));
     /// assert_eq!((t.reference.v, t.reference.omega), (2.0, 0.0));
     /// ```
@@ -67,13 +67,11 @@ impl Tracking {
     pub fn follower(
         pose: &Pose,
         heading: Heading,
-        estimate: &Pose,
-        speed: f64,
-        turn_rate: f64,
+        leader: &EstimatedLeader,
         offset: [f64; 2],
         rule: HeadingRule,
     ) -> Self {
-        let point = follower_reference(estimate, speed, turn_rate, offset, rule);
+        let point = follower_reference(leader, offset, rule);
         Self {
             error: TrackingError::in_frame(pose, heading, &point.pose, point.heading),
             reference: point.twist,
@@ -122,9 +120,7 @@ mod tests {
         let t = Tracking::follower(
             &north,
             Heading::of(north.theta),
-            &Pose::new(0.0, 10.0, FRAC_PI_2),
-            1.0,
-            0.0,
+            &EstimatedLeader::new(Pose::new(0.0, 10.0, FRAC_PI_2), 1.0, 0.0),
             [-3.0, 0.0],
             HeadingRule::Leader,
         );

@@ -3,7 +3,7 @@
 //!
 //! The state vector's layout is [`crate::dynamics::layout`]'s.
 
-use crate::control::formation_reference::HeadingRule;
+use crate::control::formation_reference::{EstimatedLeader, HeadingRule};
 use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
@@ -13,6 +13,7 @@ use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
 use crate::model::actuator::Actuation;
 use crate::model::robot::Robot;
+use crate::model::trig::sin_cos_of;
 use crate::model::unicycle::{Heading, Pose, PoseRate, Twist};
 use crate::team::parallel::{self, for_each_chunk};
 use crate::team::per_follower::PerFollower;
@@ -100,6 +101,9 @@ pub struct ClosedLoop {
     bodies: Bodies,
     safety: Option<TeamSafety>,
     commands: Commands,
+    /// Scratch of an evaluation: each follower's `sin θ_i`, `cos θ_i`,
+    /// `sin θ̂_i`, `cos θ̂_i`, computed a chunk at a time in SIMD lanes.
+    headings: [Vec<f64>; 4],
 }
 
 impl ClosedLoop {
@@ -145,6 +149,7 @@ impl ClosedLoop {
                 safety: safe,
                 ..Commands::default()
             },
+            headings: std::array::from_fn(|_| vec![0.0; n]),
         }
     }
 
@@ -273,6 +278,7 @@ impl ClosedLoop {
             heading,
             shunting,
             commands,
+            headings,
             ..
         } = self;
         let (offsets, controllers, information, heading, shunting) = (
@@ -282,46 +288,58 @@ impl ClosedLoop {
             *heading,
             &*shunting,
         );
+        let leader_estimate = EstimatedLeader {
+            pose: leader_state.pose,
+            heading: leader_heading,
+            speed: leader_state.speed,
+            turn_rate: leader_state.rate.theta,
+        };
         let rates = columns_mut(dy, n);
+        let [sin, cos, sin_hat, cos_hat] = headings;
+        let scratch = [&mut sin[..], cos, sin_hat, cos_hat];
         for_each_chunk(
-            (rates, &mut commands.followers[..]),
+            (rates, (&mut commands.followers[..], scratch)),
             n,
             parallel,
-            &|robots, (rate, twists): ([&mut [f64]; COMPONENTS], &mut [Twist])| {
+            &|robots, (rate, (twists, [sin, cos, sin_hat, cos_hat])): FollowerParts| {
                 let first = robots.start;
+                sin_cos_of(&state[THETA][robots.clone()], sin, cos);
+                if !matches!(information, Information::Global) {
+                    sin_cos_of(&state[THETAHAT][robots.clone()], sin_hat, cos_hat);
+                }
                 for i in robots {
                     let k = i - first;
                     // ω̂_i: the leader's true ω_0 in global mode (docs/method.md §6).
-                    let (estimate, speed, turn_rate, estimate_rate, speed_rate) = match information
-                    {
-                        Information::Global => (
-                            leader_state.pose,
-                            leader_state.speed,
-                            leader_state.rate.theta,
-                            PoseRate::default(),
-                            0.0,
-                        ),
+                    let (leader, estimate_rate, speed_rate) = match information {
+                        Information::Global => (leader_estimate, PoseRate::default(), 0.0),
                         Information::Distributed(e) => {
                             let rate = e.pose_rate(i);
-                            (
-                                estimates.pose(i),
-                                estimates.speed[i],
-                                rate.theta,
-                                rate,
-                                e.speed_rate(i, &leader_state, &estimates),
-                            )
+                            let leader = EstimatedLeader {
+                                pose: estimates.pose(i),
+                                heading: Heading {
+                                    cos: cos_hat[k],
+                                    sin: sin_hat[k],
+                                },
+                                speed: estimates.speed[i],
+                                turn_rate: rate.theta,
+                            };
+                            (leader, rate, e.speed_rate(i, &leader_state, &estimates))
                         }
                     };
                     let pose = Pose::new(state[X][i], state[Y][i], state[THETA][i]);
-                    let own = Heading::of(pose.theta);
+                    let own = Heading {
+                        cos: cos[k],
+                        sin: sin[k],
+                    };
                     let filter = FilterState {
                         x: state[SX][i],
                         theta: state[STHETA][i],
                     };
-                    let out = Tracking::follower(
-                        &pose, own, &estimate, speed, turn_rate, offsets[i], heading,
-                    )
-                    .command(controllers.get(i), filter, shunting);
+                    let out = Tracking::follower(&pose, own, &leader, offsets[i], heading).command(
+                        controllers.get(i),
+                        filter,
+                        shunting,
+                    );
                     let v = own.velocity(out.twist);
                     for (c, value) in [
                         v.x,
@@ -347,7 +365,7 @@ impl ClosedLoop {
             self.filter_followers(first, ideal, y, dy);
         }
         if !ideal {
-            self.move_followers_by_their_bodies(y, dy);
+            self.move_followers_by_their_bodies(dy);
         }
         self.bodies.end_evaluation();
     }
@@ -371,7 +389,7 @@ impl ClosedLoop {
             self.commands.safety[k] = safety.command(k);
             *twist = safety.held(k);
             if ideal {
-                let rate = Heading::of(y[at(n, THETA, i)]).velocity(*twist);
+                let rate = own_heading(&self.headings, i).velocity(*twist);
                 dy[at(n, X, i)] = rate.x;
                 dy[at(n, Y, i)] = rate.y;
                 dy[at(n, THETA, i)] = rate.theta;
@@ -381,7 +399,7 @@ impl ClosedLoop {
 
     /// Each follower's pose rate from the velocity its body moves it at under
     /// the command just computed (docs/method.md §1.3), in place of the command's.
-    fn move_followers_by_their_bodies(&mut self, y: &[f64], dy: &mut [f64]) {
+    fn move_followers_by_their_bodies(&mut self, dy: &mut [f64]) {
         use crate::dynamics::layout::*;
         let n = self.offsets.len();
         let Commands {
@@ -391,12 +409,28 @@ impl ClosedLoop {
         } = &mut self.commands;
         for (i, twist) in followers.iter_mut().enumerate() {
             let applied = self.bodies.actuate(i + 1, *twist, &mut actuation[i + 1]);
-            let rate = Heading::of(y[at(n, THETA, i)]).velocity(applied);
+            let rate = own_heading(&self.headings, i).velocity(applied);
             dy[at(n, X, i)] = rate.x;
             dy[at(n, Y, i)] = rate.y;
             dy[at(n, THETA, i)] = rate.theta;
             *twist = applied;
         }
+    }
+}
+
+/// What a chunk of the follower loop writes: its rows of the nine rate
+/// columns, its followers' commands, and its rows of the heading scratch.
+type FollowerParts<'a> = (
+    [&'a mut [f64]; layout::COMPONENTS],
+    (&'a mut [Twist], [&'a mut [f64]; 4]),
+);
+
+/// Follower `i`'s heading vector `h(θ_i)` from the evaluation's scratch.
+#[inline]
+fn own_heading(headings: &[Vec<f64>; 4], i: usize) -> Heading {
+    Heading {
+        cos: headings[1][i],
+        sin: headings[0][i],
     }
 }
 

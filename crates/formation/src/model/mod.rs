@@ -8,4 +8,5 @@ pub mod arc;
 pub mod body;
 pub mod drive;
 pub mod robot;
+pub mod trig;
 pub mod unicycle;

@@ -4,6 +4,7 @@
 //! radians and unwrapped. A robot's body frame has `x` forward and `y` to its left.
 
 use crate::model::angle::wrap;
+use crate::model::trig;
 
 /// A planar pose in the world frame: position in metres, heading in radians
 /// (continuous, not wrapped).
@@ -99,10 +100,10 @@ pub struct Heading {
 }
 
 impl Heading {
-    /// `h(θ)`.
+    /// `h(θ)`, by [`trig::sin_cos`].
     #[inline]
     pub fn of(theta: f64) -> Self {
-        let (sin, cos) = theta.sin_cos();
+        let (sin, cos) = trig::sin_cos(theta);
         Self { cos, sin }
     }
 

@@ -11,8 +11,9 @@
 //! the reference velocity); the differences of angles then need no further
 //! trigonometric call. Besides, every evaluation reads the nine state
 //! components and writes nine rates, and RK4 combines them. The floor kernel does
-//! exactly that over the same structure-of-arrays layout — two `sin_cos` and a
-//! few dozen flops per follower and evaluation, the same memory streams — and
+//! exactly that over the same structure-of-arrays layout — two `sin_cos` in SIMD
+//! lanes ([`crate::model::trig`], as the closed loop computes them) and a few
+//! dozen flops per follower and evaluation, the same memory streams — and
 //! nothing else: no estimator, no solve, no control law. Its rate bounds what the
 //! closed loop can reach on a machine.
 
@@ -21,6 +22,7 @@ use crate::dynamics::integrator::{Integrator, Method};
 use crate::dynamics::layout::{self, COMPONENTS};
 use crate::dynamics::safety::TeamSafety;
 use crate::model::body::Body;
+use crate::model::trig::sin_cos_of;
 use crate::model::unicycle::{Pose, Twist};
 use crate::scenario::Scenario;
 use crate::sim::simulation::{Discard, Simulation};
@@ -272,6 +274,8 @@ pub struct Floor {
     y: Vec<f64>,
     k1: Vec<f64>,
     integrator: Integrator,
+    /// `sin`, `cos` of each heading and each estimate's heading.
+    headings: [Vec<f64>; 4],
 }
 
 impl Floor {
@@ -283,6 +287,7 @@ impl Floor {
             y: (0..len).map(|i| (i % 1000) as f64 * 1e-3).collect(),
             k1: vec![0.0; len],
             integrator: Integrator::new(Method::Rk4, len),
+            headings: std::array::from_fn(|_| vec![0.0; n]),
         }
     }
 
@@ -295,9 +300,10 @@ impl Floor {
         let started = Instant::now();
         for step in 0..steps {
             let t = step as f64 * dt;
-            rates(&self.y, &mut self.k1, n, parallel);
+            let headings = &mut self.headings;
+            rates(&self.y, &mut self.k1, headings, parallel);
             self.integrator.complete_step(
-                |_, y, dy| rates(y, dy, n, parallel),
+                |_, y, dy| rates(y, dy, headings, parallel),
                 t,
                 dt,
                 &mut self.y,
@@ -320,39 +326,46 @@ impl Floor {
 }
 
 /// The floor's rates: per follower, `sin_cos` of its heading and of its
-/// estimate's, and the rotations and products that use them.
-fn rates(y: &[f64], dy: &mut [f64], n: usize, parallel: bool) {
+/// estimate's (a chunk at a time, in SIMD lanes), and the rotations and
+/// products that use them.
+fn rates(y: &[f64], dy: &mut [f64], headings: &mut [Vec<f64>; 4], parallel: bool) {
+    let n = headings[0].len();
     let c = layout::split(y, n);
     let out = layout::split_mut(dy, n);
-    for_each_chunk(
+    let [sin, cos, sin_hat, cos_hat] = headings;
+    let scratch = [&mut sin[..], cos, sin_hat, cos_hat];
+    for_each_chunk((out, scratch), n, parallel, &|robots,
+                                                  (
         out,
-        n,
-        parallel,
-        &|robots, out: [&mut [f64]; COMPONENTS]| {
-            let first = robots.start;
-            for i in robots {
-                let (s, co) = c[2][i].sin_cos();
-                let (sh, ch) = c[7][i].sin_cos();
-                let dx = c[5][i] + 0.5 * ch - 0.2 * sh - c[0][i];
-                let dy = c[6][i] + 0.5 * sh + 0.2 * ch - c[1][i];
-                let ex = co * dx + s * dy;
-                let ey = co * dy - s * dx;
-                let ct = co * ch + s * sh;
-                let v = c[8][i] * ct + 2.0 * ex - c[3][i];
-                let w = 3.0 * ey + 0.5 * (s * ch - co * sh) - c[4][i];
-                let k = i - first;
-                out[0][k] = v * co;
-                out[1][k] = v * s;
-                out[2][k] = w;
-                out[3][k] = ex - c[3][i];
-                out[4][k] = ey - c[4][i];
-                out[5][k] = c[8][i] * ch;
-                out[6][k] = c[8][i] * sh;
-                out[7][k] = -0.1 * w;
-                out[8][k] = -0.01 * v;
-            }
-        },
-    );
+        [sin, cos, sin_hat, cos_hat],
+    ): (
+        [&mut [f64]; COMPONENTS],
+        [&mut [f64]; 4],
+    )| {
+        let first = robots.start;
+        sin_cos_of(&c[2][robots.clone()], sin, cos);
+        sin_cos_of(&c[7][robots.clone()], sin_hat, cos_hat);
+        for i in robots {
+            let k = i - first;
+            let (s, co, sh, ch) = (sin[k], cos[k], sin_hat[k], cos_hat[k]);
+            let dx = c[5][i] + 0.5 * ch - 0.2 * sh - c[0][i];
+            let dy = c[6][i] + 0.5 * sh + 0.2 * ch - c[1][i];
+            let ex = co * dx + s * dy;
+            let ey = co * dy - s * dx;
+            let ct = co * ch + s * sh;
+            let v = c[8][i] * ct + 2.0 * ex - c[3][i];
+            let w = 3.0 * ey + 0.5 * (s * ch - co * sh) - c[4][i];
+            out[0][k] = v * co;
+            out[1][k] = v * s;
+            out[2][k] = w;
+            out[3][k] = ex - c[3][i];
+            out[4][k] = ey - c[4][i];
+            out[5][k] = c[8][i] * ch;
+            out[6][k] = c[8][i] * sh;
+            out[7][k] = -0.1 * w;
+            out[8][k] = -0.01 * v;
+        }
+    });
 }
 
 #[cfg(test)]
