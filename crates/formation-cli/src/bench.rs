@@ -76,6 +76,8 @@ pub struct Plan {
     pub floor: bool,
     /// Also measure the safety filter's cost per robot-step.
     pub safety: bool,
+    /// End with the table in Markdown, as the README gives it.
+    pub markdown: bool,
 }
 
 fn rate(x: f64) -> String {
@@ -86,8 +88,32 @@ fn rate(x: f64) -> String {
     }
 }
 
+/// The robot-steps per second a team of `n` needs to evaluate every robot's
+/// law at 10 Hz in real time: one RK4 step of 0.1 s per 0.1 s of wall time.
+fn real_time_at_10_hz(n: usize) -> f64 {
+    10.0 * n as f64
+}
+
+/// The floor's rate for `n` followers on `threads` threads: the median of
+/// `repeats` runs of `steps` steps.
+fn floor_rate(n: usize, threads: usize, steps: usize, repeats: usize) -> Result<f64, RunError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
+    let mut floor = Floor::new(n);
+    let mut rates = (0..repeats.max(1))
+        .map(|_| {
+            let took = pool.install(|| floor.run(steps))?;
+            Ok((n * steps) as f64 / took.as_secs_f64())
+        })
+        .collect::<Result<Vec<f64>, RunError>>()?;
+    rates.sort_by(f64::total_cmp);
+    Ok(rates[rates.len() / 2])
+}
+
 /// Runs the plan, printing each line as it is measured (`print`), and returns
-/// the whole table.
+/// the whole output.
 pub fn bench(plan: &Plan, print: &mut dyn FnMut(&str)) -> Result<String, RunError> {
     let mut out = String::new();
     let mut line = |text: String, out: &mut String| {
@@ -111,14 +137,14 @@ pub fn bench(plan: &Plan, print: &mut dyn FnMut(&str)) -> Result<String, RunErro
         ),
         &mut out,
     );
+    let mut measured: Vec<Measurement> = Vec::new();
     for &graph in &plan.graphs {
         for &n in &plan.sizes {
             let steps = plan.steps.unwrap_or_else(|| benchmark::default_steps(n));
-            let repeats = if n >= 1_000_000 { 1 } else { plan.repeats };
             let mut single: Option<f64> = None;
             for (k, &threads) in plan.threads.iter().enumerate() {
                 let heap = (k == 0).then_some(&Heap as &dyn HeapProbe);
-                let m: Measurement = benchmark::measure(n, graph, threads, steps, repeats, heap)?;
+                let m: Measurement = benchmark::measure(n, graph, threads, steps, plan.repeats, heap)?;
                 let r = m.robot_steps_per_second();
                 let speedup = single.map_or(String::new(), |s| format!("{:.2}x", r / s));
                 single.get_or_insert(r);
@@ -141,30 +167,85 @@ pub fn bench(plan: &Plan, print: &mut dyn FnMut(&str)) -> Result<String, RunErro
                     ),
                     &mut out,
                 );
+                measured.push(m);
             }
         }
     }
+    let closed_loop = |graph: Graph, n: usize, threads: usize| {
+        measured
+            .iter()
+            .find(|m| m.graph == graph && m.followers == n && m.threads == threads)
+            .map(Measurement::robot_steps_per_second)
+    };
+    // (followers, threads, robot-steps/s)
+    let mut floors: Vec<(usize, usize, f64)> = Vec::new();
     if plan.floor {
         line(String::new(), &mut out);
         line(
-            "floor: two sin_cos and the state's memory traffic per follower and evaluation, nothing else"
-                .to_owned(),
+            format!(
+                "floor: two sin_cos in SIMD lanes and the state's memory traffic per follower and evaluation, nothing else (median of {})",
+                plan.repeats
+            ),
             &mut out,
         );
         for &n in &plan.sizes {
             let steps = plan.steps.unwrap_or_else(|| benchmark::default_steps(n));
             let mut text = format!("  {n:>9} followers:");
             for &threads in &plan.threads {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .expect("a thread pool");
-                let mut floor = Floor::new(n);
-                let took = pool.install(|| floor.run(steps))?;
-                let r = (n * steps) as f64 / took.as_secs_f64();
+                let r = floor_rate(n, threads, steps, plan.repeats)?;
+                floors.push((n, threads, r));
                 let _ = write!(text, " {} robot-steps/s on {threads}", rate(r));
             }
             line(text, &mut out);
+        }
+        line(
+            "the closed loop against the floor, same size and threads:".to_owned(),
+            &mut out,
+        );
+        for &graph in &plan.graphs {
+            for &(n, threads, floor) in &floors {
+                if let Some(r) = closed_loop(graph, n, threads) {
+                    line(
+                        format!(
+                            "  {:<5} {n:>9} on {threads}: {:.0} % of the floor",
+                            graph.name(),
+                            100.0 * r / floor
+                        ),
+                        &mut out,
+                    );
+                }
+            }
+        }
+    }
+    let large: Vec<&Measurement> = measured
+        .iter()
+        .filter(|m| m.followers >= 1_000_000)
+        .collect();
+    if !large.is_empty() {
+        line(String::new(), &mut out);
+        line(
+            "10 Hz in real time (every robot's law at 10 Hz: one RK4 step of 0.1 s per 0.1 s of wall time):"
+                .to_owned(),
+            &mut out,
+        );
+        for m in large {
+            let (need, got) = (real_time_at_10_hz(m.followers), m.robot_steps_per_second());
+            line(
+                format!(
+                    "  {:<5} {:>9} on {}: needs {} robot-steps/s, reaches {}: {}",
+                    m.graph.name(),
+                    m.followers,
+                    m.threads,
+                    rate(need),
+                    rate(got),
+                    if got >= need {
+                        "in real time".to_owned()
+                    } else {
+                        format!("{:.1}x short", need / got)
+                    }
+                ),
+                &mut out,
+            );
         }
     }
     if plan.safety {
@@ -193,5 +274,91 @@ pub fn bench(plan: &Plan, print: &mut dyn FnMut(&str)) -> Result<String, RunErro
             );
         }
     }
+    if plan.markdown {
+        line(String::new(), &mut out);
+        for text in markdown(&measured, &floors, &plan.threads) {
+            line(text, &mut out);
+        }
+    }
     Ok(out)
+}
+
+/// The README's table: a row per graph and size, a column per thread count,
+/// the speed-up from the first to the last, the share of the floor on each.
+fn markdown(
+    measured: &[Measurement],
+    floors: &[(usize, usize, f64)],
+    threads: &[usize],
+) -> Vec<String> {
+    let mut header = "| graph | followers | factor of `H` |".to_owned();
+    for t in threads {
+        let _ = write!(header, " {t} thread{} |", if *t == 1 { "" } else { "s" });
+    }
+    header.push_str(" speed-up | of the floor | peak heap / robot |");
+    let columns = header.matches('|').count() - 1;
+    let mut rows = vec![header, format!("|{}", "---|".repeat(columns))];
+    let mut configurations: Vec<(Graph, usize)> = Vec::new();
+    for m in measured {
+        if !configurations.contains(&(m.graph, m.followers)) {
+            configurations.push((m.graph, m.followers));
+        }
+    }
+    for (graph, n) in configurations {
+        let of = |t: usize| {
+            measured
+                .iter()
+                .find(|m| m.graph == graph && m.followers == n && m.threads == t)
+        };
+        let first = of(threads[0]).expect("every thread count was measured");
+        let factor = if n <= 32 {
+            "–".to_owned()
+        } else {
+            let s = first.factor.as_secs_f64();
+            if s < 1.0 {
+                format!("{:.0} ms", s * 1e3)
+            } else {
+                format!("{s:.1} s")
+            }
+        };
+        let mut row = format!("| {} | {} | {factor} |", graph.name(), size(n));
+        let mut shares = Vec::new();
+        for &t in threads {
+            let m = of(t).expect("every thread count was measured");
+            let r = m.robot_steps_per_second();
+            let _ = write!(row, " {} |", rate(r));
+            if let Some((.., floor)) = floors.iter().find(|(fn_, ft, _)| *fn_ == n && *ft == t) {
+                shares.push(format!("{:.0} %", 100.0 * r / floor));
+            }
+        }
+        let last = of(*threads.last().expect("a thread count")).expect("measured");
+        let _ = write!(
+            row,
+            " {:.2}× | {} | {} |",
+            last.robot_steps_per_second() / first.robot_steps_per_second(),
+            if shares.is_empty() {
+                "–".to_owned()
+            } else {
+                shares.join(" / ")
+            },
+            first
+                .peak_bytes_per_robot
+                .map_or("–".to_owned(), |b| format!("{b:.0} B"))
+        );
+        rows.push(row);
+    }
+    rows
+}
+
+/// `n` as the README writes team sizes: `100`, `10⁴`, `10⁵`, `10⁶`.
+fn size(n: usize) -> String {
+    const POWERS: [(usize, &str); 4] = [
+        (10_000, "10⁴"),
+        (100_000, "10⁵"),
+        (1_000_000, "10⁶"),
+        (10_000_000, "10⁷"),
+    ];
+    POWERS
+        .iter()
+        .find(|(p, _)| *p == n)
+        .map_or(n.to_string(), |(_, s)| (*s).to_owned())
 }

@@ -225,8 +225,7 @@ enum Command {
         /// RK4 steps per run [default: 10^7 robot-steps, at least 100 steps].
         #[arg(long)]
         steps: Option<usize>,
-        /// Runs per configuration; the median is reported (one above 10^6
-        /// followers).
+        /// Runs per configuration; the median is reported.
         #[arg(long, default_value_t = 3)]
         repeats: usize,
         /// Skip the floor kernel.
@@ -235,6 +234,10 @@ enum Command {
         /// Also measure the safety filter's cost per robot-step (docs/method.md §14).
         #[arg(long)]
         safety: bool,
+        /// End with the table in Markdown, as the README's performance section
+        /// gives it.
+        #[arg(long)]
+        markdown: bool,
     },
     /// Run robots' agents in real time over Zenoh: each reads its pose on
     /// formation/TEAM/pose/ID (or, with --pose-topic, from ROS 2, ticking on
@@ -461,6 +464,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
             repeats,
             no_floor,
             safety,
+            markdown,
         } => {
             if let Some(bad) = sizes.iter().find(|&&n| n == 0 || n > 10_000_000) {
                 return Err(invalid(anyhow::anyhow!(
@@ -480,6 +484,7 @@ fn execute(command: Command, quiet: bool) -> Result<(), Failure> {
                 repeats,
                 floor: !no_floor,
                 safety,
+                markdown,
             };
             let mut stdout = std::io::stdout();
             bench::bench(&plan, &mut |line| {

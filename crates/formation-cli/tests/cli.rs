@@ -1461,12 +1461,13 @@ fn bench_prints_a_line_per_configuration_and_the_floor() {
         "5",
         "--repeats",
         "1",
+        "--markdown",
     ]);
     run.assert_status(0).assert_no_panic();
     let rows: Vec<Vec<&str>> = run
         .stdout
         .lines()
-        .filter(|l| l.starts_with("path") || l.starts_with("grid"))
+        .filter(|l| l.starts_with("path ") || l.starts_with("grid "))
         .map(|l| l.split_whitespace().collect())
         .collect();
     assert_eq!(rows.len(), 8, "{}", run.describe());
@@ -1478,6 +1479,18 @@ fn bench_prints_a_line_per_configuration_and_the_floor() {
     // The single-thread line carries the heap per robot, the other its speed-up.
     assert!(rows[0].last().unwrap() == &"B" && rows[1].last().unwrap().ends_with('x'));
     run.assert_stdout("floor:").assert_stdout("70 followers:");
+    // Each configuration against the floor of its size and thread count.
+    let shares = run.stdout.lines().filter(|l| l.ends_with("% of the floor"));
+    assert_eq!(shares.count(), 8, "{}", run.describe());
+    // The Markdown table: a header, its rule, a row per graph and size with a
+    // cell per column.
+    let table: Vec<&str> = run.stdout.lines().filter(|l| l.starts_with('|')).collect();
+    assert_eq!(table.len(), 2 + 4, "{}", run.describe());
+    assert!(table[0].contains("| 1 thread | 2 threads | speed-up | of the floor |"));
+    for row in &table[2..] {
+        assert_eq!(row.matches('|').count(), 9, "{row}");
+        assert!(row.contains(" % / ") && row.ends_with(" B |"), "{row}");
+    }
     let bad = scratch.formation(&["bench", "--graphs", "ring"]);
     bad.assert_status(2).assert_stderr("unknown graph");
     let zero = scratch.formation(&["bench", "--sizes", "0"]);
