@@ -144,7 +144,8 @@ pub fn bench(plan: &Plan, print: &mut dyn FnMut(&str)) -> Result<String, RunErro
             let mut single: Option<f64> = None;
             for (k, &threads) in plan.threads.iter().enumerate() {
                 let heap = (k == 0).then_some(&Heap as &dyn HeapProbe);
-                let m: Measurement = benchmark::measure(n, graph, threads, steps, plan.repeats, heap)?;
+                let m: Measurement =
+                    benchmark::measure(n, graph, threads, steps, plan.repeats, heap)?;
                 let r = m.robot_steps_per_second();
                 let speedup = single.map_or(String::new(), |s| format!("{:.2}x", r / s));
                 single.get_or_insert(r);

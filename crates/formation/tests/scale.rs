@@ -7,13 +7,18 @@ use formation::scenario::Scenario;
 
 /// A generated swarm (the `[swarm]` section of docs/scenario-format.md) of `n` followers.
 fn swarm(n: usize, shape: &str, topology: &str, extra: &str) -> Scenario {
+    swarm_with(n, shape, topology, extra, "")
+}
+
+/// [`swarm`], with more `tables` after `[swarm]`.
+fn swarm_with(n: usize, shape: &str, topology: &str, extra: &str, tables: &str) -> Scenario {
     let toml = format!(
         "duration = 0.2\ndt = 0.01\nsample = 0.1\n\
          [reference]\npose = [0.5, 1.0, \"pi/4\"]\nv = \"3.25 - 0.25*cos(0.24*t)\"\nomega = \"0.1*cos(0.2*t)\"\n\
          [leader]\npose = [2.0, 2.5, 0.6]\ncontroller = \"bioinspired\"\ngains = [0.5, 1.6, 2.0]\n\
          [estimator]\nxi = [1.0, 2.0, 0.5]\n\
          [swarm]\nfollowers = {n}\nshape = \"{shape}\"\ntopology = \"{topology}\"\n{extra}\
-         controller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n"
+         controller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n{tables}"
     );
     Scenario::from_toml(&toml, "test", "test").unwrap()
 }
@@ -97,34 +102,44 @@ impl formation::sim::simulation::Recorder for Digest {
 }
 
 /// A team large enough to be stepped in parallel gives the same bits on one
-/// thread and on two: states, commands, E at every output row, and the summary.
+/// thread and on two: states, commands, E at every output row, and the summary;
+/// with ideal unicycles, and with bodies whose limits and acceleration bounds
+/// act on every robot (their pass runs over chunks too).
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
     use formation::sim::simulation::Simulation;
     let n = 2 * formation::team::parallel::PARALLEL_FROM + 123;
-    let mut s = swarm(
-        n,
-        "grid",
-        "grid",
-        "leaders = 40\ninitial = \"jitter\"\njitter = [0.2, 0.1]\nseed = 3\n",
-    );
-    s.duration = 0.3;
-    s.sample = 0.01;
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            assert_eq!(formation::team::parallel::worth_it(n), threads > 1);
-            let mut digest = Digest(0xcbf2_9ce4_8422_2325);
-            let mut summary = Simulation::new(&s).unwrap().run(&mut digest).unwrap();
-            summary.wall_time_s = 0.0;
-            (digest.0, serde_json::to_string(&summary).unwrap())
-        })
-    };
-    let (one, two) = (run(1), run(2));
-    assert_eq!(one.0, two.0, "the trajectories differ");
-    assert_eq!(one.1, two.1, "the summaries differ");
-    assert!(one.1.contains("per_follower_distribution"));
+    let bodies = "[robot]\nmodel = \"differential_drive\"\nwheel_radius = 0.033\n\
+                  wheel_separation = 0.160\nmax_wheel_speed = 6.67\nmax_speed = 0.22\n\
+                  max_turn_rate = 2.84\nmax_accel = 2.5\nmax_turn_accel = 8.0\n";
+    for tables in ["", bodies] {
+        let mut s = swarm_with(
+            n,
+            "grid",
+            "grid",
+            "leaders = 40\ninitial = \"jitter\"\njitter = [0.2, 0.1]\nseed = 3\n",
+            tables,
+        );
+        s.duration = 0.3;
+        s.sample = 0.01;
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                assert_eq!(formation::team::parallel::worth_it(n), threads > 1);
+                let mut digest = Digest(0xcbf2_9ce4_8422_2325);
+                let mut summary = Simulation::new(&s).unwrap().run(&mut digest).unwrap();
+                summary.wall_time_s = 0.0;
+                (digest.0, serde_json::to_string(&summary).unwrap())
+            })
+        };
+        let (one, two) = (run(1), run(2));
+        assert_eq!(one.0, two.0, "the trajectories differ ({tables})");
+        assert_eq!(one.1, two.1, "the summaries differ ({tables})");
+        assert!(one.1.contains("per_follower_distribution"));
+        // The bodies acted: their limits are in the summary.
+        assert_eq!(one.1.contains("\"limits\""), !tables.is_empty(), "{tables}");
+    }
 }

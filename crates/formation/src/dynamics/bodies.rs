@@ -14,6 +14,7 @@
 use crate::model::actuator::Actuation;
 use crate::model::body::Body;
 use crate::model::unicycle::Twist;
+use crate::team::parallel::Split;
 
 /// What one robot's body did over a run.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -86,24 +87,18 @@ impl Bodies {
     /// of a step, its body steps and `out` receives what it did.
     #[inline]
     pub fn actuate(&mut self, k: usize, command: Twist, out: &mut Actuation) -> Twist {
-        let body = &self.bodies[k];
-        if self.first {
-            let a = body.step(self.states[k], command, self.dt);
-            self.states[k] = a.twist;
-            let r = &mut self.records[k];
-            r.saturated_steps += u64::from(a.saturated);
-            r.max_wheel_speed = r
-                .max_wheel_speed
-                .max(a.wheels[0].abs().max(a.wheels[1].abs()));
-            r.max_torque = r.max_torque.max(a.torques[0].abs().max(a.torques[1].abs()));
-            r.max_speed = r.max_speed.max(a.twist.v.abs());
-            r.max_turn_rate = r.max_turn_rate.max(a.twist.omega.abs());
-            *out = a;
-            a.twist
-        } else if body.has_state() {
-            self.states[k]
-        } else {
-            body.limit(command)
+        self.robots(0).actuate(k, command, out)
+    }
+
+    /// The bodies of robots `first…`, as a view that chunks of robots can
+    /// split between them and actuate in parallel ([`TeamBodies::actuate`]).
+    pub fn robots(&mut self, first: usize) -> TeamBodies<'_> {
+        TeamBodies {
+            bodies: &self.bodies[first..],
+            states: &mut self.states[first..],
+            records: &mut self.records[first..],
+            dt: self.dt,
+            first: self.first,
         }
     }
 
@@ -125,5 +120,67 @@ impl Bodies {
     /// Whether there is no robot.
     pub fn is_empty(&self) -> bool {
         self.bodies.is_empty()
+    }
+}
+
+/// The bodies of a range of robots (indexed from the range's start), their
+/// states and records, at one evaluation.
+pub struct TeamBodies<'a> {
+    bodies: &'a [Body],
+    states: &'a mut [Twist],
+    records: &'a mut [BodyRecord],
+    dt: f64,
+    first: bool,
+}
+
+impl TeamBodies<'_> {
+    /// The velocity robot `k` of the range moves at under `command`; at the
+    /// first evaluation of a step, its body steps and `out` receives what it
+    /// did.
+    #[inline]
+    pub fn actuate(&mut self, k: usize, command: Twist, out: &mut Actuation) -> Twist {
+        let body = &self.bodies[k];
+        if self.first {
+            let a = body.step(self.states[k], command, self.dt);
+            self.states[k] = a.twist;
+            let r = &mut self.records[k];
+            r.saturated_steps += u64::from(a.saturated);
+            r.max_wheel_speed = r
+                .max_wheel_speed
+                .max(a.wheels[0].abs().max(a.wheels[1].abs()));
+            r.max_torque = r.max_torque.max(a.torques[0].abs().max(a.torques[1].abs()));
+            r.max_speed = r.max_speed.max(a.twist.v.abs());
+            r.max_turn_rate = r.max_turn_rate.max(a.twist.omega.abs());
+            *out = a;
+            a.twist
+        } else if body.has_state() {
+            self.states[k]
+        } else {
+            body.limit(command)
+        }
+    }
+}
+
+impl Split for TeamBodies<'_> {
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (bodies, other_bodies) = self.bodies.split_at(mid);
+        let (states, other_states) = self.states.split_at_mut(mid);
+        let (records, other_records) = self.records.split_at_mut(mid);
+        (
+            TeamBodies {
+                bodies,
+                states,
+                records,
+                dt: self.dt,
+                first: self.first,
+            },
+            TeamBodies {
+                bodies: other_bodies,
+                states: other_states,
+                records: other_records,
+                dt: self.dt,
+                first: self.first,
+            },
+        )
     }
 }

@@ -7,7 +7,7 @@ use crate::control::formation_reference::{EstimatedLeader, HeadingRule};
 use crate::control::law::Tracking;
 use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
-use crate::dynamics::bodies::Bodies;
+use crate::dynamics::bodies::{Bodies, TeamBodies};
 use crate::dynamics::layout;
 use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
@@ -398,7 +398,8 @@ impl ClosedLoop {
     }
 
     /// Each follower's pose rate from the velocity its body moves it at under
-    /// the command just computed (docs/method.md §1.3), in place of the command's.
+    /// the command just computed (docs/method.md §1.3), in place of the
+    /// command's; over chunks of followers in parallel for large teams.
     fn move_followers_by_their_bodies(&mut self, dy: &mut [f64]) {
         use crate::dynamics::layout::*;
         let n = self.offsets.len();
@@ -407,16 +408,40 @@ impl ClosedLoop {
             actuation,
             ..
         } = &mut self.commands;
-        for (i, twist) in followers.iter_mut().enumerate() {
-            let applied = self.bodies.actuate(i + 1, *twist, &mut actuation[i + 1]);
-            let rate = own_heading(&self.headings, i).velocity(applied);
-            dy[at(n, X, i)] = rate.x;
-            dy[at(n, Y, i)] = rate.y;
-            dy[at(n, THETA, i)] = rate.theta;
-            *twist = applied;
-        }
+        let [sin, cos, ..] = &self.headings;
+        let [x, y, theta, ..] = columns_mut(dy, n);
+        for_each_chunk(
+            (
+                [x, y, theta],
+                (
+                    &mut followers[..],
+                    (self.bodies.robots(1), &mut actuation[1..]),
+                ),
+            ),
+            n,
+            parallel::worth_it(n),
+            &|robots, ([x, y, theta], (twists, (mut bodies, actuation))): BodyParts| {
+                for (k, i) in robots.enumerate() {
+                    let applied = bodies.actuate(k, twists[k], &mut actuation[k]);
+                    let rate = Heading {
+                        cos: cos[i],
+                        sin: sin[i],
+                    }
+                    .velocity(applied);
+                    (x[k], y[k], theta[k]) = (rate.x, rate.y, rate.theta);
+                    twists[k] = applied;
+                }
+            },
+        );
     }
 }
+
+/// What a chunk of the bodies' pass writes: its rows of the pose rates, its
+/// followers' velocities, their bodies and their records of actuation.
+type BodyParts<'a> = (
+    [&'a mut [f64]; 3],
+    (&'a mut [Twist], (TeamBodies<'a>, &'a mut [Actuation])),
+);
 
 /// What a chunk of the follower loop writes: its rows of the nine rate
 /// columns, its followers' commands, and its rows of the heading scratch.
