@@ -103,8 +103,9 @@ impl formation::sim::simulation::Recorder for Digest {
 
 /// A team large enough to be stepped in parallel gives the same bits on one
 /// thread and on two: states, commands, E at every output row, and the summary;
-/// with ideal unicycles, and with bodies whose limits and acceleration bounds
-/// act on every robot (their pass runs over chunks too).
+/// with ideal unicycles, with bodies whose limits and acceleration bounds act
+/// on every robot, and with those bodies and the safety filter (which needs
+/// bounded bodies); the bodies' and the filter's passes run over chunks too.
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
     use formation::sim::simulation::Simulation;
@@ -112,7 +113,10 @@ fn one_and_two_threads_agree_bit_for_bit() {
     let bodies = "[robot]\nmodel = \"differential_drive\"\nwheel_radius = 0.033\n\
                   wheel_separation = 0.160\nmax_wheel_speed = 6.67\nmax_speed = 0.22\n\
                   max_turn_rate = 2.84\nmax_accel = 2.5\nmax_turn_accel = 8.0\n";
-    for tables in ["", bodies] {
+    let safety = "[safety]\nfilter = \"cbf\"\ndistance = 0.1\ngamma = 100.0\nlookahead = 0.05\n\
+                  sensing_radius = 1.0\n";
+    let both = format!("{bodies}{safety}");
+    for tables in ["", bodies, &both] {
         let mut s = swarm_with(
             n,
             "grid",
@@ -139,7 +143,8 @@ fn one_and_two_threads_agree_bit_for_bit() {
         assert_eq!(one.0, two.0, "the trajectories differ ({tables})");
         assert_eq!(one.1, two.1, "the summaries differ ({tables})");
         assert!(one.1.contains("per_follower_distribution"));
-        // The bodies acted: their limits are in the summary.
-        assert_eq!(one.1.contains("\"limits\""), !tables.is_empty(), "{tables}");
+        // The bodies and the filter acted: their records are in the summary.
+        assert_eq!(one.1.contains("\"limits\""), tables.contains("[robot]"));
+        assert_eq!(one.1.contains("\"safety\""), tables.contains("[safety]"));
     }
 }

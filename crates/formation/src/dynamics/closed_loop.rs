@@ -9,7 +9,7 @@ use crate::control::shunting::Shunting;
 use crate::control::tracking::{Controller, FilterState};
 use crate::dynamics::bodies::{Bodies, TeamBodies};
 use crate::dynamics::layout;
-use crate::dynamics::safety::TeamSafety;
+use crate::dynamics::safety::{TeamRobots, TeamSafety};
 use crate::estimation::estimator::{Estimates, LeaderEstimate, LeaderState, TeamEstimator};
 use crate::model::actuator::Actuation;
 use crate::model::robot::Robot;
@@ -316,10 +316,7 @@ impl ClosedLoop {
                             let rate = e.pose_rate(i);
                             let leader = EstimatedLeader {
                                 pose: estimates.pose(i),
-                                heading: Heading {
-                                    cos: cos_hat[k],
-                                    sin: sin_hat[k],
-                                },
+                                heading: heading_at(sin_hat, cos_hat, k),
                                 speed: estimates.speed[i],
                                 turn_rate: rate.theta,
                             };
@@ -327,10 +324,7 @@ impl ClosedLoop {
                         }
                     };
                     let pose = Pose::new(state[X][i], state[Y][i], state[THETA][i]);
-                    let own = Heading {
-                        cos: cos[k],
-                        sin: sin[k],
-                    };
+                    let own = heading_at(sin, cos, k);
                     let filter = FilterState {
                         x: state[SX][i],
                         theta: state[STHETA][i],
@@ -380,21 +374,36 @@ impl ClosedLoop {
         let Some(safety) = &mut self.safety else {
             return;
         };
-        for (i, twist) in self.commands.followers.iter_mut().enumerate() {
-            let k = i + 1;
-            if first {
-                let pose = follower_pose(y, n, i);
-                safety.filter_robot(k, &pose, *twist, self.bodies.body(k));
-            }
-            self.commands.safety[k] = safety.command(k);
-            *twist = safety.held(k);
-            if ideal {
-                let rate = own_heading(&self.headings, i).velocity(*twist);
-                dy[at(n, X, i)] = rate.x;
-                dy[at(n, Y, i)] = rate.y;
-                dy[at(n, THETA, i)] = rate.theta;
-            }
-        }
+        let (bodies, state) = (&self.bodies, columns(y, n));
+        let [sin, cos, ..] = &self.headings;
+        let [x, y, theta, ..] = columns_mut(dy, n);
+        let Commands {
+            followers,
+            safety: commands,
+            ..
+        } = &mut self.commands;
+        for_each_chunk(
+            (
+                [x, y, theta],
+                (&mut followers[..], (&mut commands[1..], safety.robots(1))),
+            ),
+            n,
+            parallel::worth_it(n),
+            &|robots, ([x, y, theta], (twists, (commands, mut safety))): SafetyParts| {
+                for (k, i) in robots.enumerate() {
+                    if first {
+                        let pose = Pose::new(state[X][i], state[Y][i], state[THETA][i]);
+                        safety.filter_robot(k, &pose, twists[k], bodies.body(i + 1));
+                    }
+                    commands[k] = safety.command(k);
+                    twists[k] = commands[k].filtered;
+                    if ideal {
+                        let rate = heading_at(sin, cos, i).velocity(twists[k]);
+                        (x[k], y[k], theta[k]) = (rate.x, rate.y, rate.theta);
+                    }
+                }
+            },
+        );
     }
 
     /// Each follower's pose rate from the velocity its body moves it at under
@@ -423,11 +432,7 @@ impl ClosedLoop {
             &|robots, ([x, y, theta], (twists, (mut bodies, actuation))): BodyParts| {
                 for (k, i) in robots.enumerate() {
                     let applied = bodies.actuate(k, twists[k], &mut actuation[k]);
-                    let rate = Heading {
-                        cos: cos[i],
-                        sin: sin[i],
-                    }
-                    .velocity(applied);
+                    let rate = heading_at(sin, cos, i).velocity(applied);
                     (x[k], y[k], theta[k]) = (rate.x, rate.y, rate.theta);
                     twists[k] = applied;
                 }
@@ -435,6 +440,14 @@ impl ClosedLoop {
         );
     }
 }
+
+/// What a chunk of the safety filter's pass writes: its rows of the pose
+/// rates, its followers' commands as filtered and as recorded, and their
+/// filters' state.
+type SafetyParts<'a> = (
+    [&'a mut [f64]; 3],
+    (&'a mut [Twist], (&'a mut [SafeCommand], TeamRobots<'a>)),
+);
 
 /// What a chunk of the bodies' pass writes: its rows of the pose rates, its
 /// followers' velocities, their bodies and their records of actuation.
@@ -450,12 +463,13 @@ type FollowerParts<'a> = (
     (&'a mut [Twist], [&'a mut [f64]; 4]),
 );
 
-/// Follower `i`'s heading vector `h(θ_i)` from the evaluation's scratch.
+/// Follower `i`'s heading vector `h(θ_i)` from the evaluation's scratch
+/// columns of `sin θ_i` and `cos θ_i`.
 #[inline]
-fn own_heading(headings: &[Vec<f64>; 4], i: usize) -> Heading {
+fn heading_at(sin: &[f64], cos: &[f64], i: usize) -> Heading {
     Heading {
-        cos: headings[1][i],
-        sin: headings[0][i],
+        cos: cos[i],
+        sin: sin[i],
     }
 }
 

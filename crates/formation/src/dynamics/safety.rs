@@ -17,6 +17,7 @@ use crate::control::safety::qp::HalfPlane;
 use crate::dynamics::closed_loop::SafeCommand;
 use crate::model::body::Body;
 use crate::model::unicycle::{Pose, Twist};
+use crate::team::parallel::{self, PerChunk, Split};
 
 /// What the filter did to one robot over a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -67,8 +68,8 @@ pub struct TeamSafety {
     blocked: Vec<bool>,
     records: Vec<SafetyRecord>,
     separations: Separations,
-    sensed: Vec<[f64; 2]>,
-    constraints: Vec<HalfPlane>,
+    /// One robot's scratch per chunk of robots.
+    scratch: Vec<Scratch>,
     /// Whether the next evaluation is the first of a step.
     first: bool,
 }
@@ -93,8 +94,7 @@ impl TeamSafety {
                 violations: 0,
                 steps: 0,
             },
-            sensed: Vec::new(),
-            constraints: Vec::new(),
+            scratch: vec![Scratch::default(); parallel::chunks(robots).max(1)],
             first: false,
         }
     }
@@ -159,39 +159,35 @@ impl TeamSafety {
     /// command against the true look-ahead points it senses (continuous
     /// mode); the outcome is recorded and kept as its held command.
     pub fn filter_robot(&mut self, k: usize, pose: &Pose, nominal: Twist, body: &Body) -> Twist {
-        self.sensed.clear();
-        let (sensed, neighbourhood) = (&mut self.sensed, &self.neighbourhood);
-        neighbourhood.for_each_within(k, |j, _| sensed.push(neighbourhood.point(j)));
-        let held_back = self.blocked[k];
-        let f = self.filter.filter(
-            pose,
-            nominal,
-            body,
-            &self.sensed,
-            held_back,
-            &mut self.constraints,
-        );
-        self.record(k, nominal, &f);
-        f.twist
+        self.robots(k).filter_robot(0, pose, nominal, body)
+    }
+
+    /// Robots `first…` as a view that chunks of robots can split between them
+    /// and filter in parallel ([`TeamRobots::filter_robot`]), each chunk with
+    /// its own scratch.
+    pub fn robots(&mut self, first: usize) -> TeamRobots<'_> {
+        TeamRobots {
+            filter: &self.filter,
+            neighbourhood: &self.neighbourhood,
+            first,
+            nominal: &mut self.nominal[first..],
+            filtered: &mut self.filtered[first..],
+            changed: &mut self.changed[first..],
+            blocked: &mut self.blocked[first..],
+            records: &mut self.records[first..],
+            scratch: PerChunk(&mut self.scratch),
+        }
     }
 
     /// Records robot `k`'s sample: its controller's `nominal` command and what
     /// the filter made of it.
     pub fn record(&mut self, k: usize, nominal: Twist, f: &Filtered) {
-        self.nominal[k] = nominal;
-        self.filtered[k] = f.twist;
-        self.changed[k] = f.changed;
-        self.blocked[k] = f.blocked;
-        self.records[k].count(f);
+        self.robots(k).record(0, nominal, f);
     }
 
     /// Robot `k`'s commands at its last sample.
     pub fn command(&self, k: usize) -> SafeCommand {
-        SafeCommand {
-            nominal: self.nominal[k],
-            filtered: self.filtered[k],
-            changed: self.changed[k],
-        }
+        command(&self.nominal, &self.filtered, &self.changed, k)
     }
 
     /// Robot `k`'s filtered command at its last sample.
@@ -231,5 +227,109 @@ impl TeamSafety {
     /// Whether there is none.
     pub fn is_empty(&self) -> bool {
         self.records.is_empty()
+    }
+}
+
+/// Robot `k`'s commands at its last sample, from the per-robot columns.
+fn command(nominal: &[Twist], filtered: &[Twist], changed: &[bool], k: usize) -> SafeCommand {
+    SafeCommand {
+        nominal: nominal[k],
+        filtered: filtered[k],
+        changed: changed[k],
+    }
+}
+
+/// What one robot's filtering needs besides its inputs: the points it senses
+/// and the program's constraints.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    sensed: Vec<[f64; 2]>,
+    constraints: Vec<HalfPlane>,
+}
+
+/// The filter's state of robots `first…` (indexed from `first`), with the
+/// team's look-ahead points of the last [`TeamSafety::observe`].
+pub struct TeamRobots<'a> {
+    filter: &'a SafetyFilter,
+    neighbourhood: &'a Neighbourhood,
+    /// The team number of the view's robot 0.
+    first: usize,
+    nominal: &'a mut [Twist],
+    filtered: &'a mut [Twist],
+    changed: &'a mut [bool],
+    blocked: &'a mut [bool],
+    records: &'a mut [SafetyRecord],
+    scratch: PerChunk<'a, Scratch>,
+}
+
+impl TeamRobots<'_> {
+    /// Robot `k` of the view at `pose` with body `body` filters its
+    /// controller's `nominal` command against the true look-ahead points it
+    /// senses; the outcome is recorded and kept as its held command.
+    pub fn filter_robot(&mut self, k: usize, pose: &Pose, nominal: Twist, body: &Body) -> Twist {
+        let Scratch {
+            sensed,
+            constraints,
+        } = &mut self.scratch.0[0];
+        sensed.clear();
+        let neighbourhood = self.neighbourhood;
+        neighbourhood.for_each_within(self.first + k, |j, _| {
+            sensed.push(neighbourhood.point(j));
+        });
+        let f = self
+            .filter
+            .filter(pose, nominal, body, sensed, self.blocked[k], constraints);
+        self.record(k, nominal, &f);
+        f.twist
+    }
+
+    /// Records robot `k`'s sample: its controller's `nominal` command and what
+    /// the filter made of it.
+    pub fn record(&mut self, k: usize, nominal: Twist, f: &Filtered) {
+        self.nominal[k] = nominal;
+        self.filtered[k] = f.twist;
+        self.changed[k] = f.changed;
+        self.blocked[k] = f.blocked;
+        self.records[k].count(f);
+    }
+
+    /// Robot `k`'s commands at its last sample.
+    pub fn command(&self, k: usize) -> SafeCommand {
+        command(self.nominal, self.filtered, self.changed, k)
+    }
+}
+
+impl Split for TeamRobots<'_> {
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (nominal, nominal_b) = self.nominal.split_at_mut(mid);
+        let (filtered, filtered_b) = self.filtered.split_at_mut(mid);
+        let (changed, changed_b) = self.changed.split_at_mut(mid);
+        let (blocked, blocked_b) = self.blocked.split_at_mut(mid);
+        let (records, records_b) = self.records.split_at_mut(mid);
+        let (scratch, scratch_b) = self.scratch.split_at(mid);
+        (
+            TeamRobots {
+                filter: self.filter,
+                neighbourhood: self.neighbourhood,
+                first: self.first,
+                nominal,
+                filtered,
+                changed,
+                blocked,
+                records,
+                scratch,
+            },
+            TeamRobots {
+                filter: self.filter,
+                neighbourhood: self.neighbourhood,
+                first: self.first + mid,
+                nominal: nominal_b,
+                filtered: filtered_b,
+                changed: changed_b,
+                blocked: blocked_b,
+                records: records_b,
+                scratch: scratch_b,
+            },
+        )
     }
 }
