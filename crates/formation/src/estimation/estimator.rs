@@ -5,7 +5,8 @@
 //! module are one follower's laws, computed from its own estimate, its neighbours'
 //! messages and (if it hears the leader) the leader's broadcast; [`TeamEstimator`]
 //! solves the whole team's rates exactly, as the continuous-time system defines
-//! them.
+//! them: by the closed form of docs/method.md §6 where it holds, by the sparse
+//! solve otherwise.
 
 use crate::estimation::cholesky::{Row, Workspace};
 use crate::estimation::graph::CommunicationGraph;
@@ -13,6 +14,12 @@ use crate::model::unicycle::{Pose, PoseRate, Twist, kinematics};
 use crate::team::parallel::for_each_chunk;
 use crate::team::per_follower::PerFollower;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The closed form holds while every estimated heading lies within this many
+/// radians of the leader's: any two then differ by at most `2·NEAR < π`, so no
+/// difference wraps (the margin below `π/2` absorbs the rounding of the test).
+const NEAR: f64 = 1.5;
 
 /// What a follower that hears the leader measures: the leader's pose `ξ_0`, its
 /// rate `ξ̇_0 = (v_0 cos θ_0, v_0 sin θ_0, ω_0)` and its speed `v_0`.
@@ -172,13 +179,20 @@ impl Estimates<'_> {
 /// `(H ⊗ I₃)·ξ̇ = −[Ξ_i e_i]_i + a ⊗ ξ̇_0`, one solve with the sparse Cholesky
 /// factor of `H` (computed once with the graph) for the three pose components
 /// together. Row by row this makes `e_i' = −Ξ_i e_i` (Theorem 1).
+///
+/// When every follower has the same `Ξ` and no heading difference wraps, the
+/// solution is `ξ̇_i = ξ̇_0 − Ξ (ξ_i − ξ_0)` exactly (docs/method.md §6), which
+/// [`solve`](Self::solve) computes instead, in `O(n)`.
 #[derive(Debug, Clone)]
 pub struct TeamEstimator {
     graph: Arc<CommunicationGraph>,
     xi: PerFollower<[f64; 3]>,
     speed: SpeedGains,
     /// The right-hand sides and solution, in the factor's order; allocated once.
+    /// After the closed form, the rates in the followers' order instead.
     work: Workspace,
+    /// Whether the last solve was the closed form.
+    closed: bool,
 }
 
 impl TeamEstimator {
@@ -196,6 +210,7 @@ impl TeamEstimator {
             xi,
             speed,
             work,
+            closed: false,
         }
     }
 
@@ -213,7 +228,59 @@ impl TeamEstimator {
     /// Solves for every follower's pose-estimate rate `ξ̇_i` (read them with
     /// [`pose_rate`](Self::pose_rate)), over chunks of followers in parallel when
     /// `parallel` (the result does not depend on it). Allocation-free.
+    ///
+    /// With one `Ξ` for all, every estimate finite and every estimated heading
+    /// within [`NEAR`] of the leader's, this is the closed form; otherwise the
+    /// sparse solve.
     pub fn solve(&mut self, leader: &LeaderState, estimates: &Estimates, parallel: bool) {
+        self.closed = self.xi.stored() == 1 && self.closed_form(leader, estimates, parallel);
+        if !self.closed {
+            self.solve_exactly(leader, estimates, parallel);
+        }
+    }
+
+    /// Writes `ξ̇_i = ξ̇_0 − Ξ (ξ_i − ξ_0)` into the workspace, row `i` for
+    /// follower `i`, and says whether it holds: whether every estimate is finite
+    /// and every estimated heading within [`NEAR`] of the leader's, so that no
+    /// difference wraps. `Ξ` is follower 0's, everyone's when the caller uses it.
+    ///
+    /// Without wraps `e = H·ξ − a ⊗ ξ_0`, and `H·1 = a` (the Laplacian's rows sum to
+    /// zero), so `H⁻¹(−Ξ e + a ⊗ ξ̇_0) = −Ξ ξ + 1 ⊗ (Ξ ξ_0 + ξ̇_0)`.
+    fn closed_form(&mut self, leader: &LeaderState, estimates: &Estimates, parallel: bool) -> bool {
+        let xi = *self.xi.get(0);
+        let (l, rate) = (leader.pose, leader.rate);
+        let far = AtomicBool::new(false);
+        for_each_chunk(
+            self.work.rhs_mut(),
+            self.graph.followers(),
+            parallel,
+            &|rows, out: &mut [Row]| {
+                let mut near = true;
+                let columns = estimates.x[rows.clone()]
+                    .iter()
+                    .zip(&estimates.y[rows.clone()])
+                    .zip(&estimates.theta[rows]);
+                for (row, ((&x, &y), &theta)) in out.iter_mut().zip(columns) {
+                    let d = [x - l.x, y - l.y, theta - l.theta];
+                    // False for NaN: a diverging estimate takes the solve, as before.
+                    near &= d[0].is_finite() & d[1].is_finite() & (d[2].abs() <= NEAR);
+                    *row = [
+                        rate.x - xi[0] * d[0],
+                        rate.y - xi[1] * d[1],
+                        rate.theta - xi[2] * d[2],
+                    ];
+                }
+                if !near {
+                    far.store(true, Ordering::Relaxed);
+                }
+            },
+        );
+        !far.into_inner()
+    }
+
+    /// The sparse solve: assembles `−Ξ_i e_i + a_i0 ξ̇_0` in the factor's order and
+    /// solves with the factor of `H`.
+    fn solve_exactly(&mut self, leader: &LeaderState, estimates: &Estimates, parallel: bool) {
         let Self {
             graph, work, xi, ..
         } = self;
@@ -246,7 +313,12 @@ impl TeamEstimator {
     /// `ξ̇_i` of the last [`solve`](Self::solve).
     #[inline]
     pub fn pose_rate(&self, i: usize) -> PoseRate {
-        let [x, y, theta] = self.work.solution()[self.graph.factor().position(i)];
+        let row = if self.closed {
+            i
+        } else {
+            self.graph.factor().position(i)
+        };
+        let [x, y, theta] = self.work.solution()[row];
         PoseRate::new(x, y, theta)
     }
 
@@ -403,6 +475,139 @@ mod tests {
                     && (a.y - b.y).abs() < 1e-12
                     && (a.theta - b.theta).abs() < 1e-12
             );
+        }
+    }
+
+    /// A `k × k` grid (4-neighbour links, weights 0.5…1.5) whose first row hears
+    /// the leader, and a path of `k²` followers whose first hears it.
+    fn lattices(k: usize) -> [CommunicationGraph; 2] {
+        let weight = |i: usize| 0.5 + (i % 7) as f64 / 6.0;
+        let mut grid = Topology {
+            followers: k * k,
+            leader: (0..k).map(|c| (c, weight(c))).collect(),
+            edges: Vec::new(),
+        };
+        for r in 0..k {
+            for c in 0..k {
+                let i = r * k + c;
+                if c + 1 < k {
+                    grid.edges.push((i, i + 1, weight(i)));
+                }
+                if r + 1 < k {
+                    grid.edges.push((i, i + k, weight(i + 3)));
+                }
+            }
+        }
+        let path = Topology {
+            followers: k * k,
+            leader: vec![(0, 1.0)],
+            edges: (1..k * k).map(|i| (i - 1, i, weight(i))).collect(),
+        };
+        [grid, path].map(|t| CommunicationGraph::new(&t).unwrap())
+    }
+
+    /// Columns of estimates `ξ_i = ξ_0 + spread · wave(i)`.
+    fn waves(n: usize, l: &LeaderState, spread: [f64; 3]) -> [Vec<f64>; 4] {
+        let wave = |i: usize, k: f64| (i as f64 * 0.37 + k).sin();
+        [
+            (0..n)
+                .map(|i| l.pose.x + spread[0] * wave(i, 0.0))
+                .collect(),
+            (0..n)
+                .map(|i| l.pose.y + spread[1] * wave(i, 1.0))
+                .collect(),
+            (0..n)
+                .map(|i| l.pose.theta + spread[2] * wave(i, 2.0))
+                .collect(),
+            vec![0.0; n],
+        ]
+    }
+
+    fn view(c: &[Vec<f64>; 4]) -> Estimates<'_> {
+        Estimates {
+            x: &c[0],
+            y: &c[1],
+            theta: &c[2],
+            speed: &c[3],
+        }
+    }
+
+    fn pose_rates(est: &TeamEstimator) -> Vec<[f64; 3]> {
+        (0..est.graph().followers())
+            .map(|i| {
+                let r = est.pose_rate(i);
+                [r.x, r.y, r.theta]
+            })
+            .collect()
+    }
+
+    /// The closed form against the sparse solve it replaces, on graphs large
+    /// enough to be cut into tasks; the solve on one and on two threads.
+    #[test]
+    fn the_closed_form_is_the_sparse_solve() {
+        let l = leader();
+        let xi = [1.0, 2.0, 0.5];
+        for graph in lattices(60) {
+            let n = graph.followers();
+            let mut est = TeamEstimator::new(Arc::new(graph), vec![xi; n], team(vec![xi; 4]).speed);
+            let columns = waves(n, &l, [3.0, 2.0, 1.4]);
+            let x = view(&columns);
+            est.solve(&l, &x, true);
+            assert!(est.closed);
+            let closed = pose_rates(&est);
+            for (i, r) in closed.iter().enumerate() {
+                let p = x.pose(i);
+                let want = [
+                    l.rate.x - xi[0] * (p.x - l.pose.x),
+                    l.rate.y - xi[1] * (p.y - l.pose.y),
+                    l.rate.theta - xi[2] * (p.theta - l.pose.theta),
+                ];
+                assert_eq!(*r, want);
+            }
+            est.solve_exactly(&l, &x, false);
+            est.closed = false;
+            let serial = pose_rates(&est);
+            est.solve_exactly(&l, &x, true);
+            assert_eq!(pose_rates(&est), serial, "the solve depends on the threads");
+            for (a, b) in closed.iter().zip(&serial) {
+                for k in 0..3 {
+                    assert!((a[k] - b[k]).abs() < 1e-9, "{a:?} vs {b:?}");
+                }
+            }
+        }
+    }
+
+    /// Headings far from the leader's, a non-finite
+    /// estimate, or different gains: the sparse solve.
+    #[test]
+    fn otherwise_the_rates_are_the_sparse_solve() {
+        let l = leader();
+        let [grid, _] = lattices(20);
+        let n = grid.followers();
+        let graph = Arc::new(grid);
+        let speed = team(vec![[1.0; 3]; 4]).speed;
+        let mut own = vec![[1.0, 2.0, 0.5]; n];
+        own[7] = [1.0, 2.0, 0.6];
+        let far = waves(n, &l, [3.0, 2.0, 2.5]);
+        let mut diverged = waves(n, &l, [3.0, 2.0, 1.0]);
+        diverged[1][5] = f64::NAN;
+        for (xi, columns) in [
+            (vec![[1.0, 2.0, 0.5]; n], far),
+            (vec![[1.0, 2.0, 0.5]; n], diverged),
+            (own, waves(n, &l, [3.0, 2.0, 1.0])),
+        ] {
+            let mut est = TeamEstimator::new(graph.clone(), xi, speed);
+            let x = view(&columns);
+            est.solve(&l, &x, false);
+            assert!(!est.closed);
+            let rates = pose_rates(&est);
+            est.solve_exactly(&l, &x, false);
+            let same = pose_rates(&est)
+                .iter()
+                .flatten()
+                .zip(rates.iter().flatten())
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same);
         }
     }
 
