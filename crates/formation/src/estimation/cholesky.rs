@@ -3,7 +3,9 @@
 //!
 //! The symbolic analysis (an approximate-minimum-degree ordering `P` that keeps
 //! the fill of `L` small, the elimination tree and the supernodes) and the numeric
-//! factorization are faer's, done once per run. The solve is ours: each
+//! factorization are faer's, done once per run; when the graph of the matrix is a
+//! forest, `P` is [`ordering::forest`]'s instead, which makes no fill and
+//! balanced subtrees. The solve is ours: each
 //! evaluation solves `H·X = B` for three right-hand sides stored row by row, and
 //! the substitutions below stream the factor once per direction for all three,
 //! which is what bounds their speed.
@@ -26,8 +28,10 @@
 //! The cut depends on the factor alone, so the arithmetic, and every bit of the
 //! result, is the same on any number of threads.
 
+use crate::estimation::ordering;
 use faer::Side;
 use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
 };
@@ -127,7 +131,27 @@ impl SparseCholesky {
             .collect();
         let a = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, &triplets)
             .map_err(|_| FactorError::TooLarge)?;
+        let off_diagonal = || triplets.iter().filter(|t| t.row != t.col);
+        let forest = (off_diagonal().count() < n)
+            .then(|| {
+                let edges: Vec<(u32, u32)> = off_diagonal().map(|t| (t.row, t.col)).collect();
+                ordering::forest(n, &edges)
+            })
+            .flatten()
+            .map(|order| {
+                let mut inverse = vec![0u32; n];
+                for (k, &v) in order.iter().enumerate() {
+                    inverse[v as usize] = k as u32;
+                }
+                (order, inverse)
+            });
         drop(triplets);
+        let ordering = match &forest {
+            Some((order, inverse)) => {
+                SymmetricOrdering::Custom(PermRef::new_checked(order, inverse, n))
+            }
+            None => SymmetricOrdering::Amd,
+        };
         // Small teams get one dense block (faer's relaxed supernodes), which
         // their solves run through fastest. Large ones get the factor faer picks
         // by its flop count, simplicial or supernodal, with exact supernodes:
@@ -150,9 +174,8 @@ impl SparseCholesky {
             },
             ..Default::default()
         };
-        let symbolic =
-            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
-                .map_err(|_| FactorError::TooLarge)?;
+        let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ordering, params)
+            .map_err(|_| FactorError::TooLarge)?;
         let mut values = Vec::new();
         values
             .try_reserve_exact(symbolic.len_val())
@@ -707,19 +730,28 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_grid_is_cut_into_tasks_and_solved_to_a_small_residual() {
-        let (n, t) = grid(80, 1.0);
-        let f = SparseCholesky::new(n, t.iter().copied()).unwrap();
-        assert!(f.tasks.len() > 2, "{} tasks", f.tasks.len());
-        assert!(!f.top.is_empty());
+    /// A path of `n` unknowns, its links weighing 0.5…1.5, plus 1 on node 0.
+    fn path(n: usize) -> Vec<(usize, usize, f64)> {
+        let mut t = vec![(0, 0, 1.0)];
+        for i in 1..n {
+            let w = 0.5 + (i % 5) as f64 / 4.0;
+            t.extend([(i, i - 1, -w), (i, i, w), (i - 1, i - 1, w)]);
+        }
+        t
+    }
+
+    /// Solves `H·X = B` on one thread and on two, checks that they agree bit for
+    /// bit, and that the residual is a few ulps of `‖H‖∞ ‖x‖∞` (`norm` bounds
+    /// `‖H‖∞`).
+    fn solves_to_a_small_residual(f: &SparseCholesky, t: &[(usize, usize, f64)], norm: f64) {
+        let n = f.order();
         let b: Vec<Row> = (0..n)
             .map(|i| [i as f64, (i % 7) as f64 - 3.0, 1.0])
             .collect();
         let x = f.solve_rows(&b, true);
         assert_eq!(x, f.solve_rows(&b, false), "parallel and serial differ");
         let mut back = vec![[0.0; RHS]; n];
-        for &(r, c, v) in &t {
+        for &(r, c, v) in t {
             for k in 0..RHS {
                 back[r][k] += v * x[c][k];
                 if r != c {
@@ -727,14 +759,38 @@ mod tests {
                 }
             }
         }
-        // ‖H‖∞ = 8: the residual of a backward-stable solve is a few ulps of 8·‖x‖∞.
-        let scale = 8.0 * x.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = norm * x.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
         for i in 0..n {
             for k in 0..RHS {
                 let r = (back[i][k] - b[i][k]).abs();
                 assert!(r < 1e-12 * scale, "residual {r} at row {i} (scale {scale})");
             }
         }
+    }
+
+    #[test]
+    fn a_grid_is_cut_into_tasks_and_solved_to_a_small_residual() {
+        let (n, t) = grid(80, 1.0);
+        let f = SparseCholesky::new(n, t.iter().copied()).unwrap();
+        assert!(f.tasks.len() > 2, "{} tasks", f.tasks.len());
+        assert!(!f.top.is_empty());
+        solves_to_a_small_residual(&f, &t, 8.0);
+    }
+
+    /// A path is a forest: no fill, and two halves that run in parallel.
+    #[test]
+    fn a_path_is_factored_without_fill_in_two_halves() {
+        let n = 10_000;
+        let t = path(n);
+        let f = SparseCholesky::new(n, t.iter().copied()).unwrap();
+        assert_eq!(f.stored_entries(), 2 * n - 1);
+        let largest = f.tasks.iter().map(|t| f.task_columns(t).len()).max();
+        assert!(
+            f.tasks.len() >= 2 && largest <= Some(n / 2),
+            "{:?}",
+            f.tasks
+        );
+        solves_to_a_small_residual(&f, &t, 7.0);
     }
 
     #[test]
