@@ -15,7 +15,9 @@
 //! *supernode*: columns `b…e` (`m = e − b`) with the off-diagonal rows `P_s`
 //! (`p = |P_s|`), all ancestors in the elimination tree. Its values are one dense
 //! column-major `(m + p) × m` block: the lower-triangular diagonal block on top,
-//! the rows `P_s` below.
+//! the rows `P_s` below. A supernode of one column (all of a forest's) is its
+//! diagonal entry followed by its rows, and the substitutions take it without the
+//! diagonal block's loop.
 //!
 //! # Parallel substitution without races
 //! Supernodes come in postorder, so every subtree of the elimination tree is a
@@ -467,9 +469,7 @@ impl SparseCholesky {
             parallel,
             &|task, x, first, updates: &mut [Row]| {
                 updates.fill([0.0; RHS]);
-                for s in task.first..=task.last {
-                    self.forward_supernode(s, x, first, Some(updates));
-                }
+                self.forward(task.first..=task.last, x, first, Some(updates));
             },
         );
         for (slot, &r) in self.top_rows.iter().enumerate() {
@@ -481,13 +481,10 @@ impl SparseCholesky {
                 }
             }
         }
-        for &s in &self.top {
-            self.forward_supernode(s as usize, &mut w.x, 0, None);
-        }
+        self.forward(self.top.iter().map(|&s| s as usize), &mut w.x, 0, None);
         // Backward: Lᵀ·X = Z, the top first, then the tasks reading the top.
-        for &s in self.top.iter().rev() {
-            self.backward_supernode(s as usize, &mut w.x, 0, None);
-        }
+        let top = self.top.iter().rev().map(|&s| s as usize);
+        self.backward(top, &mut w.x, 0, None);
         for (slot, &r) in self.top_rows.iter().enumerate() {
             w.top_x[slot] = w.x[r as usize];
         }
@@ -500,9 +497,7 @@ impl SparseCholesky {
             &|(), _| ((), ()),
             parallel,
             &|task, x, first, ()| {
-                for s in (task.first..=task.last).rev() {
-                    self.backward_supernode(s, x, first, Some(top_x));
-                }
+                self.backward((task.first..=task.last).rev(), x, first, Some(top_x));
             },
         );
     }
@@ -552,105 +547,163 @@ impl SparseCholesky {
         }
     }
 
+    /// Supernode `s`: its first column `b`, its number of columns `m`, its
+    /// off-diagonal rows `P_s`, and its block (column-major, `m + |P_s|` rows).
+    #[inline(always)]
+    fn supernode(&self, s: usize) -> (usize, usize, &[u32], &[f64]) {
+        let (b, e) = (self.begin[s] as usize, self.begin[s + 1] as usize);
+        let pattern = self.pattern_of(s);
+        let start = self.block[s];
+        let len = (e - b) * (e - b + pattern.len());
+        (b, e - b, pattern, &self.values[start..start + len])
+    }
+
+    /// Forward substitution over `supernodes`, in that order: for each,
     /// `x_b…e ← L_diag⁻¹ x_b…e`, then `x_P −= L_below · x_b…e`. `x` starts at
     /// column `offset`; with `updates`, top rows accumulate into it instead.
-    #[inline]
-    fn forward_supernode(
+    fn forward(
         &self,
-        s: usize,
+        supernodes: impl Iterator<Item = usize>,
         x: &mut [Row],
         offset: usize,
         mut updates: Option<&mut [Row]>,
     ) {
-        let cols = self.columns(s);
-        let m = cols.len();
-        let pattern = self.pattern_of(s);
-        let ld = m + pattern.len();
-        let block = &self.values[self.block[s]..self.block[s] + ld * m];
-        let b = cols.start - offset;
-        for j in 0..m {
-            let column = &block[j * ld..(j + 1) * ld];
-            let xj = x[b + j].map(|v| v * column[j]);
-            x[b + j] = xj;
-            for (i, &l) in column[j + 1..m].iter().enumerate() {
-                let xi = &mut x[b + j + 1 + i];
-                for k in 0..RHS {
-                    xi[k] -= l * xj[k];
-                }
+        for s in supernodes {
+            let (b, m, pattern, block) = self.supernode(s);
+            let b = b - offset;
+            let mut top = updates.as_deref_mut().filter(|_| self.touches_top[s]);
+            if m == 1 {
+                // One column (a path's, a tree's): its diagonal, then its rows.
+                let xj = x[b].map(|v| v * block[0]);
+                x[b] = xj;
+                self.subtract(pattern, &block[1..], xj, x, offset, top);
+                continue;
             }
-            match updates.as_deref_mut() {
-                Some(u) if self.touches_top[s] => {
-                    for (&r, &l) in pattern.iter().zip(&column[m..]) {
-                        let r = r as usize;
-                        let target = match self.top_slot[r] {
-                            NOT_TOP => &mut x[r - offset],
-                            slot => {
-                                let u = &mut u[slot as usize];
-                                for k in 0..RHS {
-                                    u[k] += l * xj[k];
-                                }
-                                continue;
-                            }
-                        };
-                        for k in 0..RHS {
-                            target[k] -= l * xj[k];
-                        }
+            let ld = m + pattern.len();
+            for j in 0..m {
+                let column = &block[j * ld..(j + 1) * ld];
+                let xj = x[b + j].map(|v| v * column[j]);
+                x[b + j] = xj;
+                for (i, &l) in column[j + 1..m].iter().enumerate() {
+                    let xi = &mut x[b + j + 1 + i];
+                    for k in 0..RHS {
+                        xi[k] -= l * xj[k];
                     }
                 }
-                _ => {
-                    for (&r, &l) in pattern.iter().zip(&column[m..]) {
-                        let target = &mut x[r as usize - offset];
-                        for k in 0..RHS {
-                            target[k] -= l * xj[k];
-                        }
+                let top = top.as_deref_mut();
+                self.subtract(pattern, &column[m..], xj, x, offset, top);
+            }
+        }
+    }
+
+    /// `x_r −= l_r x_j` for the rows `r` of `pattern`, `l` their entries of
+    /// column `j`; with `updates`, top rows accumulate `l_r x_j` into it instead.
+    #[inline(always)]
+    fn subtract(
+        &self,
+        pattern: &[u32],
+        below: &[f64],
+        xj: Row,
+        x: &mut [Row],
+        offset: usize,
+        updates: Option<&mut [Row]>,
+    ) {
+        let rows = pattern.iter().zip(below);
+        match updates {
+            Some(u) => {
+                for (&r, &l) in rows {
+                    let r = r as usize;
+                    let (target, sign) = match self.top_slot[r] {
+                        NOT_TOP => (&mut x[r - offset], -l),
+                        slot => (&mut u[slot as usize], l),
+                    };
+                    for k in 0..RHS {
+                        target[k] += sign * xj[k];
+                    }
+                }
+            }
+            None => {
+                for (&r, &l) in rows {
+                    let target = &mut x[r as usize - offset];
+                    for k in 0..RHS {
+                        target[k] -= l * xj[k];
                     }
                 }
             }
         }
     }
 
+    /// Backward substitution over `supernodes`, in that order: for each,
     /// `x_b…e ← L_diagᵀ⁻¹ (x_b…e − L_belowᵀ x_P)`; with `top_x`, top rows are
     /// read from it.
-    #[inline]
-    fn backward_supernode(&self, s: usize, x: &mut [Row], offset: usize, top_x: Option<&[Row]>) {
-        let cols = self.columns(s);
-        let m = cols.len();
-        let pattern = self.pattern_of(s);
-        let ld = m + pattern.len();
-        let block = &self.values[self.block[s]..self.block[s] + ld * m];
-        let b = cols.start - offset;
-        for j in (0..m).rev() {
-            let column = &block[j * ld..(j + 1) * ld];
-            let mut acc = x[b + j];
-            for (i, &l) in column[j + 1..m].iter().enumerate() {
-                let xi = x[b + j + 1 + i];
-                for k in 0..RHS {
-                    acc[k] -= l * xi[k];
-                }
+    fn backward(
+        &self,
+        supernodes: impl Iterator<Item = usize>,
+        x: &mut [Row],
+        offset: usize,
+        top_x: Option<&[Row]>,
+    ) {
+        for s in supernodes {
+            let (b, m, pattern, block) = self.supernode(s);
+            let b = b - offset;
+            let top = top_x.filter(|_| self.touches_top[s]);
+            if m == 1 {
+                // One column: its rows, then its diagonal.
+                let acc = self.gather(pattern, &block[1..], x[b], x, offset, top);
+                x[b] = acc.map(|v| v * block[0]);
+                continue;
             }
-            match top_x {
-                Some(t) if self.touches_top[s] => {
-                    for (&r, &l) in pattern.iter().zip(&column[m..]) {
-                        let xr = match self.top_slot[r as usize] {
-                            NOT_TOP => x[r as usize - offset],
-                            slot => t[slot as usize],
-                        };
-                        for k in 0..RHS {
-                            acc[k] -= l * xr[k];
-                        }
+            let ld = m + pattern.len();
+            for j in (0..m).rev() {
+                let column = &block[j * ld..(j + 1) * ld];
+                let mut acc = x[b + j];
+                for (i, &l) in column[j + 1..m].iter().enumerate() {
+                    let xi = x[b + j + 1 + i];
+                    for k in 0..RHS {
+                        acc[k] -= l * xi[k];
                     }
                 }
-                _ => {
-                    for (&r, &l) in pattern.iter().zip(&column[m..]) {
-                        let xr = x[r as usize - offset];
-                        for k in 0..RHS {
-                            acc[k] -= l * xr[k];
-                        }
-                    }
-                }
+                let acc = self.gather(pattern, &column[m..], acc, x, offset, top);
+                x[b + j] = acc.map(|v| v * column[j]);
             }
-            x[b + j] = acc.map(|v| v * column[j]);
         }
+    }
+
+    /// `acc − Σ_r l_r x_r` over the rows `r` of `pattern`, `l` their entries of
+    /// one column; with `top_x`, top rows are read from it.
+    #[inline(always)]
+    fn gather(
+        &self,
+        pattern: &[u32],
+        below: &[f64],
+        mut acc: Row,
+        x: &[Row],
+        offset: usize,
+        top_x: Option<&[Row]>,
+    ) -> Row {
+        let rows = pattern.iter().zip(below);
+        match top_x {
+            Some(t) => {
+                for (&r, &l) in rows {
+                    let xr = match self.top_slot[r as usize] {
+                        NOT_TOP => x[r as usize - offset],
+                        slot => t[slot as usize],
+                    };
+                    for k in 0..RHS {
+                        acc[k] -= l * xr[k];
+                    }
+                }
+            }
+            None => {
+                for (&r, &l) in rows {
+                    let xr = x[r as usize - offset];
+                    for k in 0..RHS {
+                        acc[k] -= l * xr[k];
+                    }
+                }
+            }
+        }
+        acc
     }
 }
 
@@ -791,6 +844,31 @@ mod tests {
             f.tasks
         );
         solves_to_a_small_residual(&f, &t, 7.0);
+    }
+
+    /// A path's factor past the dense size has columns of their own: the
+    /// substitutions' one-column case, its tasks and top, against nalgebra's
+    /// dense solve.
+    #[test]
+    fn one_column_supernodes_agree_with_a_dense_solve() {
+        let n = 200;
+        let t = path(n);
+        let f = SparseCholesky::new(n, t.iter().copied()).unwrap();
+        assert!((0..f.supernodes()).all(|s| f.columns(s).len() == 1));
+        assert!(f.tasks.len() >= 2 && !f.top.is_empty());
+        let b: Vec<Row> = (0..n)
+            .map(|i| [(i as f64 * 0.3).sin(), 1.0, (i % 3) as f64])
+            .collect();
+        let x = f.solve_rows(&b, true);
+        let dense = nalgebra::Cholesky::new(dense(n, &t)).unwrap();
+        for k in 0..RHS {
+            let want = dense.solve(&DVector::from_iterator(n, b.iter().map(|r| r[k])));
+            let scale = want.amax();
+            for i in 0..n {
+                let error = (x[i][k] - want[i]).abs();
+                assert!(error <= 1e-12 * scale, "{error} at row {i} (scale {scale})");
+            }
+        }
     }
 
     #[test]
