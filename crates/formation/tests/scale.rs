@@ -25,7 +25,9 @@ fn swarm_with(n: usize, shape: &str, topology: &str, extra: &str, tables: &str) 
 
 /// docs/method.md §6: with one Ξ for all and no wrapped difference crossing ±π, the exact
 /// solve gives `ξ̇_i = ξ̇_0 − Ξ (ξ_i − ξ_0)` for every follower — an oracle that
-/// does not use the factor.
+/// does not use the factor. Some estimated headings lie more than 1.5 rad from
+/// the leader's (none differ by π or more), so the estimator takes its sparse
+/// solve, not that closed form (§6).
 #[test]
 fn the_sparse_solve_meets_the_closed_form_on_large_graphs() {
     for (n, shape, topology, extra) in [
@@ -45,7 +47,8 @@ fn the_sparse_solve_meets_the_closed_form_on_large_graphs() {
         let wave = |i: usize, k: f64| (i as f64 * 0.37 + k).sin();
         let x: Vec<f64> = (0..n).map(|i| 2.0 + wave(i, 0.0)).collect();
         let y: Vec<f64> = (0..n).map(|i| 2.5 + wave(i, 1.0)).collect();
-        let theta: Vec<f64> = (0..n).map(|i| 0.6 + 0.5 * wave(i, 2.0)).collect();
+        let theta: Vec<f64> = (0..n).map(|i| 0.6 + 1.55 * wave(i, 2.0)).collect();
+        assert!(theta.iter().any(|t| (t - 0.6).abs() > 1.5));
         let speed = vec![0.0; n];
         let estimates = Estimates {
             x: &x,
@@ -104,8 +107,9 @@ impl formation::sim::simulation::Recorder for Digest {
 /// A team large enough to be stepped in parallel gives the same bits on one
 /// thread and on two: states, commands, E at every output row, and the summary;
 /// with ideal unicycles, with bodies whose limits and acceleration bounds act
-/// on every robot, and with those bodies and the safety filter (which needs
-/// bounded bodies); the bodies' and the filter's passes run over chunks too.
+/// on every robot, with those bodies and the safety filter (which needs
+/// bounded bodies), and with estimates whose rates take the sparse solve; the
+/// bodies' and the filter's passes, and the solve, run over chunks too.
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
     use formation::sim::simulation::Simulation;
@@ -116,12 +120,17 @@ fn one_and_two_threads_agree_bit_for_bit() {
     let safety = "[safety]\nfilter = \"cbf\"\ndistance = 0.1\ngamma = 100.0\nlookahead = 0.05\n\
                   sensing_radius = 1.0\n";
     let both = format!("{bodies}{safety}");
-    for tables in ["", bodies, &both] {
+    // Estimates starting 2.1 rad from the leader's heading: the estimator
+    // takes its parallel sparse solve rather than the closed form (§6).
+    let far = "estimate = [2.0, 2.5, 2.7, 3.0]\n";
+    for (estimate, tables) in [("", ""), ("", bodies), ("", &both), (far, "")] {
         let mut s = swarm_with(
             n,
             "grid",
             "grid",
-            "leaders = 40\ninitial = \"jitter\"\njitter = [0.2, 0.1]\nseed = 3\n",
+            &format!(
+                "leaders = 40\ninitial = \"jitter\"\njitter = [0.2, 0.1]\nseed = 3\n{estimate}"
+            ),
             tables,
         );
         s.duration = 0.3;
