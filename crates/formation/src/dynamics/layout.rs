@@ -178,6 +178,17 @@ pub fn mirror_follower(
     filter: FilterState,
     estimate: LeaderEstimate,
 ) {
+    mirror_into_columns(&mut columns_mut(state, n), i, filter, estimate);
+}
+
+/// [`mirror_follower`] into the followers' columns (or a chunk of them, `i`
+/// counted from the chunk's first follower).
+pub fn mirror_into_columns(
+    columns: &mut [&mut [f64]; COMPONENTS],
+    i: usize,
+    filter: FilterState,
+    estimate: LeaderEstimate,
+) {
     let e = estimate.pose;
     for (c, value) in [
         (SX, filter.x),
@@ -187,7 +198,7 @@ pub fn mirror_follower(
         (THETAHAT, e.theta),
         (VHAT, estimate.speed),
     ] {
-        state[at(n, c, i)] = value;
+        columns[c][i] = value;
     }
 }
 

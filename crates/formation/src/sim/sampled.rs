@@ -21,12 +21,10 @@
 //! vector at each tick, so the metrics and outputs are those of the continuous
 //! mode.
 
-use crate::agent::{
-    FollowerAgent, FollowerConfig, LeaderAgent, SafetyStage, follower_tick, leader_tick,
-};
+use crate::agent::{FollowerAgent, FollowerConfig, LeaderAgent, SafetyStage};
 use crate::dynamics::bodies::Bodies;
 use crate::dynamics::closed_loop::{Commands, SafeCommand, VelocityProfile};
-use crate::dynamics::layout::{self, mirror_follower, mirror_leader};
+use crate::dynamics::layout::{self, COMPONENTS, mirror_into_columns, mirror_leader};
 use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::LeaderState;
 use crate::estimation::graph::CommunicationGraph;
@@ -37,7 +35,8 @@ use crate::model::robot::Robot;
 use crate::model::unicycle::{Pose, Twist, kinematics};
 use crate::scenario::{ReferenceSpec, Scenario};
 use crate::sim::system::{RunError, System};
-use crate::transport::network::{Endpoint, NetworkSpec, SimNetwork};
+use crate::team::parallel::{self, for_each_chunk};
+use crate::transport::network::{Links, NetworkSpec, SimNetwork};
 
 /// What sampled-data agents drive: every robot's body under the command it
 /// holds (zero-order hold) and its unicycle kinematics at the velocity its body
@@ -117,6 +116,13 @@ impl Plant {
         self.commands.followers[i] = command;
     }
 
+    /// The followers' held commands and the commands shown (by follower
+    /// index), to hold new ones in both: what
+    /// [`hold_follower`](Self::hold_follower) does, for all at once.
+    fn follower_commands(&mut self) -> (&mut [Twist], &mut [Twist]) {
+        (&mut self.held[1..], &mut self.commands.followers)
+    }
+
     /// The commands held (the velocities the bodies move at, when they limit
     /// them), and the reference's velocity at the last evaluation.
     pub fn commands(&self) -> &Commands {
@@ -189,7 +195,7 @@ impl Plant {
 
     /// The state's rate `dy = f(t, y)` (layout of [`layout`]).
     pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        dy.fill(0.0);
+        dy[..layout::FOLLOWERS].fill(0.0);
         self.commands.reference = self.reference_at(t);
         if !self.bodies.is_ideal() {
             let Commands {
@@ -211,16 +217,30 @@ impl Plant {
             dy[at..at + 3].copy_from_slice(&[rate.x, rate.y, rate.theta]);
         }
         let n = self.commands.followers.len();
-        for (i, &twist) in self.commands.followers.iter().enumerate() {
-            let rate = kinematics(&layout::follower_pose(y, n, i), twist);
-            for (c, value) in [
-                (layout::X, rate.x),
-                (layout::Y, rate.y),
-                (layout::THETA, rate.theta),
-            ] {
-                dy[layout::at(n, c, i)] = value;
-            }
-        }
+        let (poses, twists) = (layout::columns(y, n), &self.commands.followers);
+        for_each_chunk(
+            layout::columns_mut(dy, n),
+            n,
+            parallel::worth_it(n),
+            &|range, mut rates: [&mut [f64]; COMPONENTS]| {
+                for column in &mut rates {
+                    column.fill(0.0);
+                }
+                let first = range.start;
+                for i in range {
+                    let pose = Pose::new(
+                        poses[layout::X][i],
+                        poses[layout::Y][i],
+                        poses[layout::THETA][i],
+                    );
+                    let rate = kinematics(&pose, twists[i]);
+                    let at = i - first;
+                    rates[layout::X][at] = rate.x;
+                    rates[layout::Y][at] = rate.y;
+                    rates[layout::THETA][at] = rate.theta;
+                }
+            },
+        );
     }
 }
 
@@ -308,21 +328,43 @@ enum Standing {
 
 /// What robot `k` (team number), whose agent last ticked at `last_tick`, does
 /// at a tick at `now`.
-fn standing(
-    network: &SimNetwork,
-    last_tick: Option<f64>,
-    silence: f64,
-    k: usize,
-    now: f64,
-) -> Standing {
-    if network.failed(k, now) {
+fn standing(links: &Links, last_tick: Option<f64>, silence: f64, k: usize, now: f64) -> Standing {
+    if links.failed(k, now) {
         Standing::Stopped
-    } else if !network.offline(k, now) {
+    } else if !links.offline(k, now) {
         Standing::Ticks
     } else if last_tick.is_none_or(|at| now - at > silence) {
         Standing::Stopped
     } else {
         Standing::Coasts
+    }
+}
+
+/// What every robot does at this tick and what it senses, by team number:
+/// decided one robot after another, before any agent ticks, so that the
+/// sensing noise is drawn in team order however the agents are then spread
+/// over threads.
+#[derive(Default)]
+struct Senses {
+    standing: Vec<Standing>,
+    /// The pose each robot that ticks senses of itself.
+    own: Vec<Pose>,
+    /// The poses the robots sense around them, one robot after another:
+    /// robot `k`'s are `around[ends[k]..ends[k + 1]]`.
+    around: Vec<Pose>,
+    ends: Vec<usize>,
+    /// The poses one robot senses around it.
+    scratch: Vec<Pose>,
+}
+
+impl Senses {
+    /// Robot `k`'s standing, own sensed pose and surroundings.
+    fn of(&self, k: usize) -> (Standing, Pose, &[Pose]) {
+        (
+            self.standing[k],
+            self.own[k],
+            &self.around[self.ends[k]..self.ends[k + 1]],
+        )
     }
 }
 
@@ -334,12 +376,7 @@ pub struct SampledLoop {
     network: SimNetwork,
     spec: NetworkSpec,
     plant: Plant,
-    /// Per robot (0 the leader), the messages collected at this tick.
-    arrived: Vec<Vec<Vec<u8>>>,
-    inbox: Vec<Vec<u8>>,
-    out: Vec<u8>,
-    /// The poses the robot ticking senses around it.
-    surroundings: Vec<Pose>,
+    senses: Senses,
     /// Per robot (0 the leader), the time of its agent's last tick.
     last_tick: Vec<Option<f64>>,
     /// Whether the reference's clock pauses while the leader is held.
@@ -385,98 +422,125 @@ impl SampledLoop {
                 Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
                 scenario.safety_filter().map(|f| TeamSafety::new(f, n + 1)),
             ),
-            arrived: vec![Vec::new(); n + 1],
-            inbox: Vec::new(),
-            out: Vec::new(),
-            surroundings: Vec::new(),
+            senses: Senses::default(),
             last_tick: vec![None; n + 1],
             pause_reference: scenario.recovery().is_some(),
         })
     }
 
-    /// One control tick at `now`: collect, tick every agent, mirror its states.
-    fn tick(&mut self, now: f64, state: &mut [f64]) {
-        for (robot, arrived) in self.arrived.iter_mut().enumerate() {
-            arrived.clear();
-            self.network.deliver(robot, now, arrived);
-        }
-        let (leader_pose, reference) = (layout::leader_pose(state), layout::reference_pose(state));
-        let leader = Robot::Leader.team_number();
+    /// Decides every robot's standing at `now` and senses for those that
+    /// tick, in team order (the leader first).
+    fn sense(&mut self, now: f64, state: &[f64]) {
+        let n = self.followers.len();
         let silence = self.spec.silence;
-        let stands = standing(&self.network, self.last_tick[leader], silence, leader, now);
+        let s = &mut self.senses;
+        s.standing.clear();
+        s.own.clear();
+        s.around.clear();
+        s.ends.clear();
+        s.ends.push(0);
+        for k in 0..=n {
+            let stands = standing(self.network.links(), self.last_tick[k], silence, k, now);
+            let mut own = Pose::default();
+            if stands == Standing::Ticks {
+                self.last_tick[k] = Some(now);
+                own = self
+                    .network
+                    .sense(layout::robot_pose(state, n, Robot::numbered(k)));
+                let network = &mut self.network;
+                self.plant
+                    .surroundings(k, state, |p| network.sense(p), &mut s.scratch);
+                s.around.extend_from_slice(&s.scratch);
+            }
+            s.standing.push(stands);
+            s.own.push(own);
+            s.ends.push(s.around.len());
+        }
+    }
+
+    /// One control tick at `now`: every robot senses and collects what has
+    /// arrived for it; the leader ticks, then the followers, chunk by chunk
+    /// ([`for_each_chunk`]: in parallel for a large team), each publishing
+    /// its message; then the network routes what was published, so that no
+    /// message reaches anyone in the tick it was sent at. Each agent's states
+    /// are mirrored into `state`.
+    fn tick(&mut self, now: f64, state: &mut [f64]) {
+        self.sense(now, state);
+        let n = self.followers.len();
+        let leader = Robot::Leader.team_number();
+        let (stands, sensed, around) = self.senses.of(leader);
         if self.pause_reference {
             let held = stands == Standing::Stopped && self.network.offline(leader, now);
             self.plant.pause_reference(now, held);
         }
+        let reference_twist = self.plant.reference_at(now);
+        let (links, mailboxes, outboxes) = self.network.posts();
+        // The leader hears nothing: what reaches it is counted and dropped.
+        links.deliver(&mut mailboxes[leader], leader, now, |_| {});
         let leader_command = match stands {
             Standing::Stopped => Twist::default(),
             Standing::Coasts => self.plant.held(leader),
-            Standing::Ticks => {
-                self.last_tick[leader] = Some(now);
-                let sensed = self.network.sense(leader_pose);
-                let network = &mut self.network;
-                self.plant.surroundings(
-                    leader,
-                    state,
-                    |p| network.sense(p),
-                    &mut self.surroundings,
-                );
-                let reference_twist = self.plant.reference_at(now);
-                let mut transport =
-                    Endpoint::new(&mut self.network, &mut self.arrived[leader], leader, now);
-                leader_tick(
-                    &mut self.leader,
-                    &mut transport,
-                    now,
-                    sensed,
-                    reference,
-                    reference_twist,
-                    &self.surroundings,
-                    &mut self.out,
-                )
-            }
+            Standing::Ticks => self.leader.tick(
+                now,
+                sensed,
+                layout::reference_pose(state),
+                reference_twist,
+                around,
+                outboxes[leader].message(),
+            ),
         };
-        self.plant.hold_leader(leader_pose, leader_command);
-        if stands == Standing::Ticks {
-            self.plant.record_safety(leader, self.leader.safety());
-        }
+        self.plant
+            .hold_leader(layout::leader_pose(state), leader_command);
         mirror_leader(state, self.leader.filter());
-        let n = self.followers.len();
-        for (i, agent) in self.followers.iter_mut().enumerate() {
-            let robot = Robot::Follower(i).team_number();
-            let stands = standing(&self.network, self.last_tick[robot], silence, robot, now);
-            let command = match stands {
-                Standing::Stopped => Twist::default(),
-                Standing::Coasts => self.plant.held(robot),
-                Standing::Ticks => {
-                    self.last_tick[robot] = Some(now);
-                    let sensed = self.network.sense(layout::follower_pose(state, n, i));
-                    let network = &mut self.network;
-                    self.plant.surroundings(
-                        robot,
-                        state,
-                        |p| network.sense(p),
-                        &mut self.surroundings,
-                    );
-                    let mut transport =
-                        Endpoint::new(&mut self.network, &mut self.arrived[robot], robot, now);
-                    follower_tick(
-                        agent,
-                        &mut transport,
-                        now,
-                        sensed,
-                        &self.surroundings,
-                        &mut self.inbox,
-                        &mut self.out,
-                    )
+        let senses = &self.senses;
+        let (held, shown) = self.plant.follower_commands();
+        let columns = layout::columns_mut(state, n);
+        for_each_chunk(
+            (
+                (
+                    &mut self.followers[..],
+                    (&mut mailboxes[1..], &mut outboxes[1..]),
+                ),
+                ((held, shown), columns),
+            ),
+            n,
+            parallel::worth_it(n),
+            &|range, ((agents, (mailboxes, outboxes)), ((held, shown), mut columns))| {
+                let first = range.start;
+                for i in range {
+                    let at = i - first;
+                    let robot = Robot::Follower(i).team_number();
+                    let (stands, sensed, around) = senses.of(robot);
+                    let agent = &mut agents[at];
+                    let ticks = stands == Standing::Ticks;
+                    links.deliver(&mut mailboxes[at], robot, now, |bytes| {
+                        if ticks {
+                            agent.receive(bytes, now);
+                        }
+                    });
+                    match stands {
+                        Standing::Stopped => held[at] = Twist::default(),
+                        Standing::Coasts => {}
+                        Standing::Ticks => {
+                            held[at] = agent.tick(now, sensed, around, outboxes[at].message());
+                        }
+                    }
+                    shown[at] = held[at];
+                    mirror_into_columns(&mut columns, at, agent.filter(), agent.estimate());
                 }
+            },
+        );
+        // Each robot's safety stage after its tick, recorded (nothing
+        // without a filter).
+        let ticked = self.plant.safety().is_some();
+        for k in (0..=n).filter(|&k| ticked && self.senses.standing[k] == Standing::Ticks) {
+            let stage = match Robot::numbered(k).follower() {
+                Some(i) => self.followers[i].safety(),
+                None => self.leader.safety(),
             };
-            self.plant.hold_follower(i, command);
-            if stands == Standing::Ticks {
-                self.plant.record_safety(robot, agent.safety());
-            }
-            mirror_follower(state, n, i, agent.filter(), agent.estimate());
+            self.plant.record_safety(k, stage);
         }
+        self.network.route(now, parallel::worth_it(n + 1));
     }
 }
 

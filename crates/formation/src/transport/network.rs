@@ -14,8 +14,9 @@
 //! for messages, stream 1 for sensing), so that the messages' fate does not
 //! depend on the sensing noise nor on how often poses are sensed:
 //!
-//! - [`SimNetwork::send`] by a robot that has not failed draws, for each receiver
-//!   in audience order, first the loss number `u₁ ∈ [0, 1)` (lost if
+//! - [`SimNetwork::route`] draws, for every robot that published since the
+//!   last routing and has not failed, in order of robot number, and for each of
+//!   its receivers in audience order, first the loss number `u₁ ∈ [0, 1)` (lost if
 //!   `u₁ < loss`), then the jitter number `u₂ ∈ [0, 1)` (delay
 //!   `latency + u₂·jitter`). Both are drawn for every receiver, whether the copy
 //!   is lost or not, whether `jitter` is zero or not, whether the receiver has
@@ -29,7 +30,7 @@
 //!   message stream is unaffected either way.
 
 use crate::model::unicycle::Pose;
-use crate::transport::Transport;
+use crate::team::parallel::for_each_chunk;
 use crate::transport::faults::Faults;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -126,13 +127,15 @@ pub struct LinkStats {
     pub lost: u64,
 }
 
-/// A message on its way: ordered by arrival time, then by the order sent.
-#[derive(Debug)]
+/// A copy on its way: ordered by arrival time, then by the order sent; its
+/// bytes are `bytes[start..start + len]` of its receiver's [`Mailbox`].
+#[derive(Debug, Clone, Copy)]
 struct InFlight {
     arrival: f64,
     sequence: u64,
     from: usize,
-    bytes: Vec<u8>,
+    start: usize,
+    len: usize,
 }
 
 impl InFlight {
@@ -164,6 +167,77 @@ impl Ord for InFlight {
     }
 }
 
+/// What is on its way to one robot, and its counts: the copies in order of
+/// arrival, their bytes one after another in one buffer. The buffer is
+/// compacted when most of it is delivered, so that a steady stream of messages
+/// allocates nothing once the buffer has grown to hold what is in flight.
+#[derive(Debug, Default)]
+pub struct Mailbox {
+    queue: BinaryHeap<InFlight>,
+    bytes: Vec<u8>,
+    /// Bytes of `bytes` no copy in the queue refers to.
+    dead: usize,
+    /// The sequence number of the next copy queued: copies to one receiver
+    /// tie on their arrival time in the order they were sent.
+    sequence: u64,
+    stats: LinkStats,
+}
+
+impl Mailbox {
+    /// Queues a copy of `bytes` from `from`, due at `arrival`.
+    fn push(&mut self, arrival: f64, from: usize, bytes: &[u8]) {
+        self.queue.push(InFlight {
+            arrival,
+            sequence: self.sequence,
+            from,
+            start: self.bytes.len(),
+            len: bytes.len(),
+        });
+        self.bytes.extend_from_slice(bytes);
+        self.sequence += 1;
+    }
+
+    /// Drops the bytes of delivered copies once they are most of the buffer,
+    /// moving the rest to its front.
+    fn compact(&mut self) {
+        if self.queue.is_empty() {
+            self.bytes.clear();
+            self.dead = 0;
+            return;
+        }
+        if 2 * self.dead < self.bytes.len() {
+            return;
+        }
+        let mut queue = std::mem::take(&mut self.queue).into_vec();
+        queue.sort_unstable_by_key(|m| m.start);
+        let mut kept = 0;
+        for m in &mut queue {
+            self.bytes.copy_within(m.start..m.start + m.len, kept);
+            m.start = kept;
+            kept += m.len;
+        }
+        self.bytes.truncate(kept);
+        self.queue = BinaryHeap::from(queue);
+        self.dead = 0;
+    }
+}
+
+/// A robot's message to publish at this tick, until the network routes it.
+#[derive(Debug, Default)]
+pub struct Outbox {
+    bytes: Vec<u8>,
+    published: bool,
+}
+
+impl Outbox {
+    /// The buffer to write this tick's message into (its capacity is reused):
+    /// the message is published when the network next routes.
+    pub fn message(&mut self) -> &mut Vec<u8> {
+        self.published = true;
+        &mut self.bytes
+    }
+}
+
 /// One receiver of a robot's messages.
 #[derive(Debug, Clone, Copy)]
 struct Listener {
@@ -171,18 +245,109 @@ struct Listener {
     link: LinkSpec,
 }
 
-/// The simulated network: message queues, failures, statistics and sensing noise.
+/// One sender of a robot's messages: `from`, the receiver's place in its
+/// audience (which of its draws decide the copy), the link.
+#[derive(Debug, Clone, Copy)]
+struct Speaker {
+    from: usize,
+    place: usize,
+    link: LinkSpec,
+}
+
+/// What the network is, as opposed to what is on it: who hears whom over
+/// which links, when robots fail, and the faults.
 #[derive(Debug)]
-pub struct SimNetwork {
+pub struct Links {
     /// `listeners[r]`: robot `r`'s audience with each link's spec.
     listeners: Vec<Vec<Listener>>,
+    /// `speakers[r]`: who robot `r` hears, in order of sender then place.
+    speakers: Vec<Vec<Speaker>>,
     /// Each robot's failure time, `+∞` if it never fails.
     fail_at: Vec<f64>,
     faults: Faults,
-    /// `queues[r]`: the messages on their way to robot `r`.
-    queues: Vec<BinaryHeap<InFlight>>,
-    stats: Vec<LinkStats>,
-    sequence: u64,
+}
+
+impl Links {
+    /// Whether `robot` has failed by `now`.
+    pub fn failed(&self, robot: usize, now: f64) -> bool {
+        self.fail_at.get(robot).is_some_and(|&at| now >= at)
+    }
+
+    /// Whether `robot` is off the network at `now` (an outage): its agent
+    /// hears nothing, not even its own pose, and is heard by no one.
+    pub fn offline(&self, robot: usize, now: f64) -> bool {
+        self.faults.offline(robot, now)
+    }
+
+    /// Hands `take` every message in `mailbox` (robot `to`'s) due at or before
+    /// `now`, in order of arrival time (ties: in order sent), and removes
+    /// them. A failed receiver gets nothing (its messages are dropped as
+    /// lost), nor does a receiver whose link from the sender a fault cut when
+    /// the message was due.
+    pub fn deliver(&self, mailbox: &mut Mailbox, to: usize, now: f64, mut take: impl FnMut(&[u8])) {
+        let failed = self.failed(to, now);
+        while mailbox.queue.peek().is_some_and(|m| m.arrival <= now) {
+            let Some(m) = mailbox.queue.pop() else { break };
+            mailbox.dead += m.len;
+            if failed || self.faults.cut(m.from, to, m.arrival) {
+                mailbox.stats.lost += 1;
+            } else {
+                mailbox.stats.delivered += 1;
+                take(&mailbox.bytes[m.start..m.start + m.len]);
+            }
+        }
+        mailbox.compact();
+    }
+
+    /// Queues in `mailbox` (robot `to`'s) the copies of the messages
+    /// published at `now`: a speaker's copy is decided by its draws
+    /// `[u₁, u₂]`, `draws[first[from] + place]`, if it published (`first`
+    /// is [`NOT_SENT`] for one that did not).
+    fn route_to(
+        &self,
+        mailbox: &mut Mailbox,
+        to: usize,
+        now: f64,
+        outboxes: &[Outbox],
+        first: &[usize],
+        draws: &[[f64; 2]],
+    ) {
+        for s in self.speakers.get(to).into_iter().flatten() {
+            if first[s.from] == NOT_SENT {
+                continue;
+            }
+            let [lose, spread] = draws[first[s.from] + s.place];
+            mailbox.stats.sent += 1;
+            if lose < s.link.loss || now >= self.fail_at[to] || self.faults.cut(s.from, to, now) {
+                mailbox.stats.lost += 1;
+            } else {
+                let arrival = now + s.link.latency + spread * s.link.jitter;
+                mailbox.push(arrival, s.from, &outboxes[s.from].bytes);
+            }
+        }
+    }
+}
+
+/// The mark of a robot that sends nothing at a routing.
+const NOT_SENT: usize = usize::MAX;
+
+/// The simulated network: message queues, failures, statistics and sensing noise.
+///
+/// Each robot has its [`Mailbox`] (what is on its way to it) and its
+/// [`Outbox`] (what it publishes at this tick); [`posts`](Self::posts) hands
+/// them out, one of each per robot, with the [`Links`], so that robots can
+/// collect and publish in parallel. [`route`](Self::route) then sends what was
+/// published: the random numbers in the order of the module's doc, one after
+/// another; the copies, receiver by receiver, in parallel.
+#[derive(Debug)]
+pub struct SimNetwork {
+    links: Links,
+    mailboxes: Vec<Mailbox>,
+    outboxes: Vec<Outbox>,
+    /// Per robot, where its copies' draws start in `draws` at this routing.
+    first: Vec<usize>,
+    /// `[u₁, u₂]` of every copy of this routing.
+    draws: Vec<[f64; 2]>,
     /// Stream 0 of the seed: losses and jitter.
     messages: ChaCha8Rng,
     /// Stream 1 of the seed: sensing noise.
@@ -201,7 +366,7 @@ impl SimNetwork {
             .map(|&to| to + 1)
             .chain(spec.failures.iter().map(|&(r, _)| r + 1))
             .fold(audience.len(), usize::max);
-        let listeners = audience
+        let listeners: Vec<Vec<Listener>> = audience
             .iter()
             .enumerate()
             .map(|(from, receivers)| {
@@ -214,6 +379,16 @@ impl SimNetwork {
                     .collect()
             })
             .collect();
+        let mut speakers = vec![Vec::new(); robots];
+        for (from, audience) in listeners.iter().enumerate() {
+            for (place, l) in audience.iter().enumerate() {
+                speakers[l.to].push(Speaker {
+                    from,
+                    place,
+                    link: l.link,
+                });
+            }
+        }
         let mut fail_at = vec![f64::INFINITY; robots];
         for &(robot, at) in &spec.failures {
             fail_at[robot] = fail_at[robot].min(at);
@@ -223,12 +398,16 @@ impl SimNetwork {
         let mut sensing = ChaCha8Rng::seed_from_u64(spec.seed);
         sensing.set_stream(1);
         Self {
-            listeners,
-            fail_at,
-            faults: spec.faults.clone(),
-            queues: (0..robots).map(|_| BinaryHeap::new()).collect(),
-            stats: vec![LinkStats::default(); robots],
-            sequence: 0,
+            links: Links {
+                listeners,
+                speakers,
+                fail_at,
+                faults: spec.faults.clone(),
+            },
+            mailboxes: (0..robots).map(|_| Mailbox::default()).collect(),
+            outboxes: (0..robots).map(|_| Outbox::default()).collect(),
+            first: vec![NOT_SENT; robots],
+            draws: Vec::new(),
             messages,
             sensing,
             position_noise: spec.position_noise,
@@ -236,76 +415,86 @@ impl SimNetwork {
         }
     }
 
-    /// Robot `from` publishes `bytes` at time `now`: nothing if it has failed by
-    /// `now`; otherwise one copy per receiver, lost with the link's probability,
-    /// else delivered at `now + latency + U(0, jitter)`. A copy for a receiver
-    /// that has already failed, or over a link a fault cuts at `now`, counts as
-    /// lost at once. An unknown `from` sends nothing.
-    pub fn send(&mut self, from: usize, now: f64, bytes: &[u8]) {
-        if self.failed(from, now) {
-            return;
-        }
-        let Some(listeners) = self.listeners.get(from) else {
-            return;
-        };
-        for listener in listeners {
-            let lose: f64 = self.messages.random();
-            let spread: f64 = self.messages.random();
-            let to = listener.to;
-            let stats = &mut self.stats[to];
-            stats.sent += 1;
-            if lose < listener.link.loss
-                || now >= self.fail_at[to]
-                || self.faults.cut(from, to, now)
-            {
-                stats.lost += 1;
-                continue;
-            }
-            self.queues[to].push(InFlight {
-                arrival: now + listener.link.latency + spread * listener.link.jitter,
-                sequence: self.sequence,
-                from,
-                bytes: bytes.to_vec(),
-            });
-            self.sequence += 1;
-        }
+    /// The links, and every robot's mailbox and outbox (by robot number).
+    pub fn posts(&mut self) -> (&Links, &mut [Mailbox], &mut [Outbox]) {
+        (&self.links, &mut self.mailboxes, &mut self.outboxes)
     }
 
-    /// Appends to `inbox` every message for `to` due at or before `now`, in order
-    /// of arrival time (ties: in order sent), and removes them. A failed receiver
-    /// gets nothing (its messages are dropped as lost), nor does a receiver
-    /// whose link from the sender a fault cut when the message was due.
-    pub fn deliver(&mut self, to: usize, now: f64, inbox: &mut Vec<Vec<u8>>) {
-        let failed = self.failed(to, now);
-        let (Some(queue), Some(stats)) = (self.queues.get_mut(to), self.stats.get_mut(to)) else {
-            return;
-        };
-        while queue.peek().is_some_and(|m| m.arrival <= now) {
-            let Some(message) = queue.pop() else { break };
-            if failed || self.faults.cut(message.from, to, message.arrival) {
-                stats.lost += 1;
-            } else {
-                stats.delivered += 1;
-                inbox.push(message.bytes);
+    /// The links.
+    pub fn links(&self) -> &Links {
+        &self.links
+    }
+
+    /// Sends every message published since the last routing, as if each robot
+    /// `from` had sent it at `now` in the order of robot numbers: nothing from
+    /// a robot that has failed by `now`; otherwise one copy per receiver, lost
+    /// with the link's probability, else delivered at
+    /// `now + latency + U(0, jitter)`. A copy for a receiver that has already
+    /// failed, or over a link a fault cuts at `now`, counts as lost at once.
+    /// The copies are queued receiver by receiver, in parallel when
+    /// `parallel` (the same queues either way).
+    pub fn route(&mut self, now: f64, parallel: bool) {
+        self.draws.clear();
+        let mut sent = false;
+        for (from, outbox) in self.outboxes.iter_mut().enumerate() {
+            self.first[from] = NOT_SENT;
+            if !std::mem::take(&mut outbox.published) || self.links.failed(from, now) {
+                continue;
             }
+            let Some(listeners) = self.links.listeners.get(from) else {
+                continue;
+            };
+            self.first[from] = self.draws.len();
+            for _ in listeners {
+                let lose: f64 = self.messages.random();
+                let spread: f64 = self.messages.random();
+                self.draws.push([lose, spread]);
+            }
+            sent = true;
+        }
+        if !sent {
+            return;
+        }
+        let (links, outboxes, first, draws) =
+            (&self.links, &self.outboxes, &self.first, &self.draws);
+        let robots = self.mailboxes.len();
+        for_each_chunk(
+            &mut self.mailboxes[..],
+            robots,
+            parallel,
+            &|range, mailboxes: &mut [Mailbox]| {
+                for (to, mailbox) in range.zip(mailboxes) {
+                    links.route_to(mailbox, to, now, outboxes, first, draws);
+                }
+            },
+        );
+    }
+
+    /// Hands `take` every message for `to` due at or before `now`
+    /// ([`Links::deliver`]).
+    pub fn deliver(&mut self, to: usize, now: f64, take: impl FnMut(&[u8])) {
+        if let Some(mailbox) = self.mailboxes.get_mut(to) {
+            self.links.deliver(mailbox, to, now, take);
         }
     }
 
     /// Whether `robot` has failed by `now`.
     pub fn failed(&self, robot: usize, now: f64) -> bool {
-        self.fail_at.get(robot).is_some_and(|&at| now >= at)
+        self.links.failed(robot, now)
     }
 
-    /// Whether `robot` is off the network at `now` (an outage): its agent
-    /// hears nothing, not even its own pose, and is heard by no one.
+    /// Whether `robot` is off the network at `now` ([`Links::offline`]).
     pub fn offline(&self, robot: usize, now: f64) -> bool {
-        self.faults.offline(robot, now)
+        self.links.offline(robot, now)
     }
 
     /// Messages sent to / delivered to / lost on the way to `robot`. The copies
     /// still in flight are `sent − delivered − lost`.
     pub fn received_stats(&self, robot: usize) -> LinkStats {
-        self.stats.get(robot).copied().unwrap_or_default()
+        self.mailboxes
+            .get(robot)
+            .map(|m| m.stats)
+            .unwrap_or_default()
     }
 
     /// A sensed pose: `pose` plus Gaussian noise (position on x and y
@@ -324,47 +513,6 @@ impl SimNetwork {
             sensed.theta += self.heading_noise * dtheta;
         }
         sensed
-    }
-}
-
-/// One robot's connection to a [`SimNetwork`] for one tick: the messages
-/// gathered for it at the start of the tick (by [`SimNetwork::deliver`]) are
-/// what it drains, and what it publishes is sent at `now`. Gathering every
-/// robot's messages before any robot publishes keeps a message sent at a tick
-/// from reaching anyone in that same tick.
-#[derive(Debug)]
-pub struct Endpoint<'a> {
-    network: &'a mut SimNetwork,
-    inbox: &'a mut Vec<Vec<u8>>,
-    robot: usize,
-    now: f64,
-}
-
-impl<'a> Endpoint<'a> {
-    /// Robot number `robot`'s endpoint at `now`, with the messages gathered for
-    /// it in `inbox`.
-    pub fn new(
-        network: &'a mut SimNetwork,
-        inbox: &'a mut Vec<Vec<u8>>,
-        robot: usize,
-        now: f64,
-    ) -> Self {
-        Self {
-            network,
-            inbox,
-            robot,
-            now,
-        }
-    }
-}
-
-impl Transport for Endpoint<'_> {
-    fn publish(&mut self, message: &[u8]) {
-        self.network.send(self.robot, self.now, message);
-    }
-
-    fn drain(&mut self, inbox: &mut Vec<Vec<u8>>) {
-        inbox.append(self.inbox);
     }
 }
 
@@ -403,14 +551,23 @@ mod tests {
 
     fn drain(net: &mut SimNetwork, to: usize, now: f64) -> Vec<Vec<u8>> {
         let mut inbox = Vec::new();
-        net.deliver(to, now, &mut inbox);
+        net.deliver(to, now, |bytes| inbox.push(bytes.to_vec()));
         inbox
+    }
+
+    /// Robot `from` publishes `bytes` at `now`, which the network routes at once.
+    fn send(net: &mut SimNetwork, from: usize, now: f64, bytes: &[u8]) {
+        if let Some(outbox) = net.outboxes.get_mut(from) {
+            outbox.message().clear();
+            outbox.message().extend_from_slice(bytes);
+        }
+        net.route(now, false);
     }
 
     #[test]
     fn latency_delays_delivery_exactly() {
         let mut net = SimNetwork::new(&spec(link(0.05, 0.0, 0.0)), audience());
-        net.send(0, 1.0, b"hello");
+        send(&mut net, 0, 1.0, b"hello");
         assert!(drain(&mut net, 1, 1.0).is_empty());
         assert!(drain(&mut net, 1, 1.0499999).is_empty());
         assert_eq!(drain(&mut net, 1, 1.05), vec![b"hello".to_vec()]);
@@ -422,7 +579,7 @@ mod tests {
     #[test]
     fn zero_latency_arrives_at_once() {
         let mut net = SimNetwork::new(&spec(LinkSpec::default()), audience());
-        net.send(1, 0.5, &[1, 2, 3]);
+        send(&mut net, 1, 0.5, &[1, 2, 3]);
         assert_eq!(drain(&mut net, 2, 0.5), vec![vec![1, 2, 3]]);
         assert!(drain(&mut net, 1, 0.5).is_empty(), "no loopback");
         assert!(
@@ -438,8 +595,8 @@ mod tests {
         let (mut shortest, mut longest) = (f64::INFINITY, f64::NEG_INFINITY);
         for k in 0..2000 {
             let sent = k as f64;
-            net.send(0, sent, &[]);
-            let Some(arrival) = net.queues[1].peek().map(|m| m.arrival) else {
+            send(&mut net, 0, sent, &[]);
+            let Some(arrival) = net.mailboxes[1].queue.peek().map(|m| m.arrival) else {
                 panic!("message {k} not in flight");
             };
             let delay = arrival - sent;
@@ -464,7 +621,7 @@ mod tests {
         let mut net = SimNetwork::new(&spec(link(0.0, 0.0, loss)), vec![vec![1], vec![]]);
         let count = 20_000;
         for k in 0..count {
-            net.send(0, k as f64, &[0]);
+            send(&mut net, 0, k as f64, &[0]);
         }
         let delivered = drain(&mut net, 1, count as f64).len();
         let stats = net.received_stats(1);
@@ -488,8 +645,8 @@ mod tests {
         (0..count)
             .map(|k| {
                 let sent = k as f64;
-                net.send(0, sent, &(k as u32).to_le_bytes());
-                let arrival = net.queues[1].peek().map(|m| m.arrival);
+                send(&mut net, 0, sent, &(k as u32).to_le_bytes());
+                let arrival = net.mailboxes[1].queue.peek().map(|m| m.arrival);
                 let got = drain(&mut net, 1, sent + 1.0);
                 drain(&mut net, 2, sent + 1.0);
                 assert_eq!(got.is_empty(), arrival.is_none());
@@ -521,8 +678,8 @@ mod tests {
         for k in 0..200 {
             let t = k as f64;
             noisy.sense(Pose::new(1.0, 2.0, 3.0));
-            quiet.send(0, t, &[k as u8]);
-            noisy.send(0, t, &[k as u8]);
+            send(&mut quiet, 0, t, &[k as u8]);
+            send(&mut noisy, 0, t, &[k as u8]);
             assert_eq!(drain(&mut quiet, 1, t + 1.0), drain(&mut noisy, 1, t + 1.0));
         }
         assert_eq!(quiet.received_stats(1), noisy.received_stats(1));
@@ -535,9 +692,9 @@ mod tests {
         let mut net = SimNetwork::new(&s, audience());
         assert!(!net.failed(1, 1.999) && net.failed(1, 2.0) && net.failed(1, 5.0));
         assert!(!net.failed(0, 100.0) && !net.failed(2, 100.0));
-        net.send(1, 1.9, b"before");
-        net.send(1, 2.0, b"at");
-        net.send(1, 3.0, b"after");
+        send(&mut net, 1, 1.9, b"before");
+        send(&mut net, 1, 2.0, b"at");
+        send(&mut net, 1, 3.0, b"after");
         assert_eq!(drain(&mut net, 2, 10.0), vec![b"before".to_vec()]);
         assert_eq!(
             net.received_stats(2).sent,
@@ -546,8 +703,8 @@ mod tests {
         );
         // Follower 1 as a receiver: a message sent before it fails but due after
         // is dropped, and so is one sent after it failed.
-        net.send(0, 1.95, b"late");
-        net.send(0, 2.5, b"never");
+        send(&mut net, 0, 1.95, b"late");
+        send(&mut net, 0, 2.5, b"never");
         assert!(drain(&mut net, 1, 10.0).is_empty());
         let stats = net.received_stats(1);
         assert_eq!((stats.sent, stats.delivered, stats.lost), (2, 0, 2));
@@ -578,14 +735,14 @@ mod tests {
         let mut net = SimNetwork::new(&s, audience());
         assert!(net.offline(1, 2.5) && !net.offline(1, 3.0) && !net.offline(2, 2.5));
         // Sent before the outage, due inside it (2.25): lost. Sent inside it: lost.
-        net.send(0, 1.75, b"due inside");
-        net.send(2, 2.5, b"sent inside");
+        send(&mut net, 0, 1.75, b"due inside");
+        send(&mut net, 2, 2.5, b"sent inside");
         // Sent inside it by another pair: delivered.
-        net.send(0, 2.5, b"others");
+        send(&mut net, 0, 2.5, b"others");
         // Sent inside it, due after it (to robot 1, from the leader at 2.75 →
         // 3.25): lost when sent.
-        net.send(0, 2.75, b"late");
-        net.send(0, 3.0, b"after");
+        send(&mut net, 0, 2.75, b"late");
+        send(&mut net, 0, 3.0, b"after");
         assert_eq!(drain(&mut net, 1, 10.0), vec![b"after".to_vec()]);
         assert_eq!(
             drain(&mut net, 2, 10.0),
@@ -599,8 +756,8 @@ mod tests {
         let stats = net.received_stats(1);
         assert_eq!((stats.sent, stats.delivered, stats.lost), (5, 1, 4));
         // The partition: the leader's group is cut from {1, 2}; 1 ↔ 2 keep theirs.
-        net.send(0, 5.5, b"cut");
-        net.send(1, 5.5, b"kept");
+        send(&mut net, 0, 5.5, b"cut");
+        send(&mut net, 1, 5.5, b"kept");
         assert!(drain(&mut net, 1, 10.0).is_empty());
         assert_eq!(drain(&mut net, 2, 10.0), vec![b"kept".to_vec()]);
         // The random numbers are drawn whatever the faults: a lossy, jittery
@@ -613,7 +770,7 @@ mod tests {
             (0..400)
                 .map(|k| {
                     let t = 0.01 * k as f64;
-                    net.send(0, t, &[k as u8]);
+                    send(&mut net, 0, t, &[k as u8]);
                     drain(&mut net, 2, t + 0.05)
                 })
                 .collect::<Vec<_>>()
@@ -640,19 +797,19 @@ mod tests {
         let mut inbox = Vec::new();
         for k in 0..1000 {
             let t = 0.01 * k as f64;
-            net.send(0, t, &[1]);
-            net.send(1, t, &[2]);
-            net.send(2, t, &[3]);
+            send(&mut net, 0, t, &[1]);
+            send(&mut net, 1, t, &[2]);
+            send(&mut net, 2, t, &[3]);
             if k % 7 == 0 {
                 for r in 0..3 {
-                    net.deliver(r, t, &mut inbox);
+                    net.deliver(r, t, |bytes| inbox.push(bytes.to_vec()));
                 }
             }
         }
         let mut in_flight_total = 0;
         for r in 0..3 {
             let stats = net.received_stats(r);
-            let in_flight = net.queues[r].len() as u64;
+            let in_flight = net.mailboxes[r].queue.len() as u64;
             assert_eq!(
                 stats.sent,
                 stats.delivered + stats.lost + in_flight,
@@ -674,32 +831,17 @@ mod tests {
         // A slow leader → 1 link and a fast 2 → 1 link; all times exact in binary.
         s.overrides = vec![(0, 1, link(0.5, 0.0, 0.0)), (2, 1, link(0.25, 0.0, 0.0))];
         let mut net = SimNetwork::new(&s, audience());
-        net.send(0, 0.0, b"a"); // due 0.5
-        net.send(2, 0.125, b"b"); // due 0.375
-        net.send(2, 0.25, b"c"); // due 0.5, a tie with a, sent later
-        net.send(2, 0.0, b"d"); // due 0.25
-        net.send(0, 0.0, b"e"); // due 0.5, a tie with a and c, sent last
+        send(&mut net, 0, 0.0, b"a"); // due 0.5
+        send(&mut net, 2, 0.125, b"b"); // due 0.375
+        send(&mut net, 2, 0.25, b"c"); // due 0.5, a tie with a, sent later
+        send(&mut net, 2, 0.0, b"d"); // due 0.25
+        send(&mut net, 0, 0.0, b"e"); // due 0.5, a tie with a and c, sent last
         assert_eq!(drain(&mut net, 1, 0.3), vec![b"d".to_vec()]);
         let rest: Vec<Vec<u8>> = ["b", "a", "c", "e"].map(|m| m.as_bytes().to_vec()).into();
         assert_eq!(drain(&mut net, 1, 1.0), rest);
         // The override applies to its own direction only.
         assert_eq!(s.link_spec(1, 2), s.link);
         assert_eq!(s.link_spec(0, 1).latency, 0.5);
-    }
-
-    #[test]
-    fn endpoint_is_a_transport() {
-        let mut net = SimNetwork::new(&spec(link(0.1, 0.0, 0.0)), audience());
-        let mut gathered = Vec::new();
-        Endpoint::new(&mut net, &mut gathered, 0, 0.0).publish(b"x");
-        let mut inbox = Vec::new();
-        net.deliver(1, 0.05, &mut gathered);
-        Endpoint::new(&mut net, &mut gathered, 1, 0.05).drain(&mut inbox);
-        assert!(inbox.is_empty());
-        net.deliver(1, 0.1, &mut gathered);
-        Endpoint::new(&mut net, &mut gathered, 1, 0.1).drain(&mut inbox);
-        assert_eq!(inbox, vec![b"x".to_vec()]);
-        assert!(gathered.is_empty(), "drained messages are handed over once");
     }
 
     #[test]
@@ -776,7 +918,7 @@ mod tests {
     #[test]
     fn unknown_robots_are_ignored() {
         let mut net = SimNetwork::new(&spec(LinkSpec::default()), audience());
-        net.send(42, 0.0, b"x");
+        send(&mut net, 42, 0.0, b"x");
         assert!(drain(&mut net, 42, 1.0).is_empty());
         assert!(!net.failed(42, 1.0));
     }
