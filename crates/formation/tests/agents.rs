@@ -187,3 +187,125 @@ fn the_pose_estimators_are_stable_at_10_hz_and_not_at_5() {
     assert!((at(0.1) - 0.957).abs() < 0.001, "{}", at(0.1));
     assert!((at(0.2) - 1.058).abs() < 0.001, "{}", at(0.2));
 }
+
+/// A generated grid swarm of `n` followers over a lossy, delayed, noisy
+/// network of seed `seed`, with an outage, a partition and a failure.
+fn lossy_swarm(n: usize, seed: u64) -> Scenario {
+    let text = format!(
+        "duration = 0.3\ndt = 0.01\nsample = 0.05\n\
+         [reference]\npose = [0.0, 0.0, 0.6]\nv = \"3.25 - 0.25*cos(0.24*t)\"\nomega = \"0.1*cos(0.2*t)\"\n\
+         [leader]\npose = [0.0, 0.0, 0.6]\ncontroller = \"bioinspired\"\ngains = [0.5, 1.6, 2.0]\n\
+         [estimator]\nmode = \"distributed\"\n\
+         [swarm]\nfollowers = {n}\nshape = \"grid\"\nspacing = 0.3\ntopology = \"grid\"\nleaders = 40\n\
+         initial = \"jitter\"\njitter = [0.1, 0.05]\nseed = 1\nestimate = [0.0, 0.0, 0.6, 3.0]\n\
+         controller = \"bioinspired\"\ngains = [2.0, 3.0, 5.0]\n\
+         [network]\nperiod = 0.01\nlatency = 0.02\njitter = 0.01\nloss = 0.2\nseed = {seed}\ntimeout = 0.1\n\
+         noise = {{ position = 0.01, heading = 0.005 }}\n\
+         failures = [{{ robot = 7, at = 0.1 }}]\n\
+         outages = [{{ robots = [2, 3000, 5000], from = 0.05, to = 0.15 }}]\n\
+         partitions = [{{ groups = [[0, 1, 2, 3, 4], [5, 6]], from = 0.1, to = 0.2 }}]\n"
+    );
+    Scenario::from_toml(&text, "test", "test").unwrap()
+}
+
+/// Every output row's state and followers' commands, in order.
+#[derive(Default)]
+struct Rows(Vec<Vec<f64>>);
+
+impl formation::sim::simulation::Recorder for Rows {
+    fn record(
+        &mut self,
+        s: &formation::dynamics::closed_loop::Snapshot,
+        _: f64,
+    ) -> std::io::Result<()> {
+        let twists = s.commands.followers.iter().flat_map(|t| [t.v, t.omega]);
+        self.0.push(s.state.iter().copied().chain(twists).collect());
+        Ok(())
+    }
+}
+
+/// The run of `scenario`'s agents on a pool of `threads` threads: its rows
+/// and its summary (without the wall time) as JSON.
+fn rows_and_summary(scenario: &Scenario, threads: usize) -> (Vec<Vec<f64>>, serde_json::Value) {
+    let n = scenario.followers.len();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        assert_eq!(formation::team::parallel::worth_it(n), threads > 1);
+        let mut rows = Rows::default();
+        let mut summary = Simulation::of(scenario, false)
+            .unwrap()
+            .run(&mut rows)
+            .unwrap();
+        summary.wall_time_s = 0.0;
+        (rows.0, serde_json::to_value(&summary).unwrap())
+    })
+}
+
+/// The first place where two JSON values differ, by its path.
+fn first_difference(a: &serde_json::Value, b: &serde_json::Value, path: &str) -> Option<String> {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let keys = x.keys().chain(y.keys().filter(|k| !x.contains_key(*k)));
+            keys.map(|k| match (x.get(k), y.get(k)) {
+                (Some(u), Some(v)) => first_difference(u, v, &format!("{path}.{k}")),
+                _ => Some(format!("{path}.{k}: in one summary only")),
+            })
+            .find_map(|d| d)
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .find_map(|(i, (u, v))| first_difference(u, v, &format!("{path}[{i}]"))),
+        _ => (a != b).then(|| format!("{path}: {a} vs {b}")),
+    }
+}
+
+/// The first component, by row and index, where two runs' rows differ in
+/// their bits.
+fn first_different_bits(a: &[Vec<f64>], b: &[Vec<f64>]) -> Option<(usize, usize)> {
+    assert_eq!(a.len(), b.len(), "as many rows");
+    a.iter().zip(b).enumerate().find_map(|(r, (x, y))| {
+        assert_eq!(x.len(), y.len(), "row {r}: as many components");
+        x.iter()
+            .zip(y)
+            .position(|(u, v)| u.to_bits() != v.to_bits())
+            .map(|i| (r, i))
+    })
+}
+
+/// A team large enough to tick in several chunks in parallel, over a lossy,
+/// delayed, noisy network with an outage, a partition and a failure, gives
+/// the same bits on one thread and on two: every output row's state and
+/// commands, component by component, and the summary, field by field. The
+/// comparison sees the network's random numbers: another seed changes the
+/// rows.
+#[test]
+fn agents_on_one_and_two_threads_agree_bit_for_bit() {
+    use formation::team::parallel::{CHUNK, PARALLEL_FROM};
+    let n = PARALLEL_FROM + 3 * CHUNK / 2;
+    let scenario = lossy_swarm(n, 5);
+    let (one, two) = (
+        rows_and_summary(&scenario, 1),
+        rows_and_summary(&scenario, 2),
+    );
+    assert_eq!(
+        first_different_bits(&one.0, &two.0),
+        None,
+        "the rows differ"
+    );
+    assert_eq!(first_difference(&one.1, &two.1, "summary"), None);
+    let network = &one.1["network"];
+    for count in ["messages_lost", "messages_delivered"] {
+        assert!(
+            network[count].as_u64().unwrap() > 1000,
+            "{count}: {network}"
+        );
+    }
+    let reseeded = rows_and_summary(&lossy_swarm(n, 6), 2);
+    assert!(first_different_bits(&one.0, &reseeded.0).is_some());
+}
