@@ -8,7 +8,10 @@
 //! latency, 5 ms jitter, 5 % loss, no sensing noise. A run is `ticks` ticks (the
 //! first one at `t = 0` and one per step after it); its time is that of the
 //! run alone, not of generating the swarm nor of building its agents. Each
-//! configuration runs [`REPEATS`] times and prints the median.
+//! configuration runs [`REPEATS`] times and prints the median of the
+//! wall-clock time and, on Linux, of the CPU time of all the process's
+//! threads: on a machine shared with other work the wall-clock rate understates
+//! what the loop does, its rate per CPU-second does not.
 //!
 //! `cargo bench -p formation --bench agents` (arguments: the team sizes, default
 //! `10000 100000`).
@@ -57,22 +60,52 @@ fn swarm(n: usize, ticks: usize) -> Scenario {
     scenario
 }
 
-/// The median time of [`REPEATS`] runs of `scenario` on `pool`.
-fn median_run(scenario: &Scenario, pool: &rayon::ThreadPool) -> Duration {
-    let mut runs: Vec<Duration> = (0..REPEATS)
+/// The CPU time all the process's threads have run for, on Linux
+/// (`/proc/self/task/*/schedstat`); `None` elsewhere.
+fn cpu_time() -> Option<Duration> {
+    let mut ns = 0;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(Duration::from_nanos(ns))
+}
+
+/// One run's wall-clock and CPU time.
+#[derive(Debug, Clone, Copy)]
+struct Times {
+    wall: Duration,
+    cpu: Option<Duration>,
+}
+
+/// The median wall-clock and CPU times of [`REPEATS`] runs of `scenario` on
+/// `pool`.
+fn median_run(scenario: &Scenario, pool: &rayon::ThreadPool) -> Times {
+    let runs: Vec<Times> = (0..REPEATS)
         .map(|_| {
             pool.install(|| {
                 let simulation = Simulation::of(scenario, false).expect("a valid swarm");
-                let started = Instant::now();
+                let (started, cpu) = (Instant::now(), cpu_time());
                 let summary = simulation.run(&mut Discard);
-                let took = started.elapsed();
+                let wall = started.elapsed();
+                let cpu = cpu.zip(cpu_time()).map(|(a, b)| b.saturating_sub(a));
                 std::hint::black_box(summary.unwrap_or_else(|e| panic!("{}: {e}", scenario.name)));
-                took
+                Times { wall, cpu }
             })
         })
         .collect();
-    runs.sort();
-    runs[REPEATS / 2]
+    let median = |mut d: Vec<Duration>| {
+        d.sort();
+        d[d.len() / 2]
+    };
+    Times {
+        wall: median(runs.iter().map(|t| t.wall).collect()),
+        cpu: runs
+            .iter()
+            .map(|t| t.cpu)
+            .collect::<Option<Vec<_>>>()
+            .map(median),
+    }
 }
 
 fn main() {
@@ -87,23 +120,29 @@ fn main() {
     };
     println!("sampled-data loop, grid swarms, P = dt = {PERIOD} s, RK4; median of {REPEATS} runs");
     println!(
-        "{:>10} {:>7} {:>6} {:>10} {:>18}",
-        "followers", "threads", "ticks", "run (s)", "robot-ticks/s"
+        "robot-ticks/s = followers x ticks / wall-clock time; per CPU-s: / the CPU time of all threads"
+    );
+    println!(
+        "{:>10} {:>7} {:>6} {:>9} {:>9} {:>15} {:>15}",
+        "followers", "threads", "ticks", "wall (s)", "CPU (s)", "robot-ticks/s", "per CPU-s"
     );
     for &n in &sizes {
-        let ticks = (2_000_000 / n).clamp(10, 1000);
+        let ticks = (3_000_000 / n).clamp(10, 1000);
         let scenario = swarm(n, ticks);
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .expect("a thread pool");
-            let run = median_run(&scenario, &pool);
-            let rate = (n * ticks) as f64 / run.as_secs_f64();
+            let times = median_run(&scenario, &pool);
+            let ticks_in = |d: Duration| (n * ticks) as f64 / d.as_secs_f64() / 1e6;
+            let (cpu, per_cpu) = times
+                .cpu
+                .map_or((f64::NAN, f64::NAN), |c| (c.as_secs_f64(), ticks_in(c)));
             println!(
-                "{n:>10} {threads:>7} {ticks:>6} {:>10.3} {:>16.3} M",
-                run.as_secs_f64(),
-                rate / 1e6
+                "{n:>10} {threads:>7} {ticks:>6} {:>9.3} {cpu:>9.3} {:>13.3} M {per_cpu:>13.3} M",
+                times.wall.as_secs_f64(),
+                ticks_in(times.wall),
             );
         }
     }

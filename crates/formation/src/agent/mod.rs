@@ -9,7 +9,9 @@
 //!   (§8), and publishes `{id, seq, stamp, ξ_i, v̂_i, ξ̇_i, hops}`.
 //! - [`message`] is the versioned binary codec of those messages, and
 //!   [`plausibility`] what an agent believes of them (docs/method.md §16.1).
-//! - A [`Transport`] carries them: a simulated network or a middleware.
+//! - A [`Transport`] carries them over a middleware; the simulator's network
+//!   ([`crate::transport::network::SimNetwork`]) hands them to
+//!   [`FollowerAgent::receive`] and routes what the agents publish.
 //! - [`stability`] computes their discrete stability margins at a period.
 //! - [`Recovery`] is what they do about a cut (docs/method.md §15).
 //!

@@ -1,12 +1,19 @@
 //! Sampled-data agents: every robot runs its own agent at the network's control
 //! period, and the agents talk only through a simulated network.
 //!
-//! At each control tick (`t_k` with `k` a multiple of `period/dt`), every robot
-//! first collects the messages that have arrived for it, then every agent ticks —
-//! the leader, then the followers — with its own sensed pose, and publishes its
-//! message. A message published at a tick reaches its receivers at a later tick at
-//! the earliest, so no agent ever sees a message sent in the same instant (the
-//! Jacobi sweep of docs/method.md §6 is one period behind). Between ticks the commands are
+//! At each control tick (`t_k` with `k` a multiple of `period/dt`), every robot's
+//! standing and sensed pose are decided, one robot after another in team order
+//! (so the sensing noise is drawn in that order); then every robot collects the
+//! messages that have arrived for it and its agent ticks — the leader, then the
+//! followers chunk by chunk ([`for_each_chunk`], in parallel for a large team) —
+//! with its own sensed pose, writing its message into its outbox; last, the
+//! network routes what was published ([`SimNetwork::route`]: its random numbers
+//! drawn in team order, the copies queued receiver by receiver). A message
+//! published at a tick reaches its receivers at a later tick at the earliest, so
+//! no agent ever sees a message sent in the same instant (the Jacobi sweep of
+//! docs/method.md §6 is one period behind). Each robot touches only its own
+//! agent, mailbox and outbox, and every random number is drawn sequentially, so
+//! a run gives the same bits on any number of threads. Between ticks the commands are
 //! held (zero-order hold) and the plant — every robot's unicycle kinematics and
 //! the virtual reference robot — is integrated at `dt` by the scenario's
 //! integrator. A failed robot sends nothing and stops (its command is held at
@@ -470,7 +477,7 @@ impl SampledLoop {
         let leader = Robot::Leader.team_number();
         let (stands, sensed, around) = self.senses.of(leader);
         if self.pause_reference {
-            let held = stands == Standing::Stopped && self.network.offline(leader, now);
+            let held = stands == Standing::Stopped && self.network.links().offline(leader, now);
             self.plant.pause_reference(now, held);
         }
         let reference_twist = self.plant.reference_at(now);

@@ -1,7 +1,10 @@
 //! How an agent's messages reach other agents.
 //!
-//! The agent code only ever sees this trait: the simulator gives it a simulated
-//! network ([`crate::transport::network::SimNetwork`]); a deployment gives it a middleware.
+//! An agent is fed bytes and hands back the bytes it publishes; a deployment
+//! carries them over a middleware through this trait
+//! ([`crate::agent::follower_tick`]). The simulator carries them over a
+//! simulated network ([`crate::transport::network::SimNetwork`]), whose
+//! per-robot mailboxes and outboxes let the agents tick in parallel.
 
 pub mod faults;
 pub mod network;

@@ -35,8 +35,7 @@ use crate::transport::faults::Faults;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use std::collections::VecDeque;
 
 /// How long a robot whose agent is silent keeps its last command before it is
 /// held at zero speed, when `network.silence` is not given, s.
@@ -127,8 +126,8 @@ pub struct LinkStats {
     pub lost: u64,
 }
 
-/// A copy on its way: ordered by arrival time, then by the order sent; its
-/// bytes are `bytes[start..start + len]` of its receiver's [`Mailbox`].
+/// A copy on its way; its bytes are `bytes[start..start + len]` of its
+/// receiver's [`Mailbox`].
 #[derive(Debug, Clone, Copy)]
 struct InFlight {
     arrival: f64,
@@ -139,46 +138,29 @@ struct InFlight {
 }
 
 impl InFlight {
-    fn key_cmp(&self, other: &Self) -> Ordering {
+    /// Whether it arrives before `other`: earlier, or at the same time and
+    /// sent before.
+    fn before(&self, other: &Self) -> bool {
         self.arrival
             .total_cmp(&other.arrival)
             .then(self.sequence.cmp(&other.sequence))
-    }
-}
-
-impl PartialEq for InFlight {
-    fn eq(&self, other: &Self) -> bool {
-        self.key_cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for InFlight {}
-
-impl PartialOrd for InFlight {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for InFlight {
-    /// Reversed, so that [`BinaryHeap`] (a max-heap) pops the earliest first.
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.key_cmp(self)
+            .is_lt()
     }
 }
 
 /// What is on its way to one robot, and its counts: the copies in order of
-/// arrival, their bytes one after another in one buffer. The buffer is
-/// compacted when most of it is delivered, so that a steady stream of messages
-/// allocates nothing once the buffer has grown to hold what is in flight.
+/// arrival (ties: in order sent), their bytes one after another in one
+/// buffer. Once most of the buffer is delivered, the rest is copied to a
+/// spare buffer, which takes its place: a steady stream of messages
+/// allocates nothing once both have grown to hold what is in flight.
 #[derive(Debug, Default)]
 pub struct Mailbox {
-    queue: BinaryHeap<InFlight>,
+    queue: VecDeque<InFlight>,
     bytes: Vec<u8>,
+    spare: Vec<u8>,
     /// Bytes of `bytes` no copy in the queue refers to.
     dead: usize,
-    /// The sequence number of the next copy queued: copies to one receiver
-    /// tie on their arrival time in the order they were sent.
+    /// The sequence number of the next copy queued.
     sequence: u64,
     stats: LinkStats,
 }
@@ -186,38 +168,41 @@ pub struct Mailbox {
 impl Mailbox {
     /// Queues a copy of `bytes` from `from`, due at `arrival`.
     fn push(&mut self, arrival: f64, from: usize, bytes: &[u8]) {
-        self.queue.push(InFlight {
+        let copy = InFlight {
             arrival,
             sequence: self.sequence,
             from,
             start: self.bytes.len(),
             len: bytes.len(),
-        });
-        self.bytes.extend_from_slice(bytes);
+        };
         self.sequence += 1;
+        self.bytes.extend_from_slice(bytes);
+        // Usually the last to arrive: then it goes at the back.
+        match self.queue.back() {
+            Some(last) if copy.before(last) => {
+                let at = self.queue.partition_point(|m| m.before(&copy));
+                self.queue.insert(at, copy);
+            }
+            _ => self.queue.push_back(copy),
+        }
     }
 
-    /// Drops the bytes of delivered copies once they are most of the buffer,
-    /// moving the rest to its front.
+    /// Drops the bytes of delivered copies once they are most of the buffer.
     fn compact(&mut self) {
         if self.queue.is_empty() {
             self.bytes.clear();
-            self.dead = 0;
+        } else if 2 * self.dead >= self.bytes.len() {
+            self.spare.clear();
+            for m in &mut self.queue {
+                let start = self.spare.len();
+                self.spare
+                    .extend_from_slice(&self.bytes[m.start..m.start + m.len]);
+                m.start = start;
+            }
+            std::mem::swap(&mut self.bytes, &mut self.spare);
+        } else {
             return;
         }
-        if 2 * self.dead < self.bytes.len() {
-            return;
-        }
-        let mut queue = std::mem::take(&mut self.queue).into_vec();
-        queue.sort_unstable_by_key(|m| m.start);
-        let mut kept = 0;
-        for m in &mut queue {
-            self.bytes.copy_within(m.start..m.start + m.len, kept);
-            m.start = kept;
-            kept += m.len;
-        }
-        self.bytes.truncate(kept);
-        self.queue = BinaryHeap::from(queue);
         self.dead = 0;
     }
 }
@@ -286,8 +271,10 @@ impl Links {
     /// the message was due.
     pub fn deliver(&self, mailbox: &mut Mailbox, to: usize, now: f64, mut take: impl FnMut(&[u8])) {
         let failed = self.failed(to, now);
-        while mailbox.queue.peek().is_some_and(|m| m.arrival <= now) {
-            let Some(m) = mailbox.queue.pop() else { break };
+        while mailbox.queue.front().is_some_and(|m| m.arrival <= now) {
+            let Some(m) = mailbox.queue.pop_front() else {
+                break;
+            };
             mailbox.dead += m.len;
             if failed || self.faults.cut(m.from, to, m.arrival) {
                 mailbox.stats.lost += 1;
@@ -470,24 +457,6 @@ impl SimNetwork {
         );
     }
 
-    /// Hands `take` every message for `to` due at or before `now`
-    /// ([`Links::deliver`]).
-    pub fn deliver(&mut self, to: usize, now: f64, take: impl FnMut(&[u8])) {
-        if let Some(mailbox) = self.mailboxes.get_mut(to) {
-            self.links.deliver(mailbox, to, now, take);
-        }
-    }
-
-    /// Whether `robot` has failed by `now`.
-    pub fn failed(&self, robot: usize, now: f64) -> bool {
-        self.links.failed(robot, now)
-    }
-
-    /// Whether `robot` is off the network at `now` ([`Links::offline`]).
-    pub fn offline(&self, robot: usize, now: f64) -> bool {
-        self.links.offline(robot, now)
-    }
-
     /// Messages sent to / delivered to / lost on the way to `robot`. The copies
     /// still in flight are `sent − delivered − lost`.
     pub fn received_stats(&self, robot: usize) -> LinkStats {
@@ -549,9 +518,17 @@ mod tests {
         vec![vec![1, 2], vec![2], vec![1]]
     }
 
+    /// Appends to `inbox` what the network delivers to `to` at `now`.
+    fn deliver(net: &mut SimNetwork, to: usize, now: f64, inbox: &mut Vec<Vec<u8>>) {
+        let (links, mailboxes, _) = net.posts();
+        if let Some(mailbox) = mailboxes.get_mut(to) {
+            links.deliver(mailbox, to, now, |bytes| inbox.push(bytes.to_vec()));
+        }
+    }
+
     fn drain(net: &mut SimNetwork, to: usize, now: f64) -> Vec<Vec<u8>> {
         let mut inbox = Vec::new();
-        net.deliver(to, now, |bytes| inbox.push(bytes.to_vec()));
+        deliver(net, to, now, &mut inbox);
         inbox
     }
 
@@ -596,7 +573,7 @@ mod tests {
         for k in 0..2000 {
             let sent = k as f64;
             send(&mut net, 0, sent, &[]);
-            let Some(arrival) = net.mailboxes[1].queue.peek().map(|m| m.arrival) else {
+            let Some(arrival) = net.mailboxes[1].queue.front().map(|m| m.arrival) else {
                 panic!("message {k} not in flight");
             };
             let delay = arrival - sent;
@@ -646,7 +623,7 @@ mod tests {
             .map(|k| {
                 let sent = k as f64;
                 send(&mut net, 0, sent, &(k as u32).to_le_bytes());
-                let arrival = net.mailboxes[1].queue.peek().map(|m| m.arrival);
+                let arrival = net.mailboxes[1].queue.front().map(|m| m.arrival);
                 let got = drain(&mut net, 1, sent + 1.0);
                 drain(&mut net, 2, sent + 1.0);
                 assert_eq!(got.is_empty(), arrival.is_none());
@@ -690,8 +667,12 @@ mod tests {
         let mut s = spec(link(0.1, 0.0, 0.0));
         s.failures = vec![(1, 2.0)];
         let mut net = SimNetwork::new(&s, audience());
-        assert!(!net.failed(1, 1.999) && net.failed(1, 2.0) && net.failed(1, 5.0));
-        assert!(!net.failed(0, 100.0) && !net.failed(2, 100.0));
+        assert!(
+            !net.links().failed(1, 1.999)
+                && net.links().failed(1, 2.0)
+                && net.links().failed(1, 5.0)
+        );
+        assert!(!net.links().failed(0, 100.0) && !net.links().failed(2, 100.0));
         send(&mut net, 1, 1.9, b"before");
         send(&mut net, 1, 2.0, b"at");
         send(&mut net, 1, 3.0, b"after");
@@ -733,7 +714,11 @@ mod tests {
             }],
         };
         let mut net = SimNetwork::new(&s, audience());
-        assert!(net.offline(1, 2.5) && !net.offline(1, 3.0) && !net.offline(2, 2.5));
+        assert!(
+            net.links().offline(1, 2.5)
+                && !net.links().offline(1, 3.0)
+                && !net.links().offline(2, 2.5)
+        );
         // Sent before the outage, due inside it (2.25): lost. Sent inside it: lost.
         send(&mut net, 0, 1.75, b"due inside");
         send(&mut net, 2, 2.5, b"sent inside");
@@ -802,7 +787,7 @@ mod tests {
             send(&mut net, 2, t, &[3]);
             if k % 7 == 0 {
                 for r in 0..3 {
-                    net.deliver(r, t, |bytes| inbox.push(bytes.to_vec()));
+                    deliver(&mut net, r, t, &mut inbox);
                 }
             }
         }
@@ -920,6 +905,6 @@ mod tests {
         let mut net = SimNetwork::new(&spec(LinkSpec::default()), audience());
         send(&mut net, 42, 0.0, b"x");
         assert!(drain(&mut net, 42, 1.0).is_empty());
-        assert!(!net.failed(42, 1.0));
+        assert!(!net.links().failed(42, 1.0));
     }
 }
