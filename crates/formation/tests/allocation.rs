@@ -1,21 +1,35 @@
 //! The closed loop allocates nothing per step, and writing time-series rows
 //! nothing per row, in full or aggregate columns: a run's allocation count does
 //! not grow with its number of steps.
+//!
+//! The runs here are of small teams, stepped on the calling thread; only that
+//! thread's allocations are counted. Other threads' (the thread pool's
+//! workers', the test harness's) come whenever the scheduler runs them, and
+//! are not the run's: counted, they made the counts differ by a few on a
+//! loaded machine.
 
 use formation::io::output::{Columns, TimeseriesWriter};
 use formation::scenario::Scenario;
 use formation::scenario::presets;
 use formation::sim::simulation::{Discard, Recorder, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations are counted.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        if COUNTED.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.alloc(layout) }
     }
@@ -29,12 +43,15 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// Allocations made by `Simulation::run` alone.
-/// Allocations made by `Simulation::run` recording into `recorder`.
+/// Allocations made on this thread by `Simulation::run` recording into
+/// `recorder`.
 fn allocations_of_run(scenario: &Scenario, recorder: &mut dyn Recorder) -> usize {
     let simulation = Simulation::new(scenario).unwrap();
+    assert!(!formation::team::parallel::worth_it(scenario.followers.len()));
     let before = ALLOCATIONS.load(Ordering::Relaxed);
+    COUNTED.with(|c| c.set(true));
     let summary = simulation.run(recorder).unwrap();
+    COUNTED.with(|c| c.set(false));
     let after = ALLOCATIONS.load(Ordering::Relaxed);
     drop(summary);
     after - before
@@ -42,9 +59,6 @@ fn allocations_of_run(scenario: &Scenario, recorder: &mut dyn Recorder) -> usize
 
 #[test]
 fn run_allocations_do_not_depend_on_the_number_of_steps_or_rows() {
-    // The thread pool's workers allocate as they start, on their own threads,
-    // whenever that happens to be: started (and so done) before any count.
-    rayon::broadcast(|_| ());
     steps_allocate_nothing();
     rows_allocate_nothing();
 }
