@@ -11,6 +11,7 @@
 
 pub mod bodies;
 pub mod expr;
+pub mod listing;
 pub mod overrides;
 pub mod presets;
 mod raw;

@@ -40,7 +40,16 @@ pub(super) struct Checker<'a> {
     pub warnings: Vec<String>,
 }
 
-impl Checker<'_> {
+impl<'a> Checker<'a> {
+    /// A checker of `text` that has found nothing yet.
+    pub fn new(text: &'a str) -> Self {
+        Self {
+            text,
+            problems: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
     /// 1-based line and column of a byte offset.
     pub fn location(&self, offset: usize) -> (usize, usize) {
         let before = &self.text[..offset.min(self.text.len())];

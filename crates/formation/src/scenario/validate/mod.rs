@@ -9,6 +9,7 @@ mod estimator;
 mod faults;
 mod formation;
 mod network;
+mod pieces;
 mod reference;
 mod robots;
 mod safety;
@@ -16,7 +17,7 @@ mod swarm;
 mod top_level;
 mod topology;
 
-use super::raw::{RawScenario, RawSwarm};
+use super::raw::{RawFollower, RawScenario, RawSwarm};
 use super::{FollowerSpec, InputFile, Mode, Problem, Scenario};
 use crate::estimation::graph::CommunicationGraph;
 use crate::model::unicycle::Pose;
@@ -29,16 +30,27 @@ use toml::Spanned;
 
 /// Parses and validates `text`, reading the files it names relative to `base`;
 /// `Err` holds every problem found.
+///
+/// A file with `[[follower]]` tables is read in pieces ([`pieces`]): the rest
+/// of the file, then each follower's table as it is checked. Should any piece
+/// have a problem, the whole file is read and checked again as one document, so
+/// that its problems are reported exactly as for any file: the first problem
+/// of structure in the order the whole file's parser meets it, every position
+/// in the whole file.
 pub(super) fn scenario(
     text: &str,
     default_name: &str,
     base: &Path,
 ) -> Result<Scenario, Vec<Problem>> {
-    let mut c = Checker {
-        text,
-        problems: Vec::new(),
-        warnings: Vec::new(),
-    };
+    match pieces::split(text).and_then(|p| in_pieces(&p, default_name, base)) {
+        Some(scenario) => Ok(scenario),
+        None => whole(text, default_name, base),
+    }
+}
+
+/// [`scenario`] of `text` read as one document.
+fn whole(text: &str, default_name: &str, base: &Path) -> Result<Scenario, Vec<Problem>> {
+    let mut c = Checker::new(text);
     let raw = match parse(text) {
         Ok(raw) => raw,
         Err((key, span, reason)) => {
@@ -46,7 +58,8 @@ pub(super) fn scenario(
             return Err(c.problems);
         }
     };
-    let scenario = convert(&mut c, raw, default_name, base);
+    let listing = Listing::Parsed(&raw.follower);
+    let scenario = convert(&mut c, &raw, listing, default_name, base);
     match scenario {
         Some(s) if c.problems.is_empty() => Ok(s),
         _ => {
@@ -54,6 +67,40 @@ pub(super) fn scenario(
                 c.push("", None, "invalid scenario");
             }
             Err(c.problems)
+        }
+    }
+}
+
+/// The scenario of a file cut into `pieces`, if every piece is valid.
+fn in_pieces(pieces: &pieces::Pieces, default_name: &str, base: &Path) -> Option<Scenario> {
+    let raw = parse(&pieces.rest).ok()?;
+    if !raw.follower.is_empty() {
+        // `follower = [...]` besides `[[follower]]` tables: the whole file's parser judges.
+        return None;
+    }
+    // Positions would be of the rest, not of the file: no problem found here is
+    // reported, the file is checked again whole.
+    let mut c = Checker::new(&pieces.rest);
+    let listing = Listing::Pieces(&pieces.followers);
+    let scenario = convert(&mut c, &raw, listing, default_name, base)?;
+    c.problems.is_empty().then_some(scenario)
+}
+
+/// The `[[follower]]` tables of a file.
+#[derive(Clone, Copy)]
+enum Listing<'a> {
+    /// Deserialized with the rest of the file.
+    Parsed(&'a [RawFollower]),
+    /// Each table's text, deserialized as the table is checked.
+    Pieces(&'a [&'a str]),
+}
+
+impl Listing<'_> {
+    /// How many followers the tables list.
+    fn len(self) -> usize {
+        match self {
+            Listing::Parsed(followers) => followers.len(),
+            Listing::Pieces(pieces) => pieces.len(),
         }
     }
 }
@@ -102,9 +149,15 @@ fn parse(text: &str) -> Result<RawScenario, (String, Option<Range<usize>>, Strin
 }
 
 /// Stage 2: every section in turn, then the scenario if nothing was invalid.
-fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -> Option<Scenario> {
+fn convert(
+    c: &mut Checker,
+    raw: &RawScenario,
+    listing: Listing,
+    default_name: &str,
+    base: &Path,
+) -> Option<Scenario> {
     let name = top_level::name(c, raw.name.as_ref(), default_name);
-    let time = top_level::time_grid(c, &raw);
+    let time = top_level::time_grid(c, raw);
     let integrator = top_level::integrator(raw.integrator);
     let reference = reference::reference(c, &raw.reference);
     let bodies = body::team(c, raw.robot.as_ref());
@@ -115,7 +168,7 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -
     let mode = estimator::mode(estimator_table);
     let heading = formation::heading(raw.formation.as_ref());
     let settle = formation::settle(c, raw.metrics.as_ref());
-    let team = team(c, &raw, base, leader_pose, mode, &bodies);
+    let team = team(c, raw, listing, base, leader_pose, mode, &bodies);
     let network = raw
         .network
         .as_ref()
@@ -127,7 +180,7 @@ fn convert(c: &mut Checker, raw: RawScenario, default_name: &str, base: &Path) -
 
     let scenario = Scenario {
         name,
-        description: raw.description,
+        description: raw.description.clone(),
         duration: time.duration?,
         dt: time.dt?,
         sample: time.sample?,
@@ -172,29 +225,56 @@ struct Team {
     inputs: Vec<InputFile>,
 }
 
-/// The followers and their graph: the `[[follower]]` tables and `[topology]`,
-/// or `[swarm]` alone (which cannot be combined with them). `[estimator]` is
-/// required when there are followers, `[topology]` too in distributed mode.
-/// `leader` is the leader's initial pose, if valid; `bodies` the team's body.
+/// The followers and their graph: the `[[follower]]` tables of `listing` and
+/// `[topology]`, or `[swarm]` alone (which cannot be combined with them).
+/// `[estimator]` is required when there are followers, `[topology]` too in
+/// distributed mode. `leader` is the leader's initial pose, if valid; `bodies`
+/// the team's body.
 fn team(
     c: &mut Checker,
     raw: &RawScenario,
+    listing: Listing,
     base: &Path,
     leader: Option<Pose>,
     mode: Mode,
     bodies: &TeamBody,
 ) -> Team {
-    let followers: Vec<Option<FollowerSpec>> = raw
-        .follower
-        .iter()
-        .enumerate()
-        .map(|(i, f)| robots::follower(c, &item("follower", i), f, bodies))
-        .collect();
+    let listed = listing.len();
+    let mut specs = Vec::with_capacity(listed);
+    let mut valid = true;
+    let mut check = |c: &mut Checker, i: usize, f: Option<&RawFollower>| {
+        let key = item("follower", i);
+        let spec = match f {
+            Some(f) => robots::follower(c, &key, f, bodies),
+            None => {
+                // A piece only, whose problems are not reported (see `scenario`).
+                c.push(key, None, "cannot be read on its own");
+                None
+            }
+        };
+        match spec {
+            Some(spec) => specs.push(spec),
+            None => valid = false,
+        }
+    };
+    match listing {
+        Listing::Parsed(followers) => {
+            for (i, f) in followers.iter().enumerate() {
+                check(c, i, Some(f));
+            }
+        }
+        Listing::Pieces(texts) => {
+            for (i, text) in texts.iter().enumerate() {
+                check(c, i, pieces::follower(text).as_ref());
+            }
+        }
+    }
+    let followers = valid.then_some(specs);
     let swarm = raw.swarm.as_ref().map(|section| {
-        alone(c, raw, section, !followers.is_empty());
+        alone(c, raw, section, listed > 0);
         swarm::swarm(c, section, base, leader, mode, bodies.body)
     });
-    let n = swarm.as_ref().map_or(followers.len(), |s| s.followers);
+    let n = swarm.as_ref().map_or(listed, |s| s.followers);
     if n > 0 && raw.estimator.is_none() {
         c.push(
             "estimator",
@@ -225,7 +305,7 @@ fn team(
     };
     Team {
         n,
-        followers: followers.into_iter().collect(),
+        followers,
         graph,
         inputs: Vec::new(),
     }
@@ -250,5 +330,27 @@ fn alone(c: &mut Checker, raw: &RawScenario, section: &Spanned<RawSwarm>, with_f
                 c.location(t.span().start).0
             ),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::listing;
+
+    #[test]
+    fn a_listing_read_in_pieces_is_the_listing_read_whole() {
+        let text = listing::explicit(50);
+        let split = pieces::split(&text).expect("the listing has follower tables");
+        assert_eq!(split.followers.len(), 50);
+        let in_pieces = in_pieces(&split, "x", Path::new("")).expect("valid");
+        let whole = whole(&text, "x", Path::new("")).expect("valid");
+        assert_eq!(in_pieces.followers.len(), 50);
+        assert_eq!(in_pieces.followers, whole.followers);
+        assert_eq!(in_pieces.leader, whole.leader);
+        assert_eq!(in_pieces.estimator, whole.estimator);
+        assert_eq!(in_pieces.warnings, whole.warnings);
+        let h = |s: &Scenario| s.graph.as_ref().map(|g| g.h_lower().collect::<Vec<_>>());
+        assert_eq!(h(&in_pieces), h(&whole));
     }
 }
