@@ -73,7 +73,8 @@ fn whole(text: &str, default_name: &str, base: &Path) -> Result<Scenario, Vec<Pr
 
 /// The scenario of a file cut into `pieces`, if every piece is valid.
 fn in_pieces(pieces: &pieces::Pieces, default_name: &str, base: &Path) -> Option<Scenario> {
-    let raw = parse(&pieces.rest).ok()?;
+    let mut raw = parse(&pieces.rest).ok()?;
+    pieces::fill(&mut raw.topology, &pieces.arrays)?;
     if !raw.follower.is_empty() {
         // `follower = [...]` besides `[[follower]]` tables: the whole file's parser judges.
         return None;
@@ -340,12 +341,12 @@ mod tests {
 
     #[test]
     fn a_listing_read_in_pieces_is_the_listing_read_whole() {
-        let text = listing::explicit(50);
+        let text = listing::explicit(2100);
         let split = pieces::split(&text).expect("the listing has follower tables");
-        assert_eq!(split.followers.len(), 50);
+        assert_eq!(split.followers.len(), 2100);
         let in_pieces = in_pieces(&split, "x", Path::new("")).expect("valid");
         let whole = whole(&text, "x", Path::new("")).expect("valid");
-        assert_eq!(in_pieces.followers.len(), 50);
+        assert_eq!(in_pieces.followers.len(), 2100);
         assert_eq!(in_pieces.followers, whole.followers);
         assert_eq!(in_pieces.leader, whole.leader);
         assert_eq!(in_pieces.estimator, whole.estimator);

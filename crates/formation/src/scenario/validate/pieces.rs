@@ -11,8 +11,9 @@
 //! `follower` key (`[follower.robot]`, a quoted key) is not cut, as such a
 //! table belongs to a follower only in the whole file.
 
-use super::super::raw::RawFollower;
+use super::super::raw::{RawFollower, RawTopology};
 use serde::Deserialize;
+use toml::Spanned;
 use toml_parser::Source;
 use toml_parser::lexer::TokenKind;
 
@@ -24,6 +25,8 @@ pub(super) struct Pieces<'a> {
     pub rest: String,
     /// Each `[[follower]]` table's text, its header included, in file order.
     pub followers: Vec<&'a str>,
+    /// The arrays of `[topology]`, in file order.
+    pub arrays: Vec<Array<'a>>,
 }
 
 /// What a table header names.
@@ -38,73 +41,195 @@ enum Header {
     Other,
 }
 
-/// `text` cut into its `[[follower]]` tables and the rest, if it has such
-/// tables and no other header names a `follower` key; `None` otherwise, and for
-/// a text whose brackets do not match (which the whole file's parser reports).
+/// A token of a header: its kind, its start in the text and its text.
+type HeaderToken<'a> = (TokenKind, usize, &'a str);
+
+/// How many elements of a `[topology]` array are read at once.
+const CHUNK: usize = 1024;
+
+/// The keys of `[topology]` whose arrays are read in chunks: those with an
+/// element per follower or per edge.
+const ARRAYS: [&str; 4] = ["leader", "leader_weights", "edges", "edge_weights"];
+
+/// An array of `[topology]`, cut out of the rest (which keeps `KEY = []`) and
+/// read in chunks.
+#[derive(Debug, PartialEq)]
+pub(super) struct Array<'a> {
+    /// Its key, one of [`ARRAYS`].
+    pub key: &'a str,
+    /// How many elements it has.
+    pub len: usize,
+    /// Its elements, [`CHUNK`] at a time: each chunk the text between two of
+    /// its commas or brackets.
+    pub chunks: Vec<&'a str>,
+}
+
+/// Where a line at the top level of a table is, for a `KEY = [`.
+#[derive(Clone, Copy, PartialEq)]
+enum Line<'a> {
+    /// At its start.
+    Start,
+    /// After a key.
+    Key(&'a str),
+    /// After `KEY =`.
+    Equals(&'a str),
+    /// Anywhere else.
+    Other,
+}
+
+/// An array of `[topology]` being read: its key, where its elements start and
+/// the current chunk starts, how many elements so far, and whether one was seen
+/// since the last comma.
+struct Reading<'a> {
+    key: &'a str,
+    start: usize,
+    chunk: usize,
+    len: usize,
+    element: bool,
+    chunks: Vec<&'a str>,
+}
+
+/// `text` cut into its `[[follower]]` tables, the arrays of `[topology]` and
+/// the rest, if it has such tables and no other header names a `follower`
+/// key; `None` otherwise, and for a text whose brackets or commas are out of
+/// place (which the whole file's parser reports).
 pub(super) fn split(text: &str) -> Option<Pieces<'_>> {
     // Each header's start, and whether it opens a `[[follower]]` table.
     let mut headers: Vec<(usize, bool)> = Vec::new();
     // The tokens of the header being read, but whitespace: its start and kinds.
-    let mut header: Option<(usize, Vec<(TokenKind, usize, &str)>)> = None;
+    let mut header: Option<(usize, Vec<HeaderToken>)> = None;
+    let mut in_topology = false;
+    let mut arrays = Vec::new();
+    // Where each array's elements are in the text.
+    let mut elements = Vec::new();
+    let mut reading: Option<Reading> = None;
     let mut depth = 0usize;
-    let mut line_start = true;
+    let mut line = Line::Start;
     for token in Source::new(text).lex() {
         let kind = token.kind();
-        let span = token.span();
-        if let Some((start, tokens)) = &mut header {
+        let (start, end) = (token.span().start(), token.span().end());
+        if let Some((at, tokens)) = &mut header {
             match kind {
                 TokenKind::Newline | TokenKind::Eof => {
-                    match classify(tokens) {
-                        Header::Follower => headers.push((*start, true)),
-                        Header::MaybeFollower => return None,
-                        Header::Other => headers.push((*start, false)),
+                    let named = classify(tokens);
+                    if named == Header::MaybeFollower {
+                        return None;
                     }
+                    headers.push((*at, named == Header::Follower));
+                    in_topology = matches!(
+                        tokens.as_slice(),
+                        [
+                            (TokenKind::LeftSquareBracket, ..),
+                            (TokenKind::Atom, _, "topology"),
+                            (TokenKind::RightSquareBracket, ..)
+                        ]
+                    );
                     header = None;
-                    line_start = true;
+                    line = Line::Start;
                 }
                 TokenKind::Whitespace | TokenKind::Comment => {}
-                _ => tokens.push((kind, span.start(), &text[span.start()..span.end()])),
+                _ => tokens.push((kind, start, &text[start..end])),
             }
             continue;
         }
+        if let Some(r) = &mut reading {
+            match kind {
+                TokenKind::Whitespace | TokenKind::Comment | TokenKind::Newline => {}
+                TokenKind::Comma if depth == 1 => {
+                    if !r.element {
+                        return None;
+                    }
+                    r.len += 1;
+                    r.element = false;
+                    if r.len % CHUNK == 0 {
+                        r.chunks.push(&text[r.chunk..start]);
+                        r.chunk = end;
+                    }
+                }
+                TokenKind::RightSquareBracket if depth == 1 => {
+                    r.len += usize::from(r.element);
+                    r.chunks.push(&text[r.chunk..start]);
+                    elements.push(r.start..start);
+                    let r = reading.take()?;
+                    arrays.push(Array {
+                        key: r.key,
+                        len: r.len,
+                        chunks: r.chunks,
+                    });
+                }
+                _ => r.element = true,
+            }
+        }
         match kind {
             TokenKind::Whitespace | TokenKind::Comment => {}
-            TokenKind::Newline => line_start |= depth == 0,
-            TokenKind::LeftSquareBracket if depth == 0 && line_start => {
-                header = Some((span.start(), vec![(kind, span.start(), "[")]));
+            TokenKind::Newline if depth == 0 => line = Line::Start,
+            TokenKind::LeftSquareBracket if depth == 0 && line == Line::Start => {
+                header = Some((start, vec![(kind, start, "[")]));
             }
             TokenKind::LeftSquareBracket | TokenKind::LeftCurlyBracket => {
+                if let (Line::Equals(key), TokenKind::LeftSquareBracket) = (line, kind)
+                    && depth == 0
+                    && in_topology
+                    && ARRAYS.contains(&key)
+                {
+                    reading = Some(Reading {
+                        key,
+                        start: end,
+                        chunk: end,
+                        len: 0,
+                        element: false,
+                        chunks: Vec::new(),
+                    });
+                }
                 depth += 1;
-                line_start = false;
+                line = Line::Other;
             }
             TokenKind::RightSquareBracket | TokenKind::RightCurlyBracket => {
                 depth = depth.checked_sub(1)?;
-                line_start = false;
+                line = Line::Other;
             }
-            TokenKind::Eof => {}
-            _ => line_start = false,
+            TokenKind::Atom if line == Line::Start => line = Line::Key(&text[start..end]),
+            TokenKind::Equals => {
+                line = match line {
+                    Line::Key(key) => Line::Equals(key),
+                    _ => Line::Other,
+                }
+            }
+            TokenKind::Eof | TokenKind::Newline => {}
+            _ => line = Line::Other,
         }
     }
     if depth != 0 || !headers.iter().any(|&(_, follower)| follower) {
         return None;
     }
     let ends = headers.iter().skip(1).map(|&(start, _)| start);
-    let mut rest = String::new();
     let mut followers = Vec::new();
-    rest.push_str(&text[..headers[0].0]);
+    // What the rest leaves out, in file order.
+    let mut cuts = elements;
     for (&(start, follower), end) in headers.iter().zip(ends.chain([text.len()])) {
         if follower {
             followers.push(&text[start..end]);
-        } else {
-            rest.push_str(&text[start..end]);
+            cuts.push(start..end);
         }
     }
-    Some(Pieces { rest, followers })
+    cuts.sort_by_key(|cut| cut.start);
+    let mut rest = String::new();
+    let mut from = 0;
+    for cut in cuts {
+        rest.push_str(&text[from..cut.start]);
+        from = cut.end;
+    }
+    rest.push_str(&text[from..]);
+    Some(Pieces {
+        rest,
+        followers,
+        arrays,
+    })
 }
 
 /// What a header names, of `tokens`: its tokens but whitespace and comments,
 /// each with its start in the text.
-fn classify(tokens: &[(TokenKind, usize, &str)]) -> Header {
+fn classify(tokens: &[HeaderToken]) -> Header {
     use TokenKind::RightSquareBracket as Close;
     use TokenKind::{Atom, BasicString, LeftSquareBracket as Open, LiteralString};
     match tokens {
@@ -141,6 +266,41 @@ pub(super) fn follower(piece: &str) -> Option<RawFollower> {
     Some(follower)
 }
 
+/// Puts the elements of `arrays` into `topology`, whose arrays are empty as
+/// the rest has them; `None` if a chunk is not valid TOML of the array's type
+/// or `[topology]` is missing.
+pub(super) fn fill(topology: &mut Option<Spanned<RawTopology>>, arrays: &[Array]) -> Option<()> {
+    if arrays.is_empty() {
+        return Some(());
+    }
+    let t = topology.as_mut()?.get_mut();
+    for array in arrays {
+        for chunk in &array.chunks {
+            let part: RawTopology = toml::from_str(&format!("{} = [{chunk}]", array.key)).ok()?;
+            match array.key {
+                "leader" => extend(&mut t.leader, part.leader, array.len),
+                "leader_weights" => extend(&mut t.leader_weights, part.leader_weights, array.len),
+                "edges" => extend(&mut t.edges, part.edges, array.len),
+                _ => extend(&mut t.edge_weights, part.edge_weights, array.len),
+            }?;
+        }
+    }
+    Some(())
+}
+
+/// Appends the elements of `part` to `into`, which has room made for `len` in
+/// all.
+fn extend<T>(
+    into: &mut Option<Spanned<Vec<T>>>,
+    part: Option<Spanned<Vec<T>>>,
+    len: usize,
+) -> Option<()> {
+    let into = into.as_mut()?.get_mut();
+    into.reserve_exact(len.saturating_sub(into.len()));
+    into.extend(part?.into_inner());
+    Some(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -166,8 +326,14 @@ mod tests {
         assert_eq!(
             pieces.rest,
             "duration = 1.0 # [[follower]]\n[leader]\npose = [0, 0, 0]\n\
-             [topology]\nedges = [\n[1, 2],\n]\n"
+             [topology]\nedges = []\n"
         );
+        let edges = Array {
+            key: "edges",
+            len: 1,
+            chunks: vec!["\n[1, 2],\n"],
+        };
+        assert_eq!(pieces.arrays, [edges]);
     }
 
     #[test]
@@ -185,6 +351,71 @@ mod tests {
         assert_eq!(split("[leader]\nx = 1\n"), None, "no follower table");
         assert_eq!(split("x = [1\n[[follower]]\n"), None, "an open bracket");
         assert_eq!(split("x = 1]\n[[follower]]\n"), None, "a stray bracket");
+    }
+
+    #[test]
+    fn long_arrays_of_the_topology_are_read_in_chunks() {
+        let n = 2 * CHUNK + 5;
+        let edges: Vec<String> = (1..n).map(|k| format!("[{k}, {}]", k + 1)).collect();
+        let weights = vec!["0.5"; n - 1].join(", ");
+        let text = format!(
+            "[[follower]]\n[topology] # graph\nleader = [1]\nedges = [{}]\n\
+             edge_weights = [\n{weights},\n]\n[network]\nedges = [1]\n",
+            edges.join(", ")
+        );
+        let pieces = split(&text).expect("the text has follower tables");
+        assert_eq!(
+            pieces.rest,
+            "[topology] # graph\nleader = []\nedges = []\nedge_weights = []\n\
+             [network]\nedges = [1]\n"
+        );
+        let lens: Vec<(&str, usize, usize)> = pieces
+            .arrays
+            .iter()
+            .map(|a| (a.key, a.len, a.chunks.len()))
+            .collect();
+        assert_eq!(
+            lens,
+            [
+                ("leader", 1, 1),
+                ("edges", n - 1, 3),
+                ("edge_weights", n - 1, 3)
+            ]
+        );
+        let mut topology = Some(Spanned::new(
+            0..0,
+            RawTopology {
+                leader: Some(Spanned::new(0..0, Vec::new())),
+                leader_weights: None,
+                edges: Some(Spanned::new(0..0, Vec::new())),
+                edge_weights: Some(Spanned::new(0..0, Vec::new())),
+            },
+        ));
+        fill(&mut topology, &pieces.arrays).expect("valid chunks");
+        let t = topology.expect("kept").into_inner();
+        let edges = t.edges.expect("kept").into_inner();
+        assert_eq!(edges.len(), n - 1);
+        for (k, edge) in edges.iter().enumerate() {
+            let numbers: Vec<i64> = edge.get_ref().iter().map(|x| *x.get_ref()).collect();
+            assert_eq!(numbers, [k as i64 + 1, k as i64 + 2]);
+        }
+        assert_eq!(t.edge_weights.expect("kept").into_inner().len(), n - 1);
+        assert_eq!(t.leader.expect("kept").into_inner().len(), 1);
+    }
+
+    #[test]
+    fn an_array_with_an_empty_element_is_not_cut() {
+        let edges = vec!["[1, 2]"; CHUNK - 1].join(", ");
+        assert_eq!(
+            split(&format!(
+                "[[follower]]\n[topology]\nedges = [{edges}, , [1, 2]]\n"
+            )),
+            None
+        );
+        assert_eq!(
+            split("[[follower]]\n[topology]\nedges = [, [1, 2]]\n"),
+            None
+        );
     }
 
     #[test]
