@@ -22,13 +22,13 @@ fn keys(k: usize) -> Vec<String> {
         ),
         format!("gains = [2.0, 3.0, 5.0] # follower {k}"),
     ];
-    if k % 3 == 0 {
+    if k.is_multiple_of(3) {
         keys.push(format!("estimate = [1.0, -1.0, \"pi/{k}\", 0.5]"));
     }
-    if k % 5 == 0 {
+    if k.is_multiple_of(5) {
         keys.push("xi = [1.0, 2.0, 3.0]".to_owned());
     }
-    if k % 7 == 0 {
+    if k.is_multiple_of(7) {
         keys.push("robot = { max_speed = 0.2, max_turn_rate = 3.5 }".to_owned());
     }
     keys

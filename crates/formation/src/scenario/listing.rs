@@ -35,7 +35,7 @@ pub fn explicit(n: usize) -> String {
              gains = [2.0, 3.0, 5.0]\nxi = [1.0, 1.0, 2.0]\n",
             offset[0], offset[1],
         );
-        if k % 4 == 0 {
+        if k.is_multiple_of(4) {
             text.push_str("robot = { max_speed = 4.0, max_turn_rate = 3.0 }\n");
         }
     }

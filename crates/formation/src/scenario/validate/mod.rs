@@ -265,8 +265,10 @@ fn team(
             }
         }
         Listing::Pieces(texts) => {
-            for (i, text) in texts.iter().enumerate() {
-                check(c, i, pieces::follower(text).as_ref());
+            for (b, block) in texts.chunks(pieces::BLOCK).enumerate() {
+                for (j, f) in pieces::followers(block).iter().enumerate() {
+                    check(c, b * pieces::BLOCK + j, f.as_ref());
+                }
             }
         }
     }

@@ -12,6 +12,7 @@
 //! table belongs to a follower only in the whole file.
 
 use super::super::raw::{RawFollower, RawTopology};
+use rayon::prelude::*;
 use serde::Deserialize;
 use toml::Spanned;
 use toml_parser::Source;
@@ -141,7 +142,7 @@ pub(super) fn split(text: &str) -> Option<Pieces<'_>> {
                     }
                     r.len += 1;
                     r.element = false;
-                    if r.len % CHUNK == 0 {
+                    if r.len.is_multiple_of(CHUNK) {
                         r.chunks.push(&text[r.chunk..start]);
                         r.chunk = end;
                     }
@@ -258,6 +259,16 @@ struct Listed {
     follower: Vec<RawFollower>,
 }
 
+/// How many `[[follower]]` tables [`followers`] reads at once.
+pub(super) const BLOCK: usize = 1024;
+
+/// The followers of `texts`, each a `[[follower]]` table's text, in order:
+/// read in parallel (on rayon's threads), at most [`BLOCK`] at a time so that
+/// few are held before they are checked.
+pub(super) fn followers(texts: &[&str]) -> Vec<Option<RawFollower>> {
+    texts.par_iter().map(|text| follower(text)).collect()
+}
+
 /// The follower of one `[[follower]]` table's text; `None` if the text is not
 /// one valid table, whose problem the whole file's parser reports.
 pub(super) fn follower(piece: &str) -> Option<RawFollower> {
@@ -267,16 +278,21 @@ pub(super) fn follower(piece: &str) -> Option<RawFollower> {
 }
 
 /// Puts the elements of `arrays` into `topology`, whose arrays are empty as
-/// the rest has them; `None` if a chunk is not valid TOML of the array's type
-/// or `[topology]` is missing.
+/// the rest has them, each array's chunks read in parallel; `None` if a chunk
+/// is not valid TOML of the array's type or `[topology]` is missing.
 pub(super) fn fill(topology: &mut Option<Spanned<RawTopology>>, arrays: &[Array]) -> Option<()> {
     if arrays.is_empty() {
         return Some(());
     }
     let t = topology.as_mut()?.get_mut();
     for array in arrays {
-        for chunk in &array.chunks {
-            let part: RawTopology = toml::from_str(&format!("{} = [{chunk}]", array.key)).ok()?;
+        let parts: Vec<Option<RawTopology>> = array
+            .chunks
+            .par_iter()
+            .map(|chunk| toml::from_str(&format!("{} = [{chunk}]", array.key)).ok())
+            .collect();
+        for part in parts {
+            let part = part?;
             match array.key {
                 "leader" => extend(&mut t.leader, part.leader, array.len),
                 "leader_weights" => extend(&mut t.leader_weights, part.leader_weights, array.len),
