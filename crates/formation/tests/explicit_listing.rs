@@ -1,7 +1,8 @@
 //! Long explicit listings of followers: a scenario whose `[[follower]]` tables
 //! are read one at a time is the team that the same followers written as one
-//! array give, and a problem deep in a listing is reported at its key, line and
-//! column in the whole file.
+//! array give, a problem deep in a listing is reported at its key, line and
+//! column in the whole file, and what the whole file's parser rejects (a
+//! `follower` array beside the tables) is still rejected.
 
 use formation::scenario::{Problem, Scenario};
 
@@ -194,4 +195,14 @@ fn a_follower_table_that_is_not_toml_is_a_syntax_error_of_the_file() {
     assert_eq!(problems.len(), 1, "{problems:?}");
     assert_eq!(problems[0].key, "");
     assert_eq!(problems[0].location.map(|(line, _)| line), Some(at.0));
+}
+
+#[test]
+fn a_follower_array_beside_the_tables_is_rejected() {
+    for root in ["follower = []", "follower = [{ pose = [0, 0, 0] }]"] {
+        let text = format!("{root}\n{}", tables());
+        let problems = problems(&text);
+        assert_eq!(problems.len(), 1, "{root}: {problems:?}");
+        assert_eq!(problems[0].key, "", "{root}: a syntax error");
+    }
 }

@@ -9,7 +9,10 @@
 //! out, is a TOML document of its own with the same tables and keys as the
 //! whole file but the followers. A file some other header of which names a
 //! `follower` key (`[follower.robot]`, a quoted key) is not cut, as such a
-//! table belongs to a follower only in the whole file.
+//! table belongs to a follower only in the whole file; nor is one whose top
+//! level has a `follower` key (`follower = []`), which the whole file's parser
+//! rejects beside `[[follower]]` tables. The arrays of `[topology]`, an element
+//! per follower or edge, are cut out too and read in chunks.
 
 use super::super::raw::{RawFollower, RawTopology};
 use rayon::prelude::*;
@@ -189,6 +192,15 @@ pub(super) fn split(text: &str) -> Option<Pieces<'_>> {
                 depth = depth.checked_sub(1)?;
                 line = Line::Other;
             }
+            // A `follower` key of the top level (or a quoted key, which may be one)
+            // besides `[[follower]]` tables: the whole file's parser judges.
+            TokenKind::Atom | TokenKind::BasicString | TokenKind::LiteralString
+                if line == Line::Start
+                    && headers.is_empty()
+                    && (kind != TokenKind::Atom || &text[start..end] == "follower") =>
+            {
+                return None;
+            }
             TokenKind::Atom if line == Line::Start => line = Line::Key(&text[start..end]),
             TokenKind::Equals => {
                 line = match line {
@@ -363,6 +375,10 @@ mod tests {
         ] {
             let text = format!("[[follower]]\npose = [1]\n{header}\nx = 1\n");
             assert_eq!(split(&text), None, "{header}");
+        }
+        for root in ["follower = []", "follower.pose = [1]", "\"follower\" = []"] {
+            let text = format!("{root}\n[[follower]]\npose = [1]\n");
+            assert_eq!(split(&text), None, "{root}");
         }
         assert_eq!(split("[leader]\nx = 1\n"), None, "no follower table");
         assert_eq!(split("x = [1\n[[follower]]\n"), None, "an open bracket");
