@@ -47,7 +47,9 @@ static GLOBAL: Counting = Counting;
 /// `recorder`.
 fn allocations_of_run(scenario: &Scenario, recorder: &mut dyn Recorder) -> usize {
     let simulation = Simulation::new(scenario).unwrap();
-    assert!(!formation::team::parallel::worth_it(scenario.followers.len()));
+    assert!(!formation::team::parallel::worth_it(
+        scenario.followers.len()
+    ));
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     COUNTED.with(|c| c.set(true));
     let summary = simulation.run(recorder).unwrap();

@@ -117,12 +117,12 @@ fn formation_estimates_converge_and_the_team_settles() {
     assert_near(
         "leader tracking error, m",
         s.leader.final_position_error,
-        6.122e-13,
+        1.271e-12,
     );
     assert_near(
         "leader heading error, rad",
         s.leader.final_heading_error,
-        1.156e-12,
+        3.034e-12,
     );
 }
 

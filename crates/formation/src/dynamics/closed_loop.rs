@@ -214,8 +214,15 @@ impl ClosedLoop {
             }
             None => None,
         };
-        let leader_heading = Heading::of(leader_pose.theta);
-        let reference_heading = Heading::of(reference_pose.theta);
+        // Both heading vectors in one pair of lanes.
+        let (mut sin, mut cos) = ([0.0; 2], [0.0; 2]);
+        sin_cos_of(
+            &[leader_pose.theta, reference_pose.theta],
+            &mut sin,
+            &mut cos,
+        );
+        let leader_heading = heading_at(&sin, &cos, 0);
+        let reference_heading = heading_at(&sin, &cos, 1);
         let leader_out = Tracking::leader(
             &leader_pose,
             leader_heading,

@@ -84,12 +84,13 @@ fn horner(z: f64x2, coefficients: &[f64; 6]) -> f64x2 {
         .fold(f64x2::ZERO, |acc, &c| acc * z + f64x2::splat(c))
 }
 
-/// `(sin θ, cos θ)` of two angles by the kernel; meaningful for
-/// `|θ| ≤ KERNEL_RANGE`.
+/// `(sin θ, cos θ)` of two angles by the kernel, meaningful for
+/// `|θ| ≤ KERNEL_RANGE`, and the lanes where that holds (all bits set).
 #[inline(always)]
-fn kernel(theta: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+fn kernel(theta: [f64; 2]) -> ([f64; 2], [f64; 2], f64x2) {
     let theta = f64x2::from(theta);
     let a = theta.abs();
+    let inside = a.simd_le(f64x2::splat(KERNEL_RANGE));
     let rounded = a * f64x2::splat(TWO_OVER_PI) + f64x2::splat(ROUNDER);
     let q: u64x2 = cast(rounded);
     let n = rounded - f64x2::splat(ROUNDER);
@@ -111,6 +112,7 @@ fn kernel(theta: [f64; 2]) -> ([f64; 2], [f64; 2]) {
     (
         cast::<_, f64x2>(sin ^ sin_sign).to_array(),
         cast::<_, f64x2>(cos ^ cos_sign).to_array(),
+        inside,
     )
 }
 
@@ -125,7 +127,7 @@ fn kernel(theta: [f64; 2]) -> ([f64; 2], [f64; 2]) {
 #[inline]
 pub fn sin_cos(theta: f64) -> (f64, f64) {
     if in_kernel_range(theta) {
-        let (s, c) = kernel([theta, 0.0]);
+        let (s, c, _) = kernel([theta, 0.0]);
         (s[0], c[0])
     } else {
         theta.sin_cos()
@@ -144,19 +146,24 @@ pub fn sin_cos_of(theta: &[f64], sin: &mut [f64], cos: &mut [f64]) {
     let mut pairs = theta.chunks_exact(2);
     let mut sines = sin.chunks_exact_mut(2);
     let mut cosines = cos.chunks_exact_mut(2);
+    let mut inside = f64x2::splat(f64::from_bits(u64::MAX));
     for ((t, s), c) in (&mut pairs).zip(&mut sines).zip(&mut cosines) {
-        let (ts, tc) = kernel([t[0], t[1]]);
+        let (ts, tc, lanes) = kernel([t[0], t[1]]);
         s.copy_from_slice(&ts);
         c.copy_from_slice(&tc);
+        inside &= lanes;
     }
     if let [last] = pairs.remainder() {
-        let (ts, tc) = kernel([*last, 0.0]);
+        let (ts, tc, lanes) = kernel([*last, 0.0]);
         sines.into_remainder()[0] = ts[0];
         cosines.into_remainder()[0] = tc[0];
+        inside &= lanes;
     }
-    for ((&t, s), c) in theta.iter().zip(sin).zip(cos) {
-        if !in_kernel_range(t) {
-            (*s, *c) = t.sin_cos();
+    if !inside.all() {
+        for ((&t, s), c) in theta.iter().zip(sin).zip(cos) {
+            if !in_kernel_range(t) {
+                (*s, *c) = t.sin_cos();
+            }
         }
     }
 }

@@ -2,6 +2,7 @@
 //! parentheses, `pi`, `e`, `t` and a fixed set of functions. Parsed once,
 //! constant-folded, then evaluated allocation-free.
 
+use crate::model::trig::sin_cos;
 use std::f64::consts::{E, PI};
 use std::fmt;
 
@@ -16,8 +17,8 @@ type F2 = fn(f64, f64) -> f64;
 
 /// The functions of one argument.
 const FN1: [(&str, F1); 16] = [
-    ("sin", f64::sin),
-    ("cos", f64::cos),
+    ("sin", sin),
+    ("cos", cos),
     ("tan", f64::tan),
     ("asin", f64::asin),
     ("acos", f64::acos),
@@ -33,6 +34,16 @@ const FN1: [(&str, F1); 16] = [
     ("floor", f64::floor),
     ("ceil", f64::ceil),
 ];
+
+/// `sin x` by the crate's kernel (`model::trig`), as every heading's.
+fn sin(x: f64) -> f64 {
+    sin_cos(x).0
+}
+
+/// `cos x` by the crate's kernel (`model::trig`), as every heading's.
+fn cos(x: f64) -> f64 {
+    sin_cos(x).1
+}
 
 /// The functions of two arguments.
 const FN2: [(&str, F2); 3] = [("atan2", f64::atan2), ("min", f64::min), ("max", f64::max)];
@@ -450,12 +461,20 @@ mod tests {
         assert_eq!(val("sin(pi/2) + cos(0) + exp(0) + tanh(0)"), 3.0);
     }
 
+    /// The evaluator does the arithmetic of the expression as written, bit for
+    /// bit; its `cos` is the kernel's, within 2 ulp of the C library's.
     #[test]
     fn reference_expressions_match_rust_bit_for_bit() {
         let v = at("3.25 - 0.25*cos(0.24*t)", 2.0);
-        assert_eq!(v.to_bits(), (3.25 - 0.25 * (0.24f64 * 2.0).cos()).to_bits());
+        assert_eq!(v.to_bits(), (3.25 - 0.25 * cos(0.24f64 * 2.0)).to_bits());
         let w = at("0.1*cos(0.2*t)", 2.0);
-        assert_eq!(w.to_bits(), (0.1 * (0.2f64 * 2.0).cos()).to_bits());
+        assert_eq!(w.to_bits(), (0.1 * cos(0.2f64 * 2.0)).to_bits());
+        for x in [0.48, 0.4, -7.5, 123.25] {
+            let (got, libm) = (cos(x), f64::cos(x));
+            assert!((got - libm).abs() <= 2.0 * f64::EPSILON * libm.abs(), "{x}");
+            let (got, libm) = (sin(x), f64::sin(x));
+            assert!((got - libm).abs() <= 2.0 * f64::EPSILON * libm.abs(), "{x}");
+        }
     }
 
     #[test]
