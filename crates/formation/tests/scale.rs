@@ -5,6 +5,10 @@ use formation::estimation::estimator::{Estimates, LeaderState, SpeedGains, TeamE
 use formation::model::unicycle::{Pose, Twist};
 use formation::scenario::Scenario;
 
+#[path = "common/threads.rs"]
+mod threads;
+use threads::{first_difference, first_different_bits, rows_and_summary};
+
 /// A generated swarm (the `[swarm]` section of docs/scenario-format.md) of `n` followers.
 fn swarm(n: usize, shape: &str, topology: &str, extra: &str) -> Scenario {
     swarm_with(n, shape, topology, extra, "")
@@ -84,26 +88,6 @@ fn the_sparse_solve_meets_the_closed_form_on_large_graphs() {
     }
 }
 
-/// Digests every output row's state and commands, bit for bit.
-struct Digest(u64);
-
-impl formation::sim::simulation::Recorder for Digest {
-    fn record(
-        &mut self,
-        s: &formation::dynamics::closed_loop::Snapshot,
-        e: f64,
-    ) -> std::io::Result<()> {
-        let twists = s.commands.followers.iter().flat_map(|t| [t.v, t.omega]);
-        for v in s.state.iter().copied().chain(twists).chain([e]) {
-            // FNV-1a over the bits.
-            for b in v.to_bits().to_le_bytes() {
-                self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
-            }
-        }
-        Ok(())
-    }
-}
-
 /// A team large enough to be stepped in parallel gives the same bits on one
 /// thread and on two: states, commands, E at every output row, and the summary;
 /// with ideal unicycles, with bodies whose limits and acceleration bounds act
@@ -112,7 +96,6 @@ impl formation::sim::simulation::Recorder for Digest {
 /// bodies' and the filter's passes, and the solve, run over chunks too.
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
-    use formation::sim::simulation::Simulation;
     let n = 2 * formation::team::parallel::PARALLEL_FROM + 123;
     let bodies = "[robot]\nmodel = \"differential_drive\"\nwheel_radius = 0.033\n\
                   wheel_separation = 0.160\nmax_wheel_speed = 6.67\nmax_speed = 0.22\n\
@@ -135,25 +118,21 @@ fn one_and_two_threads_agree_bit_for_bit() {
         );
         s.duration = 0.3;
         s.sample = 0.01;
-        let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
-                assert_eq!(formation::team::parallel::worth_it(n), threads > 1);
-                let mut digest = Digest(0xcbf2_9ce4_8422_2325);
-                let mut summary = Simulation::new(&s).unwrap().run(&mut digest).unwrap();
-                summary.wall_time_s = 0.0;
-                (digest.0, serde_json::to_string(&summary).unwrap())
-            })
-        };
-        let (one, two) = (run(1), run(2));
-        assert_eq!(one.0, two.0, "the trajectories differ ({tables})");
-        assert_eq!(one.1, two.1, "the summaries differ ({tables})");
-        assert!(one.1.contains("per_follower_distribution"));
+        let (one, two) = (rows_and_summary(&s, 1), rows_and_summary(&s, 2));
+        assert_eq!(
+            first_different_bits(&one.0, &two.0),
+            None,
+            "the rows differ ({tables}{estimate})"
+        );
+        assert_eq!(
+            first_difference(&one.1, &two.1, "summary"),
+            None,
+            "({tables}{estimate})"
+        );
+        let summary = one.1.to_string();
+        assert!(summary.contains("per_follower_distribution"));
         // The bodies and the filter acted: their records are in the summary.
-        assert_eq!(one.1.contains("\"limits\""), tables.contains("[robot]"));
-        assert_eq!(one.1.contains("\"safety\""), tables.contains("[safety]"));
+        assert_eq!(summary.contains("\"limits\""), tables.contains("[robot]"));
+        assert_eq!(summary.contains("\"safety\""), tables.contains("[safety]"));
     }
 }

@@ -230,7 +230,7 @@ impl TeamEstimator {
     /// `parallel` (the result does not depend on it). Allocation-free.
     ///
     /// With one `Ξ` for all, every estimate finite and every estimated heading
-    /// within [`NEAR`] of the leader's, this is the closed form; otherwise the
+    /// within 1.5 rad (`NEAR`) of the leader's, this is the closed form; otherwise the
     /// sparse solve.
     pub fn solve(&mut self, leader: &LeaderState, estimates: &Estimates, parallel: bool) {
         self.closed = self.xi.stored() == 1 && self.closed_form(leader, estimates, parallel);
