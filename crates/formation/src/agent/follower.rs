@@ -2,7 +2,7 @@
 //! [`FollowerAgent`], its configuration and its statistics, and the exact
 //! shunting-filter step the leader's agent shares.
 
-use super::message::{FollowerMessage, LeaderMessage, Message, NO_PATH};
+use super::message::{DecodeError, FollowerMessage, LeaderMessage, Message, NO_PATH};
 use super::plausibility::{Refusal, Refusals, window};
 use super::recovery::{Caps, Recovery};
 use super::safety::SafetyStage;
@@ -229,13 +229,19 @@ impl FollowerAgent {
     /// kept of its source ([`Refusal::Replayed`]). Every decoded message is
     /// counted as received.
     pub fn receive(&mut self, bytes: &[u8], now: f64) {
-        let Ok(message) = Message::decode(bytes) else {
+        self.accept(&Message::decode(bytes), now);
+    }
+
+    /// [`receive`](Self::receive) of bytes already decoded: the simulated
+    /// network decodes a published message once for all its receivers.
+    pub fn accept(&mut self, decoded: &Result<Message, DecodeError>, now: f64) {
+        let Ok(message) = decoded else {
             self.stats.undecodable += 1;
             return;
         };
         self.stats.received += 1;
         let taken = window(message.stamp(), now, self.config.timeout, 0.0).and_then(|()| {
-            match message {
+            match *message {
                 Message::Leader(m) if self.leader_weight.is_some() => self.leader.offer(m, now),
                 Message::Follower(m) => {
                     let from = Robot::numbered(usize::from(m.id)).follower();

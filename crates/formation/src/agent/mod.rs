@@ -10,8 +10,9 @@
 //! - [`message`] is the versioned binary codec of those messages, and
 //!   [`plausibility`] what an agent believes of them (docs/method.md §16.1).
 //! - A [`Transport`] carries them over a middleware; the simulator's network
-//!   ([`crate::transport::network::SimNetwork`]) hands them to
-//!   [`FollowerAgent::receive`] and routes what the agents publish.
+//!   ([`crate::transport::network::SimNetwork`]) routes what the agents publish,
+//!   each message decoded once for all its receivers, and hands it to
+//!   [`FollowerAgent::accept`].
 //! - [`stability`] computes their discrete stability margins at a period.
 //! - [`Recovery`] is what they do about a cut (docs/method.md §15).
 //!

@@ -6,13 +6,14 @@
 //! (so the sensing noise is drawn in that order); then every robot collects the
 //! messages that have arrived for it and its agent ticks — the leader, then the
 //! followers chunk by chunk ([`for_each_chunk`], in parallel for a large team) —
-//! with its own sensed pose, writing its message into its outbox; last, the
+//! with its own sensed pose, encoding its message, which is decoded once for
+//! all its receivers (what each would decode of the same bytes); last, the
 //! network routes what was published ([`SimNetwork::route`]: its random numbers
 //! drawn in team order, the copies queued receiver by receiver). A message
 //! published at a tick reaches its receivers at a later tick at the earliest, so
 //! no agent ever sees a message sent in the same instant (the Jacobi sweep of
 //! docs/method.md §6 is one period behind). Each robot touches only its own
-//! agent, mailbox and outbox, and every random number is drawn sequentially, so
+//! agent, mailbox and outgoing slot, and every random number is drawn sequentially, so
 //! a run gives the same bits on any number of threads. Between ticks the commands are
 //! held (zero-order hold) and the plant — every robot's unicycle kinematics and
 //! the virtual reference robot — is integrated at `dt` by the scenario's
@@ -28,6 +29,7 @@
 //! vector at each tick, so the metrics and outputs are those of the continuous
 //! mode.
 
+use crate::agent::message::{DecodeError, Message};
 use crate::agent::{FollowerAgent, FollowerConfig, LeaderAgent, SafetyStage};
 use crate::dynamics::bodies::Bodies;
 use crate::dynamics::closed_loop::{Commands, SafeCommand, VelocityProfile};
@@ -44,6 +46,9 @@ use crate::scenario::{ReferenceSpec, Scenario};
 use crate::sim::system::{RunError, System};
 use crate::team::parallel::{self, for_each_chunk};
 use crate::transport::network::{Links, NetworkSpec, SimNetwork};
+
+/// What a receiver makes of a published message's bytes.
+type Heard = Result<Message, DecodeError>;
 
 /// What sampled-data agents drive: every robot's body under the command it
 /// holds (zero-order hold) and its unicycle kinematics at the velocity its body
@@ -380,8 +385,10 @@ pub struct SampledLoop {
     period_steps: usize,
     leader: LeaderAgent,
     followers: Vec<FollowerAgent>,
-    network: SimNetwork,
+    network: SimNetwork<Heard>,
     spec: NetworkSpec,
+    /// The leader's encoded message, reused from tick to tick.
+    leader_bytes: Vec<u8>,
     plant: Plant,
     senses: Senses,
     /// Per robot (0 the leader), the time of its agent's last tick.
@@ -424,6 +431,7 @@ impl SampledLoop {
             followers,
             network: SimNetwork::new(spec, audience),
             spec: spec.clone(),
+            leader_bytes: Vec::new(),
             plant: Plant::new(
                 scenario.reference.clone(),
                 Bodies::new(scenario.bodies().copied().collect(), scenario.dt),
@@ -481,20 +489,25 @@ impl SampledLoop {
             self.plant.pause_reference(now, held);
         }
         let reference_twist = self.plant.reference_at(now);
-        let (links, mailboxes, outboxes) = self.network.posts();
+        let (post, mailboxes, outgoing) = self.network.posts();
         // The leader hears nothing: what reaches it is counted and dropped.
-        links.deliver(&mut mailboxes[leader], leader, now, |_| {});
+        post.deliver(&mut mailboxes[leader], leader, now, |_| {});
         let leader_command = match stands {
             Standing::Stopped => Twist::default(),
             Standing::Coasts => self.plant.held(leader),
-            Standing::Ticks => self.leader.tick(
-                now,
-                sensed,
-                layout::reference_pose(state),
-                reference_twist,
-                around,
-                outboxes[leader].message(),
-            ),
+            Standing::Ticks => {
+                let bytes = &mut self.leader_bytes;
+                let command = self.leader.tick(
+                    now,
+                    sensed,
+                    layout::reference_pose(state),
+                    reference_twist,
+                    around,
+                    bytes,
+                );
+                outgoing[leader] = Some(Message::decode(bytes));
+                command
+            }
         };
         self.plant
             .hold_leader(layout::leader_pose(state), leader_command);
@@ -506,30 +519,32 @@ impl SampledLoop {
             (
                 (
                     &mut self.followers[..],
-                    (&mut mailboxes[1..], &mut outboxes[1..]),
+                    (&mut mailboxes[1..], &mut outgoing[1..]),
                 ),
                 ((held, shown), columns),
             ),
             n,
             parallel::worth_it(n),
-            &|range, ((agents, (mailboxes, outboxes)), ((held, shown), mut columns))| {
+            &|range, ((agents, (mailboxes, outgoing)), ((held, shown), mut columns))| {
                 let first = range.start;
+                let mut bytes = Vec::new();
                 for i in range {
                     let at = i - first;
                     let robot = Robot::Follower(i).team_number();
                     let (stands, sensed, around) = senses.of(robot);
                     let agent = &mut agents[at];
                     let ticks = stands == Standing::Ticks;
-                    links.deliver(&mut mailboxes[at], robot, now, |bytes| {
+                    post.deliver(&mut mailboxes[at], robot, now, |heard| {
                         if ticks {
-                            agent.receive(bytes, now);
+                            agent.accept(heard, now);
                         }
                     });
                     match stands {
                         Standing::Stopped => held[at] = Twist::default(),
                         Standing::Coasts => {}
                         Standing::Ticks => {
-                            held[at] = agent.tick(now, sensed, around, outboxes[at].message());
+                            held[at] = agent.tick(now, sensed, around, &mut bytes);
+                            outgoing[at] = Some(Message::decode(&bytes));
                         }
                     }
                     shown[at] = held[at];

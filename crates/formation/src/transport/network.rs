@@ -126,100 +126,95 @@ pub struct LinkStats {
     pub lost: u64,
 }
 
-/// A copy on its way; its bytes are `bytes[start..start + len]` of its
-/// receiver's [`Mailbox`].
+/// A copy on its way: the payload robot `from` published at routing number
+/// `routing` ([`Routed`] holds it until no copy refers to it).
 #[derive(Debug, Clone, Copy)]
 struct InFlight {
     arrival: f64,
     sequence: u64,
     from: usize,
-    start: usize,
-    len: usize,
+    routing: u64,
 }
 
 impl InFlight {
-    /// Whether it arrives before `other`: earlier, or at the same time and
-    /// sent before.
-    fn before(&self, other: &Self) -> bool {
+    /// The order of delivery: earlier arrival first, ties in order sent.
+    fn order(&self, other: &Self) -> std::cmp::Ordering {
         self.arrival
             .total_cmp(&other.arrival)
             .then(self.sequence.cmp(&other.sequence))
-            .is_lt()
     }
 }
 
-/// What is on its way to one robot, and its counts: the copies in order of
-/// arrival (ties: in order sent), their bytes one after another in one
-/// buffer. Once most of the buffer is delivered, the rest is copied to a
-/// spare buffer, which takes its place: a steady stream of messages
-/// allocates nothing once both have grown to hold what is in flight.
+/// What is on its way to one robot, and its counts. A copy is a reference
+/// to its sender's payload, which the network stores once for all its
+/// receivers ([`Routed`]); the queue is in no order, and a delivery sorts
+/// what is due. A steady stream of messages allocates nothing once the queue
+/// has grown to hold what is in flight.
 #[derive(Debug, Default)]
 pub struct Mailbox {
-    queue: VecDeque<InFlight>,
-    bytes: Vec<u8>,
-    spare: Vec<u8>,
-    /// Bytes of `bytes` no copy in the queue refers to.
-    dead: usize,
+    queue: Vec<InFlight>,
+    /// Scratch of a delivery: the copies due, in order of delivery.
+    due: Vec<InFlight>,
     /// The sequence number of the next copy queued.
     sequence: u64,
     stats: LinkStats,
 }
 
 impl Mailbox {
-    /// Queues a copy of `bytes` from `from`, due at `arrival`.
-    fn push(&mut self, arrival: f64, from: usize, bytes: &[u8]) {
-        let copy = InFlight {
+    /// Queues a copy of what `from` published at routing `routing`, due at
+    /// `arrival`.
+    fn push(&mut self, arrival: f64, from: usize, routing: u64) {
+        self.queue.push(InFlight {
             arrival,
             sequence: self.sequence,
             from,
-            start: self.bytes.len(),
-            len: bytes.len(),
-        };
+            routing,
+        });
         self.sequence += 1;
-        self.bytes.extend_from_slice(bytes);
-        // Usually the last to arrive: then it goes at the back.
-        match self.queue.back() {
-            Some(last) if copy.before(last) => {
-                let at = self.queue.partition_point(|m| m.before(&copy));
-                self.queue.insert(at, copy);
-            }
-            _ => self.queue.push_back(copy),
-        }
     }
 
-    /// Drops the bytes of delivered copies once they are most of the buffer.
-    fn compact(&mut self) {
-        if self.queue.is_empty() {
-            self.bytes.clear();
-        } else if 2 * self.dead >= self.bytes.len() {
-            self.spare.clear();
-            for m in &mut self.queue {
-                let start = self.spare.len();
-                self.spare
-                    .extend_from_slice(&self.bytes[m.start..m.start + m.len]);
-                m.start = start;
-            }
-            std::mem::swap(&mut self.bytes, &mut self.spare);
-        } else {
-            return;
-        }
-        self.dead = 0;
+    /// The oldest routing a copy in the queue refers to.
+    fn oldest(&self) -> Option<u64> {
+        self.queue.iter().map(|m| m.routing).min()
     }
 }
 
-/// A robot's message to publish at this tick, until the network routes it.
-#[derive(Debug, Default)]
-pub struct Outbox {
-    bytes: Vec<u8>,
-    published: bool,
+/// The payloads of the routings some copy still refers to, oldest first:
+/// each routing's payloads by sender (`None` for a robot that published
+/// nothing), stored once however many receivers it has.
+#[derive(Debug)]
+pub struct Routed<P> {
+    /// The number of `routings[0]`.
+    first: u64,
+    routings: VecDeque<Vec<Option<P>>>,
+    /// Payload tables no routing uses any more, every entry `None`.
+    spare: Vec<Vec<Option<P>>>,
 }
 
-impl Outbox {
-    /// The buffer to write this tick's message into (its capacity is reused):
-    /// the message is published when the network next routes.
-    pub fn message(&mut self) -> &mut Vec<u8> {
-        self.published = true;
-        &mut self.bytes
+impl<P> Routed<P> {
+    /// What `from` published at routing `routing`.
+    fn payload(&self, from: usize, routing: u64) -> Option<&P> {
+        let at = usize::try_from(routing.checked_sub(self.first)?).ok()?;
+        self.routings.get(at)?.get(from)?.as_ref()
+    }
+
+    /// A table of `robots` empty payloads, reused if one is spare.
+    fn table(&mut self, robots: usize) -> Vec<Option<P>> {
+        self.spare
+            .pop()
+            .unwrap_or_else(|| (0..robots).map(|_| None).collect())
+    }
+
+    /// Drops the routings older than `oldest`, keeping their tables.
+    fn release_before(&mut self, oldest: u64) {
+        while self.first < oldest {
+            let Some(mut table) = self.routings.pop_front() else {
+                break;
+            };
+            table.iter_mut().for_each(|p| *p = None);
+            self.spare.push(table);
+            self.first += 1;
+        }
     }
 }
 
@@ -264,38 +259,16 @@ impl Links {
         self.faults.offline(robot, now)
     }
 
-    /// Hands `take` every message in `mailbox` (robot `to`'s) due at or before
-    /// `now`, in order of arrival time (ties: in order sent), and removes
-    /// them. A failed receiver gets nothing (its messages are dropped as
-    /// lost), nor does a receiver whose link from the sender a fault cut when
-    /// the message was due.
-    pub fn deliver(&self, mailbox: &mut Mailbox, to: usize, now: f64, mut take: impl FnMut(&[u8])) {
-        let failed = self.failed(to, now);
-        while mailbox.queue.front().is_some_and(|m| m.arrival <= now) {
-            let Some(m) = mailbox.queue.pop_front() else {
-                break;
-            };
-            mailbox.dead += m.len;
-            if failed || self.faults.cut(m.from, to, m.arrival) {
-                mailbox.stats.lost += 1;
-            } else {
-                mailbox.stats.delivered += 1;
-                take(&mailbox.bytes[m.start..m.start + m.len]);
-            }
-        }
-        mailbox.compact();
-    }
-
-    /// Queues in `mailbox` (robot `to`'s) the copies of the messages
-    /// published at `now`: a speaker's copy is decided by its draws
-    /// `[u₁, u₂]`, `draws[first[from] + place]`, if it published (`first`
-    /// is [`NOT_SENT`] for one that did not).
+    /// Queues in `mailbox` (robot `to`'s) the copies of the payloads
+    /// published at `now`, routing number `routing`: a speaker's copy is
+    /// decided by its draws `[u₁, u₂]`, `draws[first[from] + place]`, if it
+    /// published (`first` is [`NOT_SENT`] for one that did not).
     fn route_to(
         &self,
         mailbox: &mut Mailbox,
         to: usize,
         now: f64,
-        outboxes: &[Outbox],
+        routing: u64,
         first: &[usize],
         draws: &[[f64; 2]],
     ) {
@@ -309,7 +282,50 @@ impl Links {
                 mailbox.stats.lost += 1;
             } else {
                 let arrival = now + s.link.latency + spread * s.link.jitter;
-                mailbox.push(arrival, s.from, &outboxes[s.from].bytes);
+                mailbox.push(arrival, s.from, routing);
+            }
+        }
+    }
+}
+
+/// What robots read during a tick: the links, and the payloads of the copies
+/// in flight.
+#[derive(Debug, Clone, Copy)]
+pub struct Post<'a, P> {
+    /// Who hears whom, failures and faults.
+    pub links: &'a Links,
+    routed: &'a Routed<P>,
+}
+
+impl<P> Post<'_, P> {
+    /// Hands `take` every payload in `mailbox` (robot `to`'s) due at or before
+    /// `now`, in order of arrival time (ties: in order sent), and removes
+    /// them. A failed receiver gets nothing (its copies are dropped as
+    /// lost), nor does a receiver whose link from the sender a fault cut when
+    /// the copy was due.
+    pub fn deliver(&self, mailbox: &mut Mailbox, to: usize, now: f64, mut take: impl FnMut(&P)) {
+        let Mailbox {
+            queue, due, stats, ..
+        } = mailbox;
+        due.clear();
+        queue.retain(|m| {
+            let keep = m.arrival > now;
+            if !keep {
+                due.push(*m);
+            }
+            keep
+        });
+        due.sort_unstable_by(InFlight::order);
+        let failed = self.links.failed(to, now);
+        for m in due.iter() {
+            let Some(payload) = self.routed.payload(m.from, m.routing) else {
+                unreachable!("a payload is kept while a copy refers to it");
+            };
+            if failed || self.links.faults.cut(m.from, to, m.arrival) {
+                stats.lost += 1;
+            } else {
+                stats.delivered += 1;
+                take(payload);
             }
         }
     }
@@ -318,19 +334,24 @@ impl Links {
 /// The mark of a robot that sends nothing at a routing.
 const NOT_SENT: usize = usize::MAX;
 
-/// The simulated network: message queues, failures, statistics and sensing noise.
+/// The simulated network: message queues, failures, statistics and sensing
+/// noise, for payloads of type `P`.
 ///
-/// Each robot has its [`Mailbox`] (what is on its way to it) and its
-/// [`Outbox`] (what it publishes at this tick); [`posts`](Self::posts) hands
-/// them out, one of each per robot, with the [`Links`], so that robots can
-/// collect and publish in parallel. [`route`](Self::route) then sends what was
-/// published: the random numbers in the order of the module's doc, one after
-/// another; the copies, receiver by receiver, in parallel.
+/// Each robot has its [`Mailbox`] (what is on its way to it) and its slot of
+/// the outgoing table (what it publishes at this tick);
+/// [`posts`](Self::posts) hands them out, one of each per robot, with the
+/// [`Post`], so that robots can collect and publish in parallel.
+/// [`route`](Self::route) then sends what was published: the random numbers in
+/// the order of the module's doc, one after another; the copies, receiver by
+/// receiver, in parallel. A payload is stored once, whatever its audience,
+/// until the last copy that refers to it is delivered or lost.
 #[derive(Debug)]
-pub struct SimNetwork {
+pub struct SimNetwork<P> {
     links: Links,
     mailboxes: Vec<Mailbox>,
-    outboxes: Vec<Outbox>,
+    /// By robot, what it publishes at this tick.
+    outgoing: Vec<Option<P>>,
+    routed: Routed<P>,
     /// Per robot, where its copies' draws start in `draws` at this routing.
     first: Vec<usize>,
     /// `[u₁, u₂]` of every copy of this routing.
@@ -343,7 +364,7 @@ pub struct SimNetwork {
     heading_noise: f64,
 }
 
-impl SimNetwork {
+impl<P: Send + Sync> SimNetwork<P> {
     /// `audience[r]`: the robots that receive robot r's messages (r = 0 leader,
     /// 1…n followers), in the order their random numbers are drawn.
     pub fn new(spec: &NetworkSpec, audience: Vec<Vec<usize>>) -> Self {
@@ -392,7 +413,12 @@ impl SimNetwork {
                 faults: spec.faults.clone(),
             },
             mailboxes: (0..robots).map(|_| Mailbox::default()).collect(),
-            outboxes: (0..robots).map(|_| Outbox::default()).collect(),
+            outgoing: (0..robots).map(|_| None).collect(),
+            routed: Routed {
+                first: 0,
+                routings: VecDeque::new(),
+                spare: Vec::new(),
+            },
             first: vec![NOT_SENT; robots],
             draws: Vec::new(),
             messages,
@@ -402,9 +428,16 @@ impl SimNetwork {
         }
     }
 
-    /// The links, and every robot's mailbox and outbox (by robot number).
-    pub fn posts(&mut self) -> (&Links, &mut [Mailbox], &mut [Outbox]) {
-        (&self.links, &mut self.mailboxes, &mut self.outboxes)
+    /// What robots read during a tick, every robot's mailbox, and every
+    /// robot's outgoing slot (by robot number): a robot publishes `p` by
+    /// setting its slot to `Some(p)`; the network sends it when it next
+    /// routes.
+    pub fn posts(&mut self) -> (Post<'_, P>, &mut [Mailbox], &mut [Option<P>]) {
+        let post = Post {
+            links: &self.links,
+            routed: &self.routed,
+        };
+        (post, &mut self.mailboxes, &mut self.outgoing)
     }
 
     /// The links.
@@ -412,7 +445,7 @@ impl SimNetwork {
         &self.links
     }
 
-    /// Sends every message published since the last routing, as if each robot
+    /// Sends every payload published since the last routing, as if each robot
     /// `from` had sent it at `now` in the order of robot numbers: nothing from
     /// a robot that has failed by `now`; otherwise one copy per receiver, lost
     /// with the link's probability, else delivered at
@@ -423,13 +456,17 @@ impl SimNetwork {
     pub fn route(&mut self, now: f64, parallel: bool) {
         self.draws.clear();
         let mut sent = false;
-        for (from, outbox) in self.outboxes.iter_mut().enumerate() {
+        for (from, outgoing) in self.outgoing.iter_mut().enumerate() {
             self.first[from] = NOT_SENT;
-            if !std::mem::take(&mut outbox.published) || self.links.failed(from, now) {
+            if outgoing.is_none() {
                 continue;
             }
-            let Some(listeners) = self.links.listeners.get(from) else {
-                continue;
+            let listeners = match self.links.listeners.get(from) {
+                Some(l) if !self.links.failed(from, now) => l,
+                _ => {
+                    *outgoing = None;
+                    continue;
+                }
             };
             self.first[from] = self.draws.len();
             for _ in listeners {
@@ -439,19 +476,24 @@ impl SimNetwork {
             }
             sent = true;
         }
+        let robots = self.mailboxes.len();
+        let oldest = self.mailboxes.iter().filter_map(Mailbox::oldest).min();
+        let routing = self.routed.first + self.routed.routings.len() as u64;
+        self.routed.release_before(oldest.unwrap_or(routing));
         if !sent {
             return;
         }
-        let (links, outboxes, first, draws) =
-            (&self.links, &self.outboxes, &self.first, &self.draws);
-        let robots = self.mailboxes.len();
+        let table = self.routed.table(robots);
+        let published = std::mem::replace(&mut self.outgoing, table);
+        self.routed.routings.push_back(published);
+        let (links, first, draws) = (&self.links, &self.first, &self.draws);
         for_each_chunk(
             &mut self.mailboxes[..],
             robots,
             parallel,
             &|range, mailboxes: &mut [Mailbox]| {
                 for (to, mailbox) in range.zip(mailboxes) {
-                    links.route_to(mailbox, to, now, outboxes, first, draws);
+                    links.route_to(mailbox, to, now, routing, first, draws);
                 }
             },
         );
@@ -489,6 +531,9 @@ impl SimNetwork {
 mod tests {
     use super::*;
 
+    /// A network of byte messages.
+    type Net = SimNetwork<Vec<u8>>;
+
     fn spec(link: LinkSpec) -> NetworkSpec {
         NetworkSpec {
             period: 0.02,
@@ -519,31 +564,30 @@ mod tests {
     }
 
     /// Appends to `inbox` what the network delivers to `to` at `now`.
-    fn deliver(net: &mut SimNetwork, to: usize, now: f64, inbox: &mut Vec<Vec<u8>>) {
-        let (links, mailboxes, _) = net.posts();
+    fn deliver(net: &mut Net, to: usize, now: f64, inbox: &mut Vec<Vec<u8>>) {
+        let (post, mailboxes, _) = net.posts();
         if let Some(mailbox) = mailboxes.get_mut(to) {
-            links.deliver(mailbox, to, now, |bytes| inbox.push(bytes.to_vec()));
+            post.deliver(mailbox, to, now, |bytes| inbox.push(bytes.clone()));
         }
     }
 
-    fn drain(net: &mut SimNetwork, to: usize, now: f64) -> Vec<Vec<u8>> {
+    fn drain(net: &mut Net, to: usize, now: f64) -> Vec<Vec<u8>> {
         let mut inbox = Vec::new();
         deliver(net, to, now, &mut inbox);
         inbox
     }
 
     /// Robot `from` publishes `bytes` at `now`, which the network routes at once.
-    fn send(net: &mut SimNetwork, from: usize, now: f64, bytes: &[u8]) {
-        if let Some(outbox) = net.outboxes.get_mut(from) {
-            outbox.message().clear();
-            outbox.message().extend_from_slice(bytes);
+    fn send(net: &mut Net, from: usize, now: f64, bytes: &[u8]) {
+        if let Some(slot) = net.outgoing.get_mut(from) {
+            *slot = Some(bytes.to_vec());
         }
         net.route(now, false);
     }
 
     #[test]
     fn latency_delays_delivery_exactly() {
-        let mut net = SimNetwork::new(&spec(link(0.05, 0.0, 0.0)), audience());
+        let mut net = Net::new(&spec(link(0.05, 0.0, 0.0)), audience());
         send(&mut net, 0, 1.0, b"hello");
         assert!(drain(&mut net, 1, 1.0).is_empty());
         assert!(drain(&mut net, 1, 1.0499999).is_empty());
@@ -555,7 +599,7 @@ mod tests {
 
     #[test]
     fn zero_latency_arrives_at_once() {
-        let mut net = SimNetwork::new(&spec(LinkSpec::default()), audience());
+        let mut net = Net::new(&spec(LinkSpec::default()), audience());
         send(&mut net, 1, 0.5, &[1, 2, 3]);
         assert_eq!(drain(&mut net, 2, 0.5), vec![vec![1, 2, 3]]);
         assert!(drain(&mut net, 1, 0.5).is_empty(), "no loopback");
@@ -568,12 +612,12 @@ mod tests {
     #[test]
     fn jitter_stays_within_latency_plus_jitter() {
         let (latency, jitter) = (0.05, 0.01);
-        let mut net = SimNetwork::new(&spec(link(latency, jitter, 0.0)), vec![vec![1], vec![]]);
+        let mut net = Net::new(&spec(link(latency, jitter, 0.0)), vec![vec![1], vec![]]);
         let (mut shortest, mut longest) = (f64::INFINITY, f64::NEG_INFINITY);
         for k in 0..2000 {
             let sent = k as f64;
             send(&mut net, 0, sent, &[]);
-            let Some(arrival) = net.mailboxes[1].queue.front().map(|m| m.arrival) else {
+            let Some(arrival) = net.mailboxes[1].queue.first().map(|m| m.arrival) else {
                 panic!("message {k} not in flight");
             };
             let delay = arrival - sent;
@@ -595,7 +639,7 @@ mod tests {
     #[test]
     fn loss_fraction_matches_the_probability() {
         let loss = 0.2;
-        let mut net = SimNetwork::new(&spec(link(0.0, 0.0, loss)), vec![vec![1], vec![]]);
+        let mut net = Net::new(&spec(link(0.0, 0.0, loss)), vec![vec![1], vec![]]);
         let count = 20_000;
         for k in 0..count {
             send(&mut net, 0, k as f64, &[0]);
@@ -618,12 +662,12 @@ mod tests {
     fn pattern(seed: u64, count: usize) -> Vec<Option<f64>> {
         let mut s = spec(link(0.01, 0.02, 0.3));
         s.seed = seed;
-        let mut net = SimNetwork::new(&s, audience());
+        let mut net = Net::new(&s, audience());
         (0..count)
             .map(|k| {
                 let sent = k as f64;
                 send(&mut net, 0, sent, &(k as u32).to_le_bytes());
-                let arrival = net.mailboxes[1].queue.front().map(|m| m.arrival);
+                let arrival = net.mailboxes[1].queue.first().map(|m| m.arrival);
                 let got = drain(&mut net, 1, sent + 1.0);
                 drain(&mut net, 2, sent + 1.0);
                 assert_eq!(got.is_empty(), arrival.is_none());
@@ -648,10 +692,10 @@ mod tests {
 
     #[test]
     fn noise_does_not_change_the_message_stream() {
-        let mut quiet = SimNetwork::new(&spec(link(0.0, 0.01, 0.5)), vec![vec![1]]);
+        let mut quiet = Net::new(&spec(link(0.0, 0.01, 0.5)), vec![vec![1]]);
         let mut noisy_spec = spec(link(0.0, 0.01, 0.5));
         noisy_spec.position_noise = 0.1;
-        let mut noisy = SimNetwork::new(&noisy_spec, vec![vec![1]]);
+        let mut noisy = Net::new(&noisy_spec, vec![vec![1]]);
         for k in 0..200 {
             let t = k as f64;
             noisy.sense(Pose::new(1.0, 2.0, 3.0));
@@ -666,7 +710,7 @@ mod tests {
     fn failures_stop_sending_and_receiving_from_at_on() {
         let mut s = spec(link(0.1, 0.0, 0.0));
         s.failures = vec![(1, 2.0)];
-        let mut net = SimNetwork::new(&s, audience());
+        let mut net = Net::new(&s, audience());
         assert!(
             !net.links().failed(1, 1.999)
                 && net.links().failed(1, 2.0)
@@ -713,7 +757,7 @@ mod tests {
                 to: 6.0,
             }],
         };
-        let mut net = SimNetwork::new(&s, audience());
+        let mut net = Net::new(&s, audience());
         assert!(
             net.links().offline(1, 2.5)
                 && !net.links().offline(1, 3.0)
@@ -751,7 +795,7 @@ mod tests {
         let lossy = |faults: Faults| {
             let mut s = spec(link(0.01, 0.02, 0.3));
             s.faults = faults;
-            let mut net = SimNetwork::new(&s, audience());
+            let mut net = Net::new(&s, audience());
             (0..400)
                 .map(|k| {
                     let t = 0.01 * k as f64;
@@ -778,7 +822,7 @@ mod tests {
 
     #[test]
     fn stats_add_up_with_messages_in_flight() {
-        let mut net = SimNetwork::new(&spec(link(0.5, 0.3, 0.25)), audience());
+        let mut net = Net::new(&spec(link(0.5, 0.3, 0.25)), audience());
         let mut inbox = Vec::new();
         for k in 0..1000 {
             let t = 0.01 * k as f64;
@@ -815,7 +859,7 @@ mod tests {
         let mut s = spec(link(0.0, 0.0, 0.0));
         // A slow leader → 1 link and a fast 2 → 1 link; all times exact in binary.
         s.overrides = vec![(0, 1, link(0.5, 0.0, 0.0)), (2, 1, link(0.25, 0.0, 0.0))];
-        let mut net = SimNetwork::new(&s, audience());
+        let mut net = Net::new(&s, audience());
         send(&mut net, 0, 0.0, b"a"); // due 0.5
         send(&mut net, 2, 0.125, b"b"); // due 0.375
         send(&mut net, 2, 0.25, b"c"); // due 0.5, a tie with a, sent later
@@ -829,9 +873,38 @@ mod tests {
         assert_eq!(s.link_spec(0, 1).latency, 0.5);
     }
 
+    /// Robot 1 hears the leader 1 s late, robot 2 at once: each payload is
+    /// stored once and kept while robot 1's copy refers to it, and no longer.
+    #[test]
+    fn a_payload_is_kept_until_its_last_copy_is_delivered_and_no_longer() {
+        let mut s = spec(LinkSpec::default());
+        s.overrides = vec![(0, 1, link(1.0, 0.0, 0.0))];
+        let mut net = Net::new(&s, audience());
+        for k in 0..40u8 {
+            let t = 0.125 * f64::from(k);
+            send(&mut net, 0, t, &[k]);
+            // Robot 1's copies of routings k − 7 … k are in flight, and the
+            // one of k − 8 was delivered at the last tick: 9 stored.
+            assert_eq!(net.routed.routings.len(), usize::from(k.min(8)) + 1);
+            assert_eq!(drain(&mut net, 2, t), vec![vec![k]]);
+            let due: Vec<Vec<u8>> = k.checked_sub(8).map(|old| vec![old]).into_iter().collect();
+            assert_eq!(drain(&mut net, 1, t), due, "at {t}");
+        }
+        assert_eq!(drain(&mut net, 1, 100.0).len(), 8);
+        send(&mut net, 0, 100.0, b"last");
+        assert_eq!(
+            net.routed.routings.len(),
+            1,
+            "the delivered ones are dropped"
+        );
+        // Their tables are kept for reuse, every slot empty.
+        assert!(!net.routed.spare.is_empty());
+        assert!(net.routed.spare.iter().flatten().all(Option::is_none));
+    }
+
     #[test]
     fn zero_noise_is_bit_identical() {
-        let mut net = SimNetwork::new(&spec(LinkSpec::default()), audience());
+        let mut net = Net::new(&spec(LinkSpec::default()), audience());
         let poses = [
             Pose::new(0.1, -2.5, 3.0),
             Pose::new(-0.0, f64::MIN_POSITIVE, -7.25),
@@ -848,7 +921,7 @@ mod tests {
         // Position noise only: the heading stays exact.
         let mut s = spec(LinkSpec::default());
         s.position_noise = 0.5;
-        let mut net = SimNetwork::new(&s, audience());
+        let mut net = Net::new(&s, audience());
         let sensed = net.sense(poses[0]);
         assert_eq!(sensed.theta.to_bits(), poses[0].theta.to_bits());
         assert_ne!(sensed.x, poses[0].x);
@@ -859,7 +932,7 @@ mod tests {
         let mut s = spec(LinkSpec::default());
         s.position_noise = 0.01;
         s.heading_noise = 0.002;
-        let mut net = SimNetwork::new(&s, audience());
+        let mut net = Net::new(&s, audience());
         let pose = Pose::new(3.0, -4.0, 0.5);
         let count = 20_000;
         let mut sums = [[0.0; 2]; 3];
@@ -890,10 +963,10 @@ mod tests {
         let mut s = spec(LinkSpec::default());
         s.position_noise = 0.1;
         s.heading_noise = 0.1;
-        let mut a = SimNetwork::new(&s, audience());
-        let mut b = SimNetwork::new(&s, audience());
+        let mut a = Net::new(&s, audience());
+        let mut b = Net::new(&s, audience());
         s.seed += 1;
-        let mut c = SimNetwork::new(&s, audience());
+        let mut c = Net::new(&s, audience());
         let pose = Pose::new(1.0, 1.0, 1.0);
         let (pa, pb, pc) = (a.sense(pose), b.sense(pose), c.sense(pose));
         assert_eq!(pa, pb);
@@ -902,7 +975,7 @@ mod tests {
 
     #[test]
     fn unknown_robots_are_ignored() {
-        let mut net = SimNetwork::new(&spec(LinkSpec::default()), audience());
+        let mut net = Net::new(&spec(LinkSpec::default()), audience());
         send(&mut net, 42, 0.0, b"x");
         assert!(drain(&mut net, 42, 1.0).is_empty());
         assert!(!net.links().failed(42, 1.0));
