@@ -352,6 +352,10 @@ fn standing(links: &Links, last_tick: Option<f64>, silence: f64, k: usize, now: 
     }
 }
 
+/// What a chunk of robots' sensing writes: their standings, own sensed
+/// poses and times of last tick.
+type SenseParts<'a> = (&'a mut [Standing], (&'a mut [Pose], &'a mut [Option<f64>]));
+
 /// What every robot does at this tick and what it senses, by team number:
 /// decided one robot after another, before any agent ticks, so that the
 /// sensing noise is drawn in team order however the agents are then spread
@@ -444,10 +448,41 @@ impl SampledLoop {
     }
 
     /// Decides every robot's standing at `now` and senses for those that
-    /// tick, in team order (the leader first).
+    /// tick, in team order (the leader first). When sensing draws no random
+    /// numbers and senses no one around (no noise, no safety filter), every
+    /// robot's pose is its own, so robots are decided in parallel chunks.
     fn sense(&mut self, now: f64, state: &[f64]) {
         let n = self.followers.len();
         let silence = self.spec.silence;
+        if !self.network.noisy() && self.plant.safety().is_none() {
+            let s = &mut self.senses;
+            s.standing.resize(n + 1, Standing::Stopped);
+            s.own.resize(n + 1, Pose::default());
+            s.around.clear();
+            s.ends.clear();
+            s.ends.resize(n + 2, 0);
+            let links = self.network.links();
+            for_each_chunk(
+                (
+                    &mut s.standing[..],
+                    (&mut s.own[..], &mut self.last_tick[..]),
+                ),
+                n + 1,
+                parallel::worth_it(n + 1),
+                &|robots, (standings, (own, last_tick)): SenseParts| {
+                    for (at, k) in robots.enumerate() {
+                        let stands = standing(links, last_tick[at], silence, k, now);
+                        own[at] = Pose::default();
+                        if stands == Standing::Ticks {
+                            last_tick[at] = Some(now);
+                            own[at] = layout::robot_pose(state, n, Robot::numbered(k));
+                        }
+                        standings[at] = stands;
+                    }
+                },
+            );
+            return;
+        }
         let s = &mut self.senses;
         s.standing.clear();
         s.own.clear();

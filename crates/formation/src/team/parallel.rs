@@ -69,6 +69,34 @@ impl<T: Send> Split for PerChunk<'_, T> {
     }
 }
 
+/// A run of values per robot, one run after another: robot `r`'s (counted
+/// from the view's first robot) are `values[ends[r] − ends[0]..ends[r + 1] −
+/// ends[0]]`, so `ends` has one entry more than the view has robots.
+pub struct Segments<'a, T> {
+    /// Every robot's values, one robot after another.
+    pub values: &'a mut [T],
+    /// Where each robot's values end, after where the first one's start.
+    pub ends: &'a [usize],
+}
+
+impl<T: Send> Split for Segments<'_, T> {
+    #[inline]
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (a, b) = self.values.split_at_mut(self.ends[mid] - self.ends[0]);
+        let (left, right) = (&self.ends[..=mid], &self.ends[mid..]);
+        (
+            Segments {
+                values: a,
+                ends: left,
+            },
+            Segments {
+                values: b,
+                ends: right,
+            },
+        )
+    }
+}
+
 /// Number of chunks of `n` robots.
 pub fn chunks(n: usize) -> usize {
     n.div_ceil(CHUNK)
@@ -137,6 +165,36 @@ mod tests {
             );
             assert!(out.iter().enumerate().all(|(i, &v)| v == i));
             assert!(partial.iter().enumerate().all(|(c, &v)| v == c));
+        }
+    }
+
+    #[test]
+    fn segments_give_each_chunk_the_runs_of_its_robots() {
+        // Robot r has r % 3 values, each r.
+        let n = 3 * CHUNK + 5;
+        let mut ends = vec![0];
+        for r in 0..n {
+            ends.push(ends[r] + r % 3);
+        }
+        for parallel in [false, true] {
+            let mut values = vec![usize::MAX; ends[n]];
+            for_each_chunk(
+                Segments {
+                    values: &mut values,
+                    ends: &ends,
+                },
+                n,
+                parallel,
+                &|robots, s: Segments<usize>| {
+                    assert_eq!(s.ends.len(), robots.len() + 1);
+                    assert_eq!(s.values.len(), s.ends[robots.len()] - s.ends[0]);
+                    for (k, r) in robots.enumerate() {
+                        s.values[s.ends[k] - s.ends[0]..s.ends[k + 1] - s.ends[0]].fill(r);
+                    }
+                },
+            );
+            let want: Vec<usize> = (0..n).flat_map(|r| vec![r; r % 3]).collect();
+            assert_eq!(values, want);
         }
     }
 

@@ -30,12 +30,13 @@
 //!   message stream is unaffected either way.
 
 use crate::model::unicycle::Pose;
-use crate::team::parallel::for_each_chunk;
+use crate::team::parallel::{Segments, for_each_chunk};
 use crate::transport::faults::Faults;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering as AtomicOrdering};
 
 /// How long a robot whose agent is silent keeps its last command before it is
 /// held at zero speed, when `network.silence` is not given, s.
@@ -205,13 +206,22 @@ impl<P> Routed<P> {
             .unwrap_or_else(|| (0..robots).map(|_| None).collect())
     }
 
-    /// Drops the routings older than `oldest`, keeping their tables.
-    fn release_before(&mut self, oldest: u64) {
+    /// Drops the routings older than `oldest`, keeping their tables (of
+    /// `robots` payloads, emptied over chunks in parallel when `parallel`).
+    fn release_before(&mut self, oldest: u64, robots: usize, parallel: bool)
+    where
+        P: Send,
+    {
         while self.first < oldest {
             let Some(mut table) = self.routings.pop_front() else {
                 break;
             };
-            table.iter_mut().for_each(|p| *p = None);
+            for_each_chunk(&mut table[..], robots, parallel, &|_,
+                                                               t: &mut [Option<
+                P,
+            >]| {
+                t.iter_mut().for_each(|p| *p = None);
+            });
             self.spare.push(table);
             self.first += 1;
         }
@@ -261,22 +271,23 @@ impl Links {
 
     /// Queues in `mailbox` (robot `to`'s) the copies of the payloads
     /// published at `now`, routing number `routing`: a speaker's copy is
-    /// decided by its draws `[u₁, u₂]`, `draws[first[from] + place]`, if it
-    /// published (`first` is [`NOT_SENT`] for one that did not).
+    /// decided by its draws `[u₁, u₂]`, `draws[ends[from] + place]`, if it
+    /// published (its draws `ends[from]..ends[from + 1]` are none if not).
     fn route_to(
         &self,
         mailbox: &mut Mailbox,
         to: usize,
         now: f64,
         routing: u64,
-        first: &[usize],
+        ends: &[usize],
         draws: &[[f64; 2]],
     ) {
         for s in self.speakers.get(to).into_iter().flatten() {
-            if first[s.from] == NOT_SENT {
+            let first = ends[s.from];
+            if first == ends[s.from + 1] {
                 continue;
             }
-            let [lose, spread] = draws[first[s.from] + s.place];
+            let [lose, spread] = draws[first + s.place];
             mailbox.stats.sent += 1;
             if lose < s.link.loss || now >= self.fail_at[to] || self.faults.cut(s.from, to, now) {
                 mailbox.stats.lost += 1;
@@ -287,6 +298,9 @@ impl Links {
         }
     }
 }
+
+/// ChaCha's 32-bit words a copy's two draws take.
+const WORDS_PER_COPY: u128 = 4;
 
 /// What robots read during a tick: the links, and the payloads of the copies
 /// in flight.
@@ -331,9 +345,6 @@ impl<P> Post<'_, P> {
     }
 }
 
-/// The mark of a robot that sends nothing at a routing.
-const NOT_SENT: usize = usize::MAX;
-
 /// The simulated network: message queues, failures, statistics and sensing
 /// noise, for payloads of type `P`.
 ///
@@ -352,8 +363,10 @@ pub struct SimNetwork<P> {
     /// By robot, what it publishes at this tick.
     outgoing: Vec<Option<P>>,
     routed: Routed<P>,
-    /// Per robot, where its copies' draws start in `draws` at this routing.
-    first: Vec<usize>,
+    /// Per robot, how many copies it sends at this routing.
+    counts: Vec<usize>,
+    /// Robot `r`'s copies' draws are `draws[ends[r]..ends[r + 1]]`.
+    ends: Vec<usize>,
     /// `[u₁, u₂]` of every copy of this routing.
     draws: Vec<[f64; 2]>,
     /// Stream 0 of the seed: losses and jitter.
@@ -419,7 +432,8 @@ impl<P: Send + Sync> SimNetwork<P> {
                 routings: VecDeque::new(),
                 spare: Vec::new(),
             },
-            first: vec![NOT_SENT; robots],
+            counts: vec![0; robots],
+            ends: vec![0; robots + 1],
             draws: Vec::new(),
             messages,
             sensing,
@@ -453,50 +467,95 @@ impl<P: Send + Sync> SimNetwork<P> {
     /// failed, or over a link a fault cuts at `now`, counts as lost at once.
     /// The copies are queued receiver by receiver, in parallel when
     /// `parallel` (the same queues either way).
+    ///
+    /// The draws are those of one stream drawn sender after sender: each
+    /// chunk of senders draws its own from a copy of the generator set to
+    /// its place in the stream (ChaCha's word position, two 32-bit words per
+    /// number), so that they are the same numbers on any number of threads.
     pub fn route(&mut self, now: f64, parallel: bool) {
-        self.draws.clear();
-        let mut sent = false;
-        for (from, outgoing) in self.outgoing.iter_mut().enumerate() {
-            self.first[from] = NOT_SENT;
-            if outgoing.is_none() {
-                continue;
-            }
-            let listeners = match self.links.listeners.get(from) {
-                Some(l) if !self.links.failed(from, now) => l,
-                _ => {
-                    *outgoing = None;
-                    continue;
-                }
-            };
-            self.first[from] = self.draws.len();
-            for _ in listeners {
-                let lose: f64 = self.messages.random();
-                let spread: f64 = self.messages.random();
-                self.draws.push([lose, spread]);
-            }
-            sent = true;
-        }
         let robots = self.mailboxes.len();
-        let oldest = self.mailboxes.iter().filter_map(Mailbox::oldest).min();
-        let routing = self.routed.first + self.routed.routings.len() as u64;
-        self.routed.release_before(oldest.unwrap_or(routing));
-        if !sent {
+        // Who sends how many copies; what a failed robot published is dropped.
+        let published = AtomicBool::new(false);
+        let links = &self.links;
+        for_each_chunk(
+            (&mut self.counts[..], &mut self.outgoing[..]),
+            robots,
+            parallel,
+            &|range, (counts, outgoing): (&mut [usize], &mut [Option<P>])| {
+                let mut any = false;
+                for ((from, count), out) in range.zip(counts).zip(outgoing) {
+                    *count = 0;
+                    if out.is_none() {
+                        continue;
+                    }
+                    match links.listeners.get(from) {
+                        Some(l) if !links.failed(from, now) => {
+                            *count = l.len();
+                            any = true;
+                        }
+                        _ => *out = None,
+                    }
+                }
+                if any {
+                    published.store(true, AtomicOrdering::Relaxed);
+                }
+            },
+        );
+        if !published.into_inner() {
             return;
         }
+        for from in 0..robots {
+            self.ends[from + 1] = self.ends[from] + self.counts[from];
+        }
+        let total = self.ends[robots];
+        self.draws.resize(total, [0.0; 2]);
+        let (stream, start) = (&self.messages, self.messages.get_word_pos());
+        for_each_chunk(
+            Segments {
+                values: &mut self.draws[..],
+                ends: &self.ends,
+            },
+            robots,
+            parallel,
+            &|_, s: Segments<[f64; 2]>| {
+                if s.values.is_empty() {
+                    return;
+                }
+                let mut rng = stream.clone();
+                rng.set_word_pos(start + WORDS_PER_COPY * s.ends[0] as u128);
+                for draw in s.values.iter_mut() {
+                    let lose: f64 = rng.random();
+                    let spread: f64 = rng.random();
+                    *draw = [lose, spread];
+                }
+            },
+        );
+        self.messages
+            .set_word_pos(start + WORDS_PER_COPY * total as u128);
+        let routing = self.routed.first + self.routed.routings.len() as u64;
         let table = self.routed.table(robots);
         let published = std::mem::replace(&mut self.outgoing, table);
         self.routed.routings.push_back(published);
-        let (links, first, draws) = (&self.links, &self.first, &self.draws);
+        // The oldest routing a copy still refers to, found on the way.
+        let oldest = AtomicU64::new(routing);
+        let (ends, draws) = (&self.ends, &self.draws);
         for_each_chunk(
             &mut self.mailboxes[..],
             robots,
             parallel,
             &|range, mailboxes: &mut [Mailbox]| {
+                let mut chunk_oldest = routing;
                 for (to, mailbox) in range.zip(mailboxes) {
-                    links.route_to(mailbox, to, now, routing, first, draws);
+                    chunk_oldest = mailbox
+                        .oldest()
+                        .map_or(chunk_oldest, |o| o.min(chunk_oldest));
+                    links.route_to(mailbox, to, now, routing, ends, draws);
                 }
+                oldest.fetch_min(chunk_oldest, AtomicOrdering::Relaxed);
             },
         );
+        self.routed
+            .release_before(oldest.into_inner(), robots, parallel);
     }
 
     /// Messages sent to / delivered to / lost on the way to `robot`. The copies
@@ -506,6 +565,12 @@ impl<P: Send + Sync> SimNetwork<P> {
             .get(robot)
             .map(|m| m.stats)
             .unwrap_or_default()
+    }
+
+    /// Whether [`sense`](Self::sense) draws random numbers (some noise is
+    /// positive); if not, it returns every pose as it is.
+    pub fn noisy(&self) -> bool {
+        self.position_noise > 0.0 || self.heading_noise > 0.0
     }
 
     /// A sensed pose: `pose` plus Gaussian noise (position on x and y
@@ -871,6 +936,50 @@ mod tests {
         // The override applies to its own direction only.
         assert_eq!(s.link_spec(1, 2), s.link);
         assert_eq!(s.link_spec(0, 1).latency, 0.5);
+    }
+
+    /// More senders than a chunk: each chunk draws its senders' numbers from
+    /// its place in the stream, and they are the numbers one generator gives
+    /// drawn sender after sender, routing after routing.
+    #[test]
+    fn chunked_draws_are_the_one_stream_drawn_in_order() {
+        use crate::team::parallel::CHUNK;
+        let n = 3 * CHUNK + 100;
+        let audience: Vec<Vec<usize>> = (0..n).map(|r| vec![(r + 1) % n, (r + 7) % n]).collect();
+        let s = spec(link(0.0, 1.0, 0.5));
+        let mut net = Net::new(&s, audience.clone());
+        let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+        rng.set_stream(0);
+        for round in 0..3 {
+            // Every robot but every fifth (shifted each round) publishes.
+            let sends = |r: usize| (r + round) % 5 != 0;
+            for r in (0..n).filter(|&r| sends(r)) {
+                net.outgoing[r] = Some(vec![round as u8]);
+            }
+            let now = round as f64 * 10.0;
+            net.route(now, true);
+            let mut want = vec![Vec::new(); n];
+            for r in (0..n).filter(|&r| sends(r)) {
+                for &to in &audience[r] {
+                    let lose: f64 = rng.random();
+                    let spread: f64 = rng.random();
+                    if lose >= 0.5 {
+                        want[to].push(((now + spread).to_bits(), r));
+                    }
+                }
+            }
+            for (to, want) in want.iter_mut().enumerate() {
+                let mut got: Vec<(u64, usize)> = net.mailboxes[to]
+                    .queue
+                    .iter()
+                    .map(|m| (m.arrival.to_bits(), m.from))
+                    .collect();
+                got.sort_unstable();
+                want.sort_unstable();
+                assert_eq!(&got, want, "round {round}, robot {to}");
+                drain(&mut net, to, now + 5.0);
+            }
+        }
     }
 
     /// Robot 1 hears the leader 1 s late, robot 2 at once: each payload is
