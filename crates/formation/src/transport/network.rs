@@ -952,7 +952,7 @@ mod tests {
         rng.set_stream(0);
         for round in 0..3 {
             // Every robot but every fifth (shifted each round) publishes.
-            let sends = |r: usize| (r + round) % 5 != 0;
+            let sends = |r: usize| !(r + round).is_multiple_of(5);
             for r in (0..n).filter(|&r| sends(r)) {
                 net.outgoing[r] = Some(vec![round as u8]);
             }
