@@ -496,6 +496,10 @@ impl System for World {
         self.plant.evaluate(t, y, dy);
     }
 
+    fn moving(&self, _: usize) -> usize {
+        self.plant.moving()
+    }
+
     fn commands(&self) -> &Commands {
         self.plant.commands()
     }

@@ -58,6 +58,25 @@ pub const fn len(n: usize) -> usize {
     FOLLOWERS + COMPONENTS * n
 }
 
+/// Length of the state's prefix that holds every pose: the reference's and
+/// the leader's slots, then the followers' `x`, `y` and `θ` columns.
+pub const fn poses_len(n: usize) -> usize {
+    FOLLOWERS + (THETA + 1) * n
+}
+
+/// The followers' `x`, `y` and `θ` columns of a vector at least
+/// [`poses_len`]`(n)` long.
+pub fn pose_columns(y: &[f64], n: usize) -> [&[f64]; 3] {
+    let mut c = y[FOLLOWERS..poses_len(n)].chunks_exact(n.max(1));
+    std::array::from_fn(|_| c.next().unwrap_or(&[]))
+}
+
+/// [`pose_columns`], mutable.
+pub fn pose_columns_mut(y: &mut [f64], n: usize) -> [&mut [f64]; 3] {
+    let mut c = y[FOLLOWERS..poses_len(n)].chunks_exact_mut(n.max(1));
+    std::array::from_fn(|_| c.next().unwrap_or_default())
+}
+
 /// The followers' columns of a state (or rate) vector of a team of `n`.
 pub fn columns(y: &[f64], n: usize) -> [&[f64]; COMPONENTS] {
     split(&y[FOLLOWERS..len(n)], n)

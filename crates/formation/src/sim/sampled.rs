@@ -33,7 +33,7 @@ use crate::agent::message::{DecodeError, Message};
 use crate::agent::{FollowerAgent, FollowerConfig, LeaderAgent, SafetyStage};
 use crate::dynamics::bodies::Bodies;
 use crate::dynamics::closed_loop::{Commands, SafeCommand, VelocityProfile};
-use crate::dynamics::layout::{self, COMPONENTS, mirror_into_columns, mirror_leader};
+use crate::dynamics::layout::{self, mirror_into_columns, mirror_leader};
 use crate::dynamics::safety::TeamSafety;
 use crate::estimation::estimator::LeaderState;
 use crate::estimation::graph::CommunicationGraph;
@@ -41,10 +41,11 @@ use crate::metrics::summary::{LimitsSummary, OutageSummary, PartitionSummary, Sa
 use crate::metrics::{FailureSummary, FollowerNetworkSummary, NetworkSummary, Summary};
 use crate::model::actuator::Actuation;
 use crate::model::robot::Robot;
-use crate::model::unicycle::{Pose, Twist, kinematics};
+use crate::model::trig::sin_cos_of;
+use crate::model::unicycle::{Heading, Pose, Twist, kinematics};
 use crate::scenario::{ReferenceSpec, Scenario};
 use crate::sim::system::{RunError, System};
-use crate::team::parallel::{self, for_each_chunk};
+use crate::team::parallel::{self, CHUNK, for_each_chunk};
 use crate::transport::network::{Links, NetworkSpec, SimNetwork};
 
 /// What a receiver makes of a published message's bytes.
@@ -205,7 +206,16 @@ impl Plant {
         }
     }
 
-    /// The state's rate `dy = f(t, y)` (layout of [`layout`]).
+    /// The slots of a state of `n` followers that move: every pose
+    /// ([`layout::poses_len`]).
+    pub fn moving(&self) -> usize {
+        layout::poses_len(self.commands.followers.len())
+    }
+
+    /// The state's rate `dy = f(t, y)` (layout of [`layout`]) for its
+    /// [`moving`](Self::moving) slots, the poses (and the leader's filter
+    /// states, of rate zero); `y` and `dy` may hold only those. The agents'
+    /// states, every slot from there on, have rate zero and are not written.
     pub fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         dy[..layout::FOLLOWERS].fill(0.0);
         self.commands.reference = self.reference_at(t);
@@ -229,27 +239,25 @@ impl Plant {
             dy[at..at + 3].copy_from_slice(&[rate.x, rate.y, rate.theta]);
         }
         let n = self.commands.followers.len();
-        let (poses, twists) = (layout::columns(y, n), &self.commands.followers);
+        let (poses, twists) = (layout::pose_columns(y, n), &self.commands.followers);
         for_each_chunk(
-            layout::columns_mut(dy, n),
+            layout::pose_columns_mut(dy, n),
             n,
             parallel::worth_it(n),
-            &|range, mut rates: [&mut [f64]; COMPONENTS]| {
-                for column in &mut rates {
-                    column.fill(0.0);
-                }
-                let first = range.start;
-                for i in range {
-                    let pose = Pose::new(
-                        poses[layout::X][i],
-                        poses[layout::Y][i],
-                        poses[layout::THETA][i],
-                    );
-                    let rate = kinematics(&pose, twists[i]);
-                    let at = i - first;
-                    rates[layout::X][at] = rate.x;
-                    rates[layout::Y][at] = rate.y;
-                    rates[layout::THETA][at] = rate.theta;
+            &|range, rates: [&mut [f64]; 3]| {
+                // The chunk's heading vectors in SIMD lanes (the same bits
+                // as one at a time).
+                let (mut sin, mut cos) = ([0.0; CHUNK], [0.0; CHUNK]);
+                let (sin, cos) = (&mut sin[..range.len()], &mut cos[..range.len()]);
+                sin_cos_of(&poses[layout::THETA][range.clone()], sin, cos);
+                let [x, y, theta] = rates;
+                for (at, i) in range.enumerate() {
+                    let heading = Heading {
+                        cos: cos[at],
+                        sin: sin[at],
+                    };
+                    let rate = heading.velocity(twists[i]);
+                    (x[at], y[at], theta[at]) = (rate.x, rate.y, rate.theta);
                 }
             },
         );
@@ -612,6 +620,10 @@ impl System for SampledLoop {
 
     fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.plant.evaluate(t, y, dy);
+    }
+
+    fn moving(&self, _: usize) -> usize {
+        self.plant.moving()
     }
 
     fn commands(&self) -> &Commands {

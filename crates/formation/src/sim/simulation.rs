@@ -136,7 +136,8 @@ impl Simulation {
         let started = Instant::now();
         let global = self.system.is_global();
         let len = self.state.len();
-        let mut integrator = Integrator::new(self.method, len);
+        let moving = self.system.moving(len);
+        let mut integrator = Integrator::new(self.method, moving);
         let mut k1 = vec![0.0; len];
         let offsets = std::mem::take(&mut self.offsets);
         let recoveries = Recoveries::new(std::mem::take(&mut self.faults));
@@ -176,8 +177,8 @@ impl Simulation {
                     |t, y, dy| system.evaluate(t, y, dy),
                     t,
                     self.dt,
-                    &mut self.state,
-                    &mut k1,
+                    &mut self.state[..moving],
+                    &mut k1[..moving],
                 );
             }
         }

@@ -23,6 +23,14 @@ pub trait System {
     /// The rate `dy = f(t, y)`; keeps the commands for [`commands`](Self::commands).
     fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
 
+    /// How much of a state of `len` slots moves: the rate of every slot from
+    /// it on is zero, so [`evaluate`](Self::evaluate) may leave it unwritten,
+    /// and the run loop integrates only the slots before it (a slot of zero
+    /// rate stays as it is). All of it unless a system says otherwise.
+    fn moving(&self, len: usize) -> usize {
+        len
+    }
+
     /// The commands of the last evaluation.
     fn commands(&self) -> &Commands;
 
