@@ -98,7 +98,7 @@ impl<M: Broadcast> Source<M> {
     pub(super) fn refresh(&mut self, now: f64, timeout: f64) -> bool {
         let was_fresh = self.fresh;
         self.fresh = false;
-        if let Some((m, heard_at)) = self.last
+        if let Some((m, heard_at)) = &self.last
             && now - heard_at <= timeout
         {
             self.fresh = true;

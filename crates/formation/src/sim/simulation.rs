@@ -11,11 +11,13 @@ use crate::estimation::estimator::TeamEstimator;
 use crate::metrics::recovery::Recoveries;
 use crate::metrics::{Metrics, Summary};
 use crate::model::robot::Robot;
+use crate::model::unicycle::Twist;
 use crate::scenario::{Mode, Scenario};
 use crate::sim::sampled::SampledLoop;
 use crate::sim::system::{
     HEADING_BOUND, POSITION_BOUND, RunError, SPEED_BOUND, System, TURN_RATE_BOUND,
 };
+use crate::team::parallel::{self, PerChunk, for_each_chunk};
 use std::time::Instant;
 
 /// Receives the output rows `k = 0, m, 2m, …, N`.
@@ -139,6 +141,7 @@ impl Simulation {
         let moving = self.system.moving(len);
         let mut integrator = Integrator::new(self.method, moving);
         let mut k1 = vec![0.0; len];
+        let mut divergence = Divergence::new(self.system.commands().followers.len());
         let offsets = std::mem::take(&mut self.offsets);
         let recoveries = Recoveries::new(std::mem::take(&mut self.faults));
         let mut metrics = Metrics::new(offsets, self.dt, self.settle).with_recoveries(recoveries);
@@ -146,7 +149,7 @@ impl Simulation {
             let t = k as f64 * self.dt;
             self.system.begin_step(k, t, &mut self.state);
             self.system.evaluate(t, &self.state, &mut k1);
-            check_divergence(&self.state, self.system.commands(), t, k)?;
+            divergence.check(&self.state, self.system.commands(), t, k)?;
             let snapshot = Snapshot {
                 step: k,
                 t,
@@ -224,79 +227,122 @@ fn within(x: f64, bound: f64) -> bool {
     x.abs() <= bound
 }
 
-/// Stops a run that diverged (docs/method.md §8): the first command, then the
-/// first state component, that is not finite ([`RunError::NonFinite`]) or beyond
-/// its bound ([`RunError::Diverged`]). One pass over the commands and the state.
-fn check_divergence(
-    state: &[f64],
-    commands: &Commands,
-    t: f64,
-    step: usize,
-) -> Result<(), RunError> {
-    let fail = |robot: Robot, quantity: &str, value: f64, (bound, unit): Bound| {
-        let (robot, quantity) = (robot.to_string(), quantity.to_owned());
-        if value.is_finite() {
-            RunError::Diverged {
-                robot,
-                quantity,
-                value,
-                bound,
-                unit,
-                t,
-                step,
-            }
-        } else {
-            RunError::NonFinite {
-                robot,
-                quantity,
-                t,
-                step,
-            }
-        }
-    };
-    let n = commands.followers.len();
-    let twists = [
-        (Robot::Reference, commands.reference),
-        (Robot::Leader, commands.leader),
-    ]
-    .into_iter()
-    .chain(
-        commands
-            .followers
-            .iter()
-            .enumerate()
-            .map(|(i, &tw)| (Robot::Follower(i), tw)),
-    );
-    for (robot, twist) in twists {
-        if !within(twist.v, SPEED_BOUND) {
-            return Err(fail(robot, "command v", twist.v, SPEED));
-        }
-        if !within(twist.omega, TURN_RATE_BOUND) {
-            return Err(fail(robot, "command omega", twist.omega, TURN_RATE));
+/// Per chunk of followers: the first of them whose command is beyond its
+/// bounds, and, per column of the state, the first whose component is.
+#[derive(Debug, Clone, Copy, Default)]
+struct FirstOut {
+    command: Option<usize>,
+    columns: [Option<usize>; layout::COMPONENTS],
+}
+
+/// The divergence check with its scratch, one [`FirstOut`] per chunk of
+/// followers (allocated once).
+struct Divergence {
+    partials: Vec<FirstOut>,
+}
+
+impl Divergence {
+    /// The check of a team of `n` followers.
+    fn new(n: usize) -> Self {
+        Self {
+            partials: vec![FirstOut::default(); parallel::chunks(n)],
         }
     }
-    let at_index = |index: usize, bound: Bound| {
-        let (robot, quantity) = layout::describe(index, n);
-        fail(robot, quantity, state[index], bound)
-    };
-    let robots = [
-        (layout::REFERENCE, &ROBOT_BOUNDS[..3]),
-        (layout::LEADER, &ROBOT_BOUNDS[..]),
-    ];
-    for (first, bounds) in robots {
-        for (c, &bound) in bounds.iter().enumerate() {
-            if !within(state[first + c], bound.0) {
-                return Err(at_index(first + c, bound));
+
+    /// Stops a run that diverged (docs/method.md §8): the first command,
+    /// then the first state component, that is not finite
+    /// ([`RunError::NonFinite`]) or beyond its bound ([`RunError::Diverged`]).
+    /// One pass over the commands and the state, the followers' over chunks
+    /// in parallel for a large team; the first in order is reported however
+    /// the chunks ran.
+    fn check(
+        &mut self,
+        state: &[f64],
+        commands: &Commands,
+        t: f64,
+        step: usize,
+    ) -> Result<(), RunError> {
+        let fail = |robot: Robot, quantity: &str, value: f64, (bound, unit): Bound| {
+            let (robot, quantity) = (robot.to_string(), quantity.to_owned());
+            if value.is_finite() {
+                RunError::Diverged {
+                    robot,
+                    quantity,
+                    value,
+                    bound,
+                    unit,
+                    t,
+                    step,
+                }
+            } else {
+                RunError::NonFinite {
+                    robot,
+                    quantity,
+                    t,
+                    step,
+                }
+            }
+        };
+        let command = |robot: Robot, twist: Twist| {
+            if !within(twist.v, SPEED_BOUND) {
+                return Err(fail(robot, "command v", twist.v, SPEED));
+            }
+            if !within(twist.omega, TURN_RATE_BOUND) {
+                return Err(fail(robot, "command omega", twist.omega, TURN_RATE));
+            }
+            Ok(())
+        };
+        command(Robot::Reference, commands.reference)?;
+        command(Robot::Leader, commands.leader)?;
+        let n = commands.followers.len();
+        let (twists, columns) = (&commands.followers, layout::columns(state, n));
+        for_each_chunk(
+            PerChunk(&mut self.partials),
+            n,
+            parallel::worth_it(n),
+            &|robots, out: PerChunk<FirstOut>| {
+                let beyond =
+                    |tw: &Twist| !(within(tw.v, SPEED_BOUND) && within(tw.omega, TURN_RATE_BOUND));
+                out.0[0] = FirstOut {
+                    command: twists[robots.clone()]
+                        .iter()
+                        .position(beyond)
+                        .map(|k| robots.start + k),
+                    columns: std::array::from_fn(|c| {
+                        let bound = FOLLOWER_BOUNDS[c].0;
+                        columns[c][robots.clone()]
+                            .iter()
+                            .position(|&x| !within(x, bound))
+                            .map(|k| robots.start + k)
+                    }),
+                };
+            },
+        );
+        if let Some(i) = self.partials.iter().find_map(|p| p.command) {
+            return command(Robot::Follower(i), twists[i]);
+        }
+        let at_index = |index: usize, bound: Bound| {
+            let (robot, quantity) = layout::describe(index, n);
+            fail(robot, quantity, state[index], bound)
+        };
+        let robots = [
+            (layout::REFERENCE, &ROBOT_BOUNDS[..3]),
+            (layout::LEADER, &ROBOT_BOUNDS[..]),
+        ];
+        for (first, bounds) in robots {
+            for (c, &bound) in bounds.iter().enumerate() {
+                if !within(state[first + c], bound.0) {
+                    return Err(at_index(first + c, bound));
+                }
             }
         }
-    }
-    for (c, column) in layout::columns(state, n).into_iter().enumerate() {
-        let bound = FOLLOWER_BOUNDS[c];
-        if let Some(i) = column.iter().position(|&x| !within(x, bound.0)) {
-            return Err(at_index(layout::at(n, c, i), bound));
+        for (c, &bound) in FOLLOWER_BOUNDS.iter().enumerate() {
+            if let Some(i) = self.partials.iter().find_map(|p| p.columns[c]) {
+                return Err(at_index(layout::at(n, c, i), bound));
+            }
         }
+        Ok(())
     }
-    Ok(())
 }
 
 /// Rejects a time grid that cannot be stepped (a scenario built by hand rather
@@ -355,7 +401,7 @@ mod tests {
     fn check_slot(index: usize, value: f64) -> Result<(), RunError> {
         let (mut state, commands) = at_rest();
         state[index] = value;
-        check_divergence(&state, &commands, 1.5, 1500)
+        Divergence::new(commands.followers.len()).check(&state, &commands, 1.5, 1500)
     }
 
     /// A Diverged error's robot, quantity, value, bound and unit.
@@ -433,7 +479,7 @@ mod tests {
         let check = |robot: usize, v: f64, omega: f64| {
             let (state, mut commands) = at_rest();
             commands.followers[robot] = Twist { v, omega };
-            check_divergence(&state, &commands, 1.5, 1500)
+            Divergence::new(commands.followers.len()).check(&state, &commands, 1.5, 1500)
         };
         assert!(check(1, SPEED_BOUND, -TURN_RATE_BOUND).is_ok());
         let v = -SPEED_BOUND.next_up();
@@ -460,12 +506,60 @@ mod tests {
         );
     }
 
+    /// A team of many chunks: the first out of bounds in the check's order
+    /// (commands before the state, the state column by column) is the one
+    /// reported, whichever chunk holds it.
+    #[test]
+    fn the_first_in_order_is_reported_across_chunks() {
+        use layout::*;
+        let n = 5 * parallel::CHUNK + 3;
+        let commands = || Commands {
+            followers: vec![Twist::default(); n],
+            ..Commands::default()
+        };
+        let mut state = vec![0.0; len(n)];
+        // θ̂ out early, x out late: x's column comes first.
+        state[at(n, THETAHAT, 3)] = f64::NAN;
+        state[at(n, X, 4 * parallel::CHUNK + 1)] = 2.0 * POSITION_BOUND;
+        state[at(n, X, 4 * parallel::CHUNK + 2)] = f64::NAN;
+        let mut check = Divergence::new(n);
+        let (robot, quantity, ..) = diverged(check.check(&state, &commands(), 1.5, 1500));
+        assert_eq!((robot.as_str(), quantity.as_str()), ("follower 4098", "x"));
+        // A command out of bounds in a later chunk comes before any state.
+        let mut c = commands();
+        c.followers[3 * parallel::CHUNK] = Twist {
+            v: 0.0,
+            omega: f64::INFINITY,
+        };
+        c.followers[3 * parallel::CHUNK + 5].v = 2.0 * SPEED_BOUND;
+        let Err(RunError::NonFinite {
+            robot, quantity, ..
+        }) = check.check(&state, &c, 1.5, 1500)
+        else {
+            panic!("expected NonFinite");
+        };
+        assert_eq!(
+            (robot.as_str(), quantity.as_str()),
+            ("follower 3073", "command omega")
+        );
+        // Within bounds everywhere: no error, with the same scratch.
+        assert!(
+            check
+                .check(&vec![0.0; len(n)], &commands(), 1.5, 1500)
+                .is_ok()
+        );
+    }
+
     /// Filter states are only checked for finiteness; anything not finite is
     /// `NonFinite`, which also says the run diverged.
     #[test]
     fn filters_need_only_be_finite_and_non_finite_values_diverge_too() {
         let (state, commands) = at_rest();
-        assert!(check_divergence(&state, &commands, 1.5, 1500).is_ok());
+        assert!(
+            Divergence::new(commands.followers.len())
+                .check(&state, &commands, 1.5, 1500)
+                .is_ok()
+        );
         let filter = layout::at(2, layout::SX, 1);
         assert!(check_slot(filter, 1e300).is_ok());
         assert!(check_slot(layout::LEADER + 4, -f64::MAX).is_ok());

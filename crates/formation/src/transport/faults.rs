@@ -69,6 +69,7 @@ impl Faults {
     }
 
     /// Whether `robot` is off the network at `t`.
+    #[inline]
     pub fn offline(&self, robot: usize, t: f64) -> bool {
         self.outages
             .iter()
@@ -77,6 +78,7 @@ impl Faults {
 
     /// Whether the link between `a` and `b` (either direction) is down at `t`:
     /// one of them is off the network, or a partition separates them.
+    #[inline]
     pub fn cut(&self, a: usize, b: usize, t: f64) -> bool {
         self.offline(a, t)
             || self.offline(b, t)

@@ -146,16 +146,14 @@ impl InFlight {
     }
 }
 
-/// What is on its way to one robot, and its counts. A copy is a reference
-/// to its sender's payload, which the network stores once for all its
-/// receivers ([`Routed`]); the queue is in no order, and a delivery sorts
-/// what is due. A steady stream of messages allocates nothing once the queue
+/// What is on its way to one robot, and its counts: the copies in order of
+/// arrival (ties: in order sent). A copy is a reference to its sender's
+/// payload, which the network stores once for all its receivers
+/// ([`Routed`]). A steady stream of messages allocates nothing once the queue
 /// has grown to hold what is in flight.
 #[derive(Debug, Default)]
 pub struct Mailbox {
-    queue: Vec<InFlight>,
-    /// Scratch of a delivery: the copies due, in order of delivery.
-    due: Vec<InFlight>,
+    queue: VecDeque<InFlight>,
     /// The sequence number of the next copy queued.
     sequence: u64,
     stats: LinkStats,
@@ -163,15 +161,22 @@ pub struct Mailbox {
 
 impl Mailbox {
     /// Queues a copy of what `from` published at routing `routing`, due at
-    /// `arrival`.
+    /// `arrival`: usually among the last to arrive, so it is moved forward
+    /// from the back, past the few due later.
     fn push(&mut self, arrival: f64, from: usize, routing: u64) {
-        self.queue.push(InFlight {
+        let copy = InFlight {
             arrival,
             sequence: self.sequence,
             from,
             routing,
-        });
+        };
         self.sequence += 1;
+        self.queue.push_back(copy);
+        let mut at = self.queue.len() - 1;
+        while at > 0 && copy.order(&self.queue[at - 1]).is_lt() {
+            self.queue.swap(at - 1, at);
+            at -= 1;
+        }
     }
 
     /// The oldest routing a copy in the queue refers to.
@@ -318,27 +323,16 @@ impl<P> Post<'_, P> {
     /// lost), nor does a receiver whose link from the sender a fault cut when
     /// the copy was due.
     pub fn deliver(&self, mailbox: &mut Mailbox, to: usize, now: f64, mut take: impl FnMut(&P)) {
-        let Mailbox {
-            queue, due, stats, ..
-        } = mailbox;
-        due.clear();
-        queue.retain(|m| {
-            let keep = m.arrival > now;
-            if !keep {
-                due.push(*m);
-            }
-            keep
-        });
-        due.sort_unstable_by(InFlight::order);
         let failed = self.links.failed(to, now);
-        for m in due.iter() {
+        while let Some(m) = mailbox.queue.front().copied().filter(|m| m.arrival <= now) {
+            mailbox.queue.pop_front();
             let Some(payload) = self.routed.payload(m.from, m.routing) else {
                 unreachable!("a payload is kept while a copy refers to it");
             };
             if failed || self.links.faults.cut(m.from, to, m.arrival) {
-                stats.lost += 1;
+                mailbox.stats.lost += 1;
             } else {
-                stats.delivered += 1;
+                mailbox.stats.delivered += 1;
                 take(payload);
             }
         }
@@ -682,7 +676,7 @@ mod tests {
         for k in 0..2000 {
             let sent = k as f64;
             send(&mut net, 0, sent, &[]);
-            let Some(arrival) = net.mailboxes[1].queue.first().map(|m| m.arrival) else {
+            let Some(arrival) = net.mailboxes[1].queue.front().map(|m| m.arrival) else {
                 panic!("message {k} not in flight");
             };
             let delay = arrival - sent;
@@ -732,7 +726,7 @@ mod tests {
             .map(|k| {
                 let sent = k as f64;
                 send(&mut net, 0, sent, &(k as u32).to_le_bytes());
-                let arrival = net.mailboxes[1].queue.first().map(|m| m.arrival);
+                let arrival = net.mailboxes[1].queue.front().map(|m| m.arrival);
                 let got = drain(&mut net, 1, sent + 1.0);
                 drain(&mut net, 2, sent + 1.0);
                 assert_eq!(got.is_empty(), arrival.is_none());
