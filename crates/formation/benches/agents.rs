@@ -127,7 +127,10 @@ fn main() {
         "followers", "threads", "ticks", "wall (s)", "CPU (s)", "robot-ticks/s", "per CPU-s"
     );
     for &n in &sizes {
-        let ticks = (3_000_000 / n).clamp(10, 1000);
+        // About 10^7 robot-ticks, as `formation bench` runs 10^7 robot-steps:
+        // enough that the start (the first ticks' allocations, the first
+        // output row) is a small part of the run.
+        let ticks = (10_000_000 / n).clamp(10, 1000);
         let scenario = swarm(n, ticks);
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new()

@@ -148,8 +148,9 @@ pub struct FollowerAgent {
     leader: Source<LeaderMessage>,
     /// Its distance to the leader at the last tick.
     hops: u8,
-    /// Its safety filter, if the team has one.
-    safety: Option<SafetyStage>,
+    /// Its safety filter, if the team has one (boxed: an agent without one,
+    /// streamed through at every tick, is the smaller for it).
+    safety: Option<Box<SafetyStage>>,
     /// The flag of [`has_path`](Self::has_path).
     has_path: bool,
     /// Whether it has had a path since it started.
@@ -206,13 +207,13 @@ impl FollowerAgent {
     /// command: each tick then filters its controller's command against the
     /// robots it senses, and returns the filtered command.
     pub fn with_safety(mut self, filter: Option<SafetyFilter>) -> Self {
-        self.safety = filter.map(SafetyStage::new);
+        self.safety = filter.map(|f| Box::new(SafetyStage::new(f)));
         self
     }
 
     /// Its safety stage, if it has one.
     pub fn safety(&self) -> Option<&SafetyStage> {
-        self.safety.as_ref()
+        self.safety.as_deref()
     }
 
     /// A received message: decoded, checked, and kept if it is the newest
