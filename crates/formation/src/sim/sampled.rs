@@ -13,8 +13,9 @@
 //! published at a tick reaches its receivers at a later tick at the earliest, so
 //! no agent ever sees a message sent in the same instant (the Jacobi sweep of
 //! docs/method.md §6 is one period behind). Each robot touches only its own
-//! agent, mailbox and outgoing slot, and every random number is drawn sequentially, so
-//! a run gives the same bits on any number of threads. Between ticks the commands are
+//! agent, mailbox and outgoing slot, and the random numbers are those of one
+//! stream drawn in order (each chunk of senders draws its own from its place in
+//! it), so a run gives the same bits on any number of threads. Between ticks the commands are
 //! held (zero-order hold) and the plant — every robot's unicycle kinematics and
 //! the virtual reference robot — is integrated at `dt` by the scenario's
 //! integrator. A failed robot sends nothing and stops (its command is held at
@@ -206,8 +207,9 @@ impl Plant {
         }
     }
 
-    /// The slots of a state of `n` followers that move: every pose
-    /// ([`layout::poses_len`]).
+    /// How many of the state's slots move: those of every pose
+    /// ([`layout::poses_len`]), the agents' states after them staying as the
+    /// agents last left them.
     pub fn moving(&self) -> usize {
         layout::poses_len(self.commands.followers.len())
     }
